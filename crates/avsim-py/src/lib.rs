@@ -1,0 +1,16 @@
+//! Python binding of avsim. This crate only translates: it extracts arguments with the GIL held,
+//! runs the core inside `py.detach` (GIL released), and maps [`avsim::Error`] to Python exceptions.
+//! No simulation logic lives here.
+
+mod errors;
+mod scene;
+
+use pyo3::prelude::*;
+
+/// The native module `avsim._native`.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    scene::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,53 @@
+//! `avsim.Scene`: scene construction, export, rendering and the navigation graph.
+
+use crate::errors::IntoPyResult;
+use pyo3::prelude::*;
+use std::sync::Arc;
+
+/// A point as Python sees it: a 3-tuple of metres.
+type Point3 = (f32, f32, f32);
+
+/// A 3D indoor scene (metres, y up).
+#[pyclass(name = "Scene", module = "avsim._native", frozen)]
+pub struct PyScene {
+    pub inner: Arc<avsim::scene::Scene>,
+}
+
+#[pymethods]
+impl PyScene {
+    /// An empty room spanning [0,x]×[0,y]×[0,z] for size = (x, y, z) metres, y the height, with one
+    /// broadband absorption coefficient or one per octave band (125 Hz … 8 kHz).
+    #[staticmethod]
+    fn shoebox(py: Python<'_>, size: [f32; 3], absorption: Vec<f32>) -> PyResult<Self> {
+        let scene = py.detach(|| avsim::scene::Scene::shoebox(size, &absorption)).py()?;
+        Ok(PyScene { inner: Arc::new(scene) })
+    }
+
+    /// Number of triangles of the scene mesh.
+    #[getter]
+    fn num_triangles(&self) -> usize {
+        self.inner.num_triangles()
+    }
+
+    /// Stable short name (`replica-17`, `shoebox`, or the file stem).
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+
+    /// Bounding box as ((min_x, min_y, min_z), (max_x, max_y, max_z)) in metres.
+    #[getter]
+    fn bounds(&self) -> (Point3, Point3) {
+        let b = self.inner.bounds;
+        ((b.min.x, b.min.y, b.min.z), (b.max.x, b.max.y, b.max.z))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scene(name='{}', num_triangles={})", self.inner.name(), self.inner.num_triangles())
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyScene>()?;
+    Ok(())
+}

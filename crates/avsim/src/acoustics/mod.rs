@@ -1,0 +1,1 @@
+//! Geometric room acoustics: source-centric tracing, energy fields, binaural synthesis.

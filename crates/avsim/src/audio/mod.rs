@@ -1,0 +1,1 @@
+//! Sounds, FFT convolution and spectrograms.

@@ -1,0 +1,1 @@
+//! `BatchEnv`: many environments stepped in parallel into preallocated buffers.

@@ -1,0 +1,1 @@
+//! The navigation grid graph: nodes on walkable floor, geodesic distances, oracle actions.

@@ -1,0 +1,1 @@
+//! Depth and RGB rendering by raycasting through a pinhole camera.

@@ -1,0 +1,1 @@
+//! The AudioGoal task: episodes, splits, the environment, metrics.

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Sets up everything the project needs, idempotently: a virtual environment in .venv with the
+# Python dependencies, and the native module built in release mode (maturin develop --release).
+# Sourced by scripts/train.sh and scripts/test.sh; safe to run again at any time.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+
+python_bin="${PYTHON:-python3}"
+if ! "$python_bin" -c 'import sys; sys.exit(sys.version_info < (3, 10))' 2>/dev/null; then
+  echo "avsim needs Python ≥ 3.10; '$python_bin' is $("$python_bin" --version 2>&1)" >&2
+  exit 1
+fi
+command -v cargo >/dev/null || { echo "avsim needs Rust (cargo); install it from rustup.rs" >&2; exit 1; }
+
+if [ ! -x .venv/bin/python ]; then
+  echo "[bootstrap] creating .venv"
+  "$python_bin" -m venv .venv
+fi
+# shellcheck disable=SC1091
+source .venv/bin/activate
+
+# Reinstall Python dependencies only when pyproject.toml changed.
+mkdir -p .stamps
+stamp=".stamps/deps-$(sha256sum pyproject.toml | cut -c1-16)"
+if [ ! -f "$stamp" ]; then
+  echo "[bootstrap] installing Python dependencies (torch is large: a few minutes the first time)"
+  python -m pip install --quiet --upgrade pip
+  python -m pip install --quiet "maturin>=1.7,<2"
+  deps=$(python - <<'PY'
+import tomllib
+p = tomllib.load(open("pyproject.toml", "rb"))["project"]
+extras = p.get("optional-dependencies", {})
+print("\n".join(p["dependencies"] + extras.get("train", []) + extras.get("test", [])))
+PY
+)
+  # shellcheck disable=SC2086
+  echo "$deps" | python -m pip install --quiet -r /dev/stdin
+  rm -f .stamps/deps-*
+  touch "$stamp"
+fi
+
+echo "[bootstrap] building the native module (maturin develop --release)"
+maturin develop --release --quiet 2>&1 | grep -vE '^(📦|🔗|🐍|⚠️ +Warning: .*patchelf)' || true
+python -c "import avsim" || { echo "[bootstrap] avsim failed to import after the build" >&2; exit 1; }
