@@ -1,9 +1,11 @@
 """avsim: audio-visual navigation simulator.
 
 The simulation runs in Rust (``avsim._native``); this package holds the Python surface only:
-the native classes re-exported, Gymnasium environments, and visualisation.
+the native classes and functions re-exported, Gymnasium environments, and visualisation.
 """
 
-from avsim._native import Scene, __version__
+from avsim import _native
+from avsim._native import *  # noqa: F403  (the native module's __all__ lists its public names)
 
-__all__ = ["Scene", "__version__"]
+__version__: str = _native.__version__
+__all__ = [*_native.__all__]

@@ -2,7 +2,11 @@
 //! runs the core inside `py.detach` (GIL released), and maps [`avsim::Error`] to Python exceptions.
 //! No simulation logic lives here.
 
+mod acoustics;
+mod audio;
 mod errors;
+mod nav;
+mod render;
 mod scene;
 
 use pyo3::prelude::*;
@@ -12,5 +16,9 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     scene::register(m)?;
+    nav::register(m)?;
+    render::register(m)?;
+    audio::register(m)?;
+    acoustics::register(m)?;
     Ok(())
 }
