@@ -1,9 +1,14 @@
 //! Triangle meshes with materials, ray queries, and file formats (OBJ, PLY, glTF).
 
+pub mod gltf;
+pub mod io;
 pub mod material;
 pub mod mesh;
+pub mod obj;
+pub mod ply;
 pub mod raycast;
 
+pub use io::{load_mesh, save_mesh};
 pub use material::{Material, MaterialKind, SurfacePattern, BAND_CENTERS_HZ, NUM_BANDS};
 pub use mesh::{TriangleMesh, UpAxis};
 pub use raycast::{RayHit, RayMesh};
