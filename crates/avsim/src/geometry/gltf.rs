@@ -34,7 +34,12 @@ pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
     let (json, blob) = if bytes.starts_with(b"glTF") { split_glb(bytes).map_err(fail)? } else { (bytes, None) };
     let root: ::gltf::json::Root =
         ::gltf::json::deserialize::from_slice(json).map_err(|e| fail(format!("invalid JSON: {e}")))?;
-    let document = Document::from_json(root).map_err(|e| fail(format!("invalid document: {e}")))?;
+    check_position_accessors(&root).map_err(fail)?;
+    // `from_json` validates every index; the unwind guard is a second line of defence against a
+    // panic inside the third-party validator on a hostile file.
+    let document = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Document::from_json(root)))
+        .map_err(|_| fail("invalid document (the glTF validator failed)".into()))?
+        .map_err(|e| fail(format!("invalid document: {e}")))?;
     let buffers = load_buffers(&document, blob, path)?;
     let mut out = Builder::default();
 
@@ -66,6 +71,26 @@ pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
         stack.extend(node.children().map(|c| (c, world, depth + 1)));
     }
     Ok(out.finish())
+}
+
+/// Checks that every `POSITION` attribute names an existing accessor: gltf-json 1.4 indexes
+/// the accessor list with it before validating the index (and would panic).
+fn check_position_accessors(root: &::gltf::json::Root) -> std::result::Result<(), String> {
+    use ::gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive.attributes.get(&Checked::Valid(::gltf::json::mesh::Semantic::Positions)) {
+                if index.value() >= root.accessors.len() {
+                    return Err(format!(
+                        "mesh {m} primitive {p}: POSITION accessor {} does not exist ({} accessors)",
+                        index.value(),
+                        root.accessors.len()
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Splits a GLB container into its JSON chunk and optional `BIN` chunk.

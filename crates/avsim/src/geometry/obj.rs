@@ -28,13 +28,23 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
     let mut current: Option<u16> = None;
     let mut polygon: Vec<u32> = Vec::new();
 
+    let mut joined = String::new();
     for (i, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line_no = i + 1;
         if raw.iter().any(|&b| b == 0 || (b < 0x20 && b != b'\t' && b != b'\r' && b != 0x0c)) {
             return Err(fail(line_no, "binary data: not a text OBJ file".into()));
         }
-        let line = String::from_utf8_lossy(raw);
-        let line = line.split('#').next().unwrap_or("").trim();
+        let text = String::from_utf8_lossy(raw);
+        let text = text.trim_end();
+        // A trailing backslash continues the statement on the next line.
+        if let Some(head) = text.strip_suffix('\\') {
+            joined.push_str(head);
+            joined.push(' ');
+            continue;
+        }
+        joined.push_str(text);
+        let statement = std::mem::take(&mut joined);
+        let line = statement.split('#').next().unwrap_or("").trim();
         let mut tokens = line.split_ascii_whitespace();
         let Some(keyword) = tokens.next() else { continue };
         match keyword {

@@ -337,22 +337,24 @@ fn read_body<V: Values>(values: &mut V, header: &Header) -> std::result::Result<
         }
         // Safe to allocate now: `count` rows fit in the bytes that follow.
         let capacity = if min_row > 0 { element.count as usize } else { 0 };
+        let in_element = |m: String| format!("'{}' element: {m}", element.name);
         match element.name.as_str() {
             "vertex" if !seen_vertex => {
                 seen_vertex = true;
                 positions.reserve_exact(capacity);
-                colors = read_vertices(values, element, &mut positions, capacity)?;
+                colors = read_vertices(values, element, &mut positions, capacity).map_err(in_element)?;
             }
             "face" => {
                 triangles.reserve(capacity);
                 triangle_materials.reserve(capacity);
-                read_faces(values, element, file_materials, &mut table, &mut triangles, &mut triangle_materials)?;
+                read_faces(values, element, file_materials, &mut table, &mut triangles, &mut triangle_materials)
+                    .map_err(in_element)?;
             }
             _ if min_row == 0 => {} // no properties: nothing stored per row
             _ => {
-                for _ in 0..element.count {
+                for row in 0..element.count {
                     for p in &element.properties {
-                        read_property(values, p.kind, |_| {})?;
+                        read_property(values, p.kind, |_| {}).map_err(|m| in_element(format!("row {row}: {m}")))?;
                     }
                 }
             }
@@ -421,7 +423,7 @@ fn read_vertices<V: Values>(
     }
     let has_color = roles.iter().any(|r| matches!(r, VertexRole::Color(..)));
     let mut colors = if has_color { Vec::with_capacity(capacity) } else { Vec::new() };
-    for _ in 0..element.count {
+    for row in 0..element.count {
         let mut p = [0.0f32; 3];
         let mut c = [1.0f32; 3];
         for (prop, &role) in element.properties.iter().zip(&roles) {
@@ -429,7 +431,8 @@ fn read_vertices<V: Values>(
                 VertexRole::Coord(axis) => p[axis] = v as f32,
                 VertexRole::Color(channel, scale) => c[channel] = (v as f32 * scale).clamp(0.0, 1.0),
                 VertexRole::Skip => {}
-            })?;
+            })
+            .map_err(|m| format!("row {row}: {m}"))?;
         }
         positions.push(Vec3::from_array(p));
         if has_color {
@@ -469,19 +472,20 @@ fn read_faces<V: Values>(
         polygon.clear();
         let mut material_value = 0.0;
         for (k, prop) in element.properties.iter().enumerate() {
-            if k == indices_at {
+            let read = if k == indices_at {
                 read_property(values, prop.kind, |v| {
                     if v >= 0.0 && v <= u32::MAX as f64 && v.fract() == 0.0 {
                         polygon.push(v as u32);
                     } else if bad_index.is_none() {
                         bad_index = Some(v);
                     }
-                })?;
+                })
             } else if Some(k) == material_at {
-                read_property(values, prop.kind, |v| material_value = v)?;
+                read_property(values, prop.kind, |v| material_value = v)
             } else {
-                read_property(values, prop.kind, |_| {})?;
-            }
+                read_property(values, prop.kind, |_| {})
+            };
+            read.map_err(|m| format!("row {row}: {m}"))?;
         }
         if let Some(v) = bad_index {
             return Err(format!("face {row}: vertex index {v} is not a valid index"));
