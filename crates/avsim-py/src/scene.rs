@@ -23,6 +23,24 @@ impl PyScene {
         Ok(PyScene { inner: Arc::new(scene) })
     }
 
+    /// Loads a scene from a mesh file (.obj, .ply, .gltf, .glb); `up_axis` is "y" or "z" (z-up
+    /// files such as Replica's mesh.ply are rotated so that +z becomes +y).
+    /// Raises OSError for an unreadable file, ValueError for malformed content or an unknown up_axis.
+    #[staticmethod]
+    #[pyo3(signature = (path, up_axis = "y"))]
+    fn from_file(py: Python<'_>, path: std::path::PathBuf, up_axis: &str) -> PyResult<Self> {
+        let up_axis: avsim::geometry::UpAxis = up_axis.parse().py()?;
+        let scene = py.detach(|| avsim::scene::Scene::from_file(&path, up_axis)).py()?;
+        Ok(PyScene { inner: Arc::new(scene) })
+    }
+
+    /// Writes the scene mesh to `path`: .obj (with an .mtl beside it) or binary .ply, keeping
+    /// material names and colours.
+    fn export(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        let scene = Arc::clone(&self.inner);
+        py.detach(move || scene.export(&path)).py()
+    }
+
     /// Number of triangles of the scene mesh.
     #[getter]
     fn num_triangles(&self) -> usize {

@@ -102,7 +102,10 @@ fn check_round_trip(ext: &str) {
     }
     let paint = loaded.materials.iter().find(|m| m.name == "blue_paint").unwrap();
     assert_eq!(paint.albedo, [0.1, 0.2, 0.9]);
-    assert_eq!(loaded.vertex_colors, None, "{ext}: colours derived from materials must not come back as vertex colours");
+    assert_eq!(
+        loaded.vertex_colors, None,
+        "{ext}: colours derived from materials must not come back as vertex colours"
+    );
 }
 
 #[test]
@@ -568,7 +571,8 @@ fn malformed_content_is_named() {
     assert!(load_mesh(&write(dir.path(), "cycle.gltf", json.as_bytes()), UpAxis::Y).is_err());
 }
 
-/// Random bytes and random corruptions of valid files: any result but a panic is fine.
+/// Random bytes and random corruptions of valid files: any result but a panic is fine, and most
+/// must be rejected.
 #[test]
 fn garbage_and_corrupted_files_never_panic() {
     let dir = tempfile::tempdir().unwrap();
@@ -610,7 +614,8 @@ fn garbage_and_corrupted_files_never_panic() {
             }
         }
         let path = write(dir.path(), &format!("fuzz{round}.{ext}"), &bytes);
-        if load_mesh(&path, UpAxis::Y).is_err() {
+        // Through `Scene::from_file`, so whatever loads also goes through the ray structure.
+        if Scene::from_file(&path, UpAxis::Y).is_err() {
             failures += 1;
         }
     }

@@ -140,9 +140,10 @@ fn load_buffers(document: &Document, mut blob: Option<Vec<u8>>, path: &Path) -> 
             }
             ::gltf::buffer::Source::Uri(uri) => match uri.strip_prefix("data:") {
                 Some(rest) => {
-                    let encoded = rest.split_once(";base64,").map(|(_, d)| d).ok_or_else(|| {
-                        fail(format!("buffer {i}: only base64 data URIs are supported"))
-                    })?;
+                    let encoded = rest
+                        .split_once(";base64,")
+                        .map(|(_, d)| d)
+                        .ok_or_else(|| fail(format!("buffer {i}: only base64 data URIs are supported")))?;
                     decode_base64(encoded).map_err(|m| fail(format!("buffer {i}: {m}")))?
                 }
                 None => {
@@ -363,9 +364,11 @@ fn read_accessor(accessor: &Accessor, buffers: &[Vec<u8>], dims: &[usize]) -> st
         return Err(format!("accessor {i}: byteStride {stride} is smaller than its element size {element}"));
     }
     let buffer = buffers.get(view.buffer().index()).ok_or_else(|| format!("accessor {i}: missing buffer"))?;
-    let view_end = view.offset().checked_add(view.length()).filter(|&e| e <= buffer.len()).ok_or_else(|| {
-        format!("buffer view {} ends past its buffer of {} bytes", view.index(), buffer.len())
-    })?;
+    let view_end = view
+        .offset()
+        .checked_add(view.length())
+        .filter(|&e| e <= buffer.len())
+        .ok_or_else(|| format!("buffer view {} ends past its buffer of {} bytes", view.index(), buffer.len()))?;
     let start = view.offset().saturating_add(accessor.offset());
     let count = accessor.count();
     if count == 0 {

@@ -86,8 +86,7 @@ pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
 /// plaster acoustics ([`Material::from_color`]). Non-finite colours become [`DEFAULT_ALBEDO`];
 /// components are clamped to [0, 1].
 pub fn material_for(name: &str, albedo: [f32; 3]) -> Material {
-    let albedo =
-        if albedo.iter().all(|c| c.is_finite()) { albedo.map(|c| c.clamp(0.0, 1.0)) } else { DEFAULT_ALBEDO };
+    let albedo = if albedo.iter().all(|c| c.is_finite()) { albedo.map(|c| c.clamp(0.0, 1.0)) } else { DEFAULT_ALBEDO };
     match kind_for_name(name) {
         Some(kind) => Material { name: name.to_string(), albedo, ..kind.material() },
         None => Material::from_color(name, albedo),
@@ -141,7 +140,8 @@ pub(crate) fn file_material_names(materials: &[Material]) -> Vec<String> {
     let mut used = std::collections::HashSet::new();
     let mut names = Vec::with_capacity(materials.len());
     for (i, m) in materials.iter().enumerate() {
-        let mut base: String = m.name.chars().map(|c| if c.is_whitespace() || c.is_control() || c == '#' { '_' } else { c }).collect();
+        let mut base: String =
+            m.name.chars().map(|c| if c.is_whitespace() || c.is_control() || c == '#' { '_' } else { c }).collect();
         if base.is_empty() {
             base = format!("material_{i}");
         }

@@ -50,7 +50,9 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
         match keyword {
             "v" => {
                 let values = tokens
-                    .map(|t| t.parse::<f32>().map_err(|_| fail(line_no, format!("vertex coordinate '{t}' is not a number"))))
+                    .map(|t| {
+                        t.parse::<f32>().map_err(|_| fail(line_no, format!("vertex coordinate '{t}' is not a number")))
+                    })
                     .collect::<Result<Vec<f32>>>()?;
                 let [x, y, z] = match values.get(..3) {
                     Some(&[x, y, z]) => [x, y, z],

@@ -288,8 +288,7 @@ impl Values for AsciiValues<'_> {
             return Err(format!("unexpected end of data after body line {}", self.line));
         }
         let text = std::str::from_utf8(token).unwrap_or("<binary>");
-        let value: f64 =
-            text.parse().map_err(|_| format!("body line {}: '{text}' is not a number", self.line))?;
+        let value: f64 = text.parse().map_err(|_| format!("body line {}: '{text}' is not a number", self.line))?;
         let integer = !matches!(ty, Scalar::F32 | Scalar::F64);
         if integer && value.fract() != 0.0 {
             return Err(format!("body line {}: '{text}' is not an integer", self.line));
@@ -366,7 +365,13 @@ fn read_body<V: Values>(values: &mut V, header: &Header) -> std::result::Result<
     if header.comments.iter().any(|c| c == DERIVED_COLORS_COMMENT) {
         colors = None;
     }
-    Ok(TriangleMesh { positions, triangles, triangle_materials, materials: table.into_materials(), vertex_colors: colors })
+    Ok(TriangleMesh {
+        positions,
+        triangles,
+        triangle_materials,
+        materials: table.into_materials(),
+        vertex_colors: colors,
+    })
 }
 
 /// Reads one property of a row, passing each value (a list's items, not its count) to `sink`.
@@ -457,15 +462,10 @@ fn read_faces<V: Values>(
     let Some(indices_at) = element.properties.iter().position(is_indices) else {
         return Err("the 'face' element has no 'vertex_indices' list".into());
     };
-    let material_at = element
-        .properties
-        .iter()
-        .position(|p| p.name == "material_index" && matches!(p.kind, PropertyKind::Scalar(_)));
-    let default_material = if material_at.is_none() {
-        Some(table.index(DEFAULT_MATERIAL_NAME, DEFAULT_ALBEDO)?)
-    } else {
-        None
-    };
+    let material_at =
+        element.properties.iter().position(|p| p.name == "material_index" && matches!(p.kind, PropertyKind::Scalar(_)));
+    let default_material =
+        if material_at.is_none() { Some(table.index(DEFAULT_MATERIAL_NAME, DEFAULT_ALBEDO)?) } else { None };
     let mut polygon: Vec<u32> = Vec::new();
     let mut bad_index = None;
     for row in 0..element.count {
