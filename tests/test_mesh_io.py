@@ -20,7 +20,8 @@ def furnished_room() -> trimesh.Scene:
     scene = trimesh.Scene()
     room = trimesh.creation.box(extents=(4.0, 3.0, 5.0))
     room.invert()  # faces point inwards, as walls seen from inside
-    scene.add_geometry(room, node_name="room", transform=trimesh.transformations.translation_matrix((2, 1.5, 2.5)))
+    centre = trimesh.transformations.translation_matrix((2.0, 1.5, 2.5))
+    scene.add_geometry(room, node_name="room", transform=centre)
     furniture = {
         "table": ((1.2, 0.75, 0.8), (1.0, 0.375, 1.0)),
         "bed": ((1.6, 0.5, 2.0), (3.0, 0.25, 3.5)),
@@ -100,11 +101,14 @@ def test_missing_file_raises_os_error_naming_the_path(tmp_path: Path, ext: str) 
 def test_unknown_up_axis_and_extension_raise_value_error(tmp_path: Path) -> None:
     path = tmp_path / "room.obj"
     avsim.Scene.shoebox((2.0, 2.0, 2.0), [0.5]).export(path)
-    with pytest.raises(ValueError, match="up_axis.*'x'"):
+    with pytest.raises(ValueError, match=r"up_axis.*'x'"):
         avsim.Scene.from_file(path, up_axis="x")
     (tmp_path / "room.fbx").write_bytes(b"Kaydara FBX Binary")
     with pytest.raises(ValueError, match=r"\.fbx"):
         avsim.Scene.from_file(tmp_path / "room.fbx")
+
+
+NOISE = np.random.default_rng(1).integers(0, 256, 4096, dtype=np.uint8).tobytes()
 
 
 def _trimesh_file(tmp_path: Path, ext: str) -> bytes:
@@ -118,7 +122,7 @@ def _trimesh_file(tmp_path: Path, ext: str) -> bytes:
     [
         ("cut.ply", lambda d: _trimesh_file(d, "ply")[:-37], "unexpected end"),
         ("cut_header.ply", lambda d: _trimesh_file(d, "ply")[:40], "end_header"),
-        ("noise.ply", lambda d: bytes(np.random.default_rng(1).integers(0, 256, 4096, dtype=np.uint8)), "ply"),
+        ("noise.ply", lambda d: NOISE, "ply"),
         ("cut.glb", lambda d: _trimesh_file(d, "glb")[:-100], "truncated"),
         ("noise.glb", lambda d: b"glTF" + bytes(range(256)) * 4, "GLB"),
         ("text.gltf", lambda d: b"this is not json", "JSON"),
