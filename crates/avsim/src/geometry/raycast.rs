@@ -1,13 +1,20 @@
 //! Ray queries against a scene mesh: the one place that knows how rays meet triangles.
 //!
 //! Rendering, the navigation graph's floor probes and the acoustic tracer all go through
-//! [`RayMesh`], so a faster traversal here speeds up everything at once.
+//! [`RayMesh`], so a faster traversal here speeds up everything at once. Rays go through our own
+//! [`Bvh`] (binned SAH, flattened nodes, precomputed triangles); a parry3d [`TriMesh`] is kept
+//! beside it for shape queries (agent clearance) that are not rays.
+//!
+//! Hits at any distance `t ≥ 0` are reported, so an origin lying on a surface may report that
+//! surface at `t ≈ 0`: when re-casting from a hit point, offset the origin by a small epsilon
+//! along the normal (or along the ray).
 
+use super::bvh::Bvh;
 use super::mesh::TriangleMesh;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
-use parry3d::query::{Ray, RayCast};
 use parry3d::shape::TriMesh;
+use rayon::prelude::*;
 
 /// The nearest intersection of a ray with the mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,8 +27,18 @@ pub struct RayHit {
     pub normal: Vec3,
 }
 
+/// A hit with the barycentric coordinates of the hit point (for interpolating vertex data).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayHitUv {
+    /// The hit itself.
+    pub hit: RayHit,
+    /// Barycentric weights `(w0, w1, w2)` of the triangle's three vertices (sum 1, each ≥ −1e-6).
+    pub barycentric: [f32; 3],
+}
+
 /// A triangle mesh prepared for ray queries (a bounding volume hierarchy).
 pub struct RayMesh {
+    bvh: Bvh,
     trimesh: TriMesh,
 }
 
@@ -29,9 +46,10 @@ impl RayMesh {
     /// Builds the acceleration structure. The mesh must be valid ([`TriangleMesh::validate`]).
     pub fn new(mesh: &TriangleMesh) -> Result<Self> {
         mesh.validate()?;
+        let bvh = Bvh::build(&mesh.positions, &mesh.triangles);
         let trimesh = TriMesh::new(mesh.positions.clone(), mesh.triangles.clone())
             .map_err(|e| Error::InvalidMesh(format!("cannot build the ray structure: {e:?}")))?;
-        Ok(RayMesh { trimesh })
+        Ok(RayMesh { bvh, trimesh })
     }
 
     /// The parry3d shape, for shape queries (agent clearance) that are not rays.
@@ -39,29 +57,94 @@ impl RayMesh {
         &self.trimesh
     }
 
+    /// The ray hierarchy itself.
+    pub fn bvh(&self) -> &Bvh {
+        &self.bvh
+    }
+
     /// Nearest hit of the ray `origin + t·dir`, `0 ≤ t ≤ max_distance`; `dir` must be unit length.
     pub fn cast(&self, origin: Vec3, dir: Vec3, max_distance: f32) -> Option<RayHit> {
-        let ray = Ray::new(origin, dir);
-        let hit = self.trimesh.cast_local_ray_and_get_normal(&ray, max_distance, false)?;
-        let triangle = hit.feature.unwrap_face();
-        let triangle = triangle % self.trimesh.indices().len() as u32;
-        let mut normal = hit.normal;
+        self.cast_uv(origin, dir, max_distance).map(|h| h.hit)
+    }
+
+    /// Like [`RayMesh::cast`], also returning the barycentric coordinates of the hit point.
+    pub fn cast_uv(&self, origin: Vec3, dir: Vec3, max_distance: f32) -> Option<RayHitUv> {
+        // `closest` excludes t_max itself; widen by one ulp so `t == max_distance` counts.
+        let h = self.bvh.closest(origin, dir, next_up(max_distance))?;
+        let mut normal = h.normal.normalize_or_zero();
         if normal.dot(dir) > 0.0 {
             normal = -normal;
         }
-        Some(RayHit { distance: hit.time_of_impact, triangle, normal })
+        let hit = RayHit { distance: h.t, triangle: h.triangle, normal };
+        Some(RayHitUv { hit, barycentric: [1.0 - h.u - h.v, h.u, h.v] })
     }
 
     /// Whether anything lies on the segment from `from` to `to` (exclusive of the end points
-    /// by `epsilon` metres) — a visibility test.
+    /// by `epsilon` metres) — a visibility test. Stops at the first blocker found.
     pub fn occluded(&self, from: Vec3, to: Vec3, epsilon: f32) -> bool {
         let delta = to - from;
         let length = delta.length();
-        if length <= 2.0 * epsilon {
+        if !(length > 2.0 * epsilon) {
             return false;
         }
         let dir = delta / length;
-        let ray = Ray::new(from + dir * epsilon, dir);
-        self.trimesh.intersects_local_ray(&ray, length - 2.0 * epsilon)
+        self.bvh.any_hit(from + dir * epsilon, dir, length - 2.0 * epsilon)
+    }
+
+    /// Hit distances of a batch of rays (metres; `f32::INFINITY` for a miss), written to `out`.
+    ///
+    /// `origins` and `dirs` hold one ray each (directions unit length); all three slices must have
+    /// the same length. `num_threads = 1` runs on the calling thread; more use a dedicated rayon
+    /// pool of that size (a benchmark and test hook, so rays/s can be measured per core).
+    pub fn cast_distances(
+        &self,
+        origins: &[[f32; 3]],
+        dirs: &[[f32; 3]],
+        max_distance: f32,
+        num_threads: usize,
+        out: &mut [f32],
+    ) -> Result<()> {
+        if origins.len() != dirs.len() || out.len() != dirs.len() {
+            return Err(Error::invalid(
+                "dirs",
+                format!("{} rays", dirs.len()),
+                format!("expected as many directions as origins ({}) and outputs ({})", origins.len(), out.len()),
+            ));
+        }
+        if num_threads == 0 || num_threads > 1024 {
+            return Err(Error::invalid("num_threads", num_threads, "expected 1 to 1024 threads"));
+        }
+        let run = |o: &[[f32; 3]], d: &[[f32; 3]], out: &mut [f32]| {
+            for ((o, d), out) in o.iter().zip(d).zip(out.iter_mut()) {
+                *out = self
+                    .cast(Vec3::from_array(*o), Vec3::from_array(*d), max_distance)
+                    .map_or(f32::INFINITY, |h| h.distance);
+            }
+        };
+        if num_threads == 1 {
+            run(origins, dirs, out);
+            return Ok(());
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(num_threads)
+            .build()
+            .map_err(|e| Error::State(format!("cannot start {num_threads} threads: {e}")))?;
+        const CHUNK: usize = 4096;
+        pool.install(|| {
+            out.par_chunks_mut(CHUNK)
+                .zip(origins.par_chunks(CHUNK))
+                .zip(dirs.par_chunks(CHUNK))
+                .for_each(|((out, o), d)| run(o, d, out));
+        });
+        Ok(())
+    }
+}
+
+/// The smallest float above `x` (for positive finite `x`; other values unchanged).
+fn next_up(x: f32) -> f32 {
+    if x.is_finite() && x >= 0.0 {
+        f32::from_bits(x.to_bits() + 1)
+    } else {
+        x
     }
 }
