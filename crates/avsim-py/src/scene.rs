@@ -42,6 +42,22 @@ impl PyScene {
         ((b.min.x, b.min.y, b.min.z), (b.max.x, b.max.y, b.max.z))
     }
 
+    /// Depth and RGB seen from `position` (metres, the eye) facing `yaw` (degrees, 0 faces −z,
+    /// +90 faces −x): `{"depth": (H, W) float32 z-depth in metres (0 where nothing is hit),
+    /// "rgb": (H, W, 3) uint8}`. Rendered with the GIL released.
+    #[pyo3(signature = (position, yaw, width=128, height=128, hfov=90.0))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        position: Point3,
+        yaw: f32,
+        width: i64,
+        height: i64,
+        hfov: f64,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        crate::render::scene_render(py, &self.inner, position, yaw, width, height, hfov)
+    }
+
     fn __repr__(&self) -> String {
         format!("Scene(name='{}', num_triangles={})", self.inner.name(), self.inner.num_triangles())
     }

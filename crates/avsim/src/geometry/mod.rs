@@ -7,4 +7,5 @@ pub mod raycast;
 
 pub use material::{Material, MaterialKind, SurfacePattern, BAND_CENTERS_HZ, NUM_BANDS};
 pub use mesh::{TriangleMesh, UpAxis};
+pub use bvh::{Bvh, BvhHit};
 pub use raycast::{RayHit, RayHitUv, RayMesh};

@@ -49,6 +49,18 @@ impl CameraSpec {
         Ok(CameraSpec { width, height, hfov_deg, rays: Arc::new(OnceLock::new()) })
     }
 
+    /// Like [`CameraSpec::new`] for wide user input (e.g. from Python): negative or huge sizes
+    /// are reported with the value as given.
+    pub fn from_user(width: i64, height: i64, hfov_deg: f64) -> Result<CameraSpec> {
+        let pixels = |name: &'static str, v: i64| {
+            u32::try_from(v)
+                .ok()
+                .filter(|&p| (1..=MAX_IMAGE_SIZE).contains(&p))
+                .ok_or_else(|| Error::invalid(name, v, format!("expected 1 to {MAX_IMAGE_SIZE} pixels")))
+        };
+        CameraSpec::new(pixels("width", width)?, pixels("height", height)?, hfov_deg as f32)
+    }
+
     /// Image width in pixels.
     pub fn width(&self) -> u32 {
         self.width
@@ -175,6 +187,9 @@ mod tests {
         assert!(CameraSpec::new(128, 128, f32::NAN).is_err());
         assert!(CameraSpec::new(128, 128, 0.0).is_err());
         assert!(CameraSpec::new(1, 4096, 179.0).is_ok());
+        assert!(CameraSpec::from_user(-5, 10, 90.0).unwrap_err().to_string().contains("-5"));
+        assert!(CameraSpec::from_user(10, 1 << 40, 90.0).unwrap_err().to_string().contains("height"));
+        assert_eq!(CameraSpec::from_user(128, 128, 90.0).unwrap(), CameraSpec::default());
     }
 
     #[test]
