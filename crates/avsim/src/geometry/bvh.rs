@@ -417,9 +417,91 @@ impl Bvh {
         }
     }
 
+    #[cfg(test)]
+    fn count(&self, origin: Vec3, dir: Vec3, t_max: f32) -> (usize, usize) {
+        let ray = RayData::new(origin, dir);
+        let (o, d) = (origin.to_array(), dir.to_array());
+        let mut best_t = t_max;
+        let mut stack = vec![(0usize, 0.0f32)];
+        let (mut nv, mut tv) = (0, 0);
+        while let Some((idx, te)) = stack.pop() {
+            if te > best_t { continue; }
+            let node = &self.nodes[idx];
+            nv += 1;
+            if node.count > 0 {
+                for k in node.first as usize..(node.first + node.count) as usize {
+                    tv += 1;
+                    if let Some((t, _, _)) = self.tris[k].intersect(o, d, best_t) { best_t = t; }
+                }
+            } else {
+                let l = node.first as usize;
+                let a = ray.enter(&self.nodes[l], best_t);
+                let b = ray.enter(&self.nodes[l + 1], best_t);
+                let mut v = vec![];
+                if let Some(a) = a { v.push((l, a)); }
+                if let Some(b) = b { v.push((l + 1, b)); }
+                v.sort_by(|x, y| y.1.total_cmp(&x.1));
+                stack.extend(v);
+            }
+        }
+        (nv, tv)
+    }
+
     fn hit(&self, t: f32, best: Option<(usize, f32, f32)>) -> Option<BvhHit> {
         let (k, u, v) = best?;
         let tri = self.tris.get(k)?;
         Some(BvhHit { t, triangle: *self.ids.get(k)?, u, v, normal: Vec3::from_array(tri.n) })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn print_stats() {
+        let mesh = crate::render::fixture::box_apartment(0, 7);
+        let t0 = std::time::Instant::now();
+        let bvh = Bvh::build(&mesh.positions, &mesh.triangles);
+        let dt = t0.elapsed();
+        let leaves: Vec<&Node> = bvh.nodes.iter().filter(|n| n.count > 0).collect();
+        let max_leaf = leaves.iter().map(|n| n.count).max().unwrap();
+        let mean_leaf = leaves.iter().map(|n| n.count).sum::<u32>() as f32 / leaves.len() as f32;
+        // depth
+        let mut depth = vec![0usize; bvh.nodes.len()];
+        let mut maxd = 0;
+        for i in 0..bvh.nodes.len() {
+            let n = bvh.nodes[i];
+            if n.count == 0 {
+                depth[n.first as usize] = depth[i] + 1;
+                depth[n.first as usize + 1] = depth[i] + 1;
+                maxd = maxd.max(depth[i] + 1);
+            }
+        }
+        // Count work per random ray.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let b = mesh.bounds();
+        let (mut nodes_v, mut tris_v) = (0usize, 0usize);
+        let n = 20000;
+        let t0 = std::time::Instant::now();
+        for _ in 0..n {
+            let o = Vec3::new(rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z));
+            let d = Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32)).normalize();
+            let (nv, tv) = bvh.count(o, d, f32::INFINITY);
+            nodes_v += nv; tris_v += tv;
+        }
+        eprintln!("per ray: nodes {} tris {} time {:?}", nodes_v as f32 / n as f32, tris_v as f32 / n as f32, t0.elapsed() / n);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let rays: Vec<(Vec3, Vec3)> = (0..n).map(|_| {
+            let o = Vec3::new(rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z));
+            let d = Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32)).normalize();
+            (o, d)
+        }).collect();
+        let t0 = std::time::Instant::now();
+        let mut hits = 0;
+        for _ in 0..10 { for &(o, d) in &rays { hits += bvh.closest(o, d, f32::INFINITY).is_some() as usize; } }
+        eprintln!("closest: {:?} per ray, hits {hits}", t0.elapsed() / (10 * n));
+        eprintln!("build {dt:?} nodes {} leaves {} max_leaf {max_leaf} mean_leaf {mean_leaf} depth {maxd}", bvh.nodes.len(), leaves.len());
     }
 }
