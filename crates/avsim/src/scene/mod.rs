@@ -1,5 +1,6 @@
 //! A scene: the mesh, its ray structure, and what we know about its layout.
 
+pub mod procedural;
 pub mod shoebox;
 
 use crate::error::{Error, Result};

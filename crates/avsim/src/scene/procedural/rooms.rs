@@ -1,0 +1,64 @@
+//! What each room is used for, and the materials that follow from it.
+
+use super::floorplan::FloorPlan;
+use crate::geometry::MaterialKind;
+use crate::scene::RoomKind;
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+/// Floor and ceiling finish of a room kind.
+pub(crate) struct RoomFinish {
+    pub floor: MaterialKind,
+    pub ceiling: MaterialKind,
+}
+
+/// The finish a room of `kind` gets: tiles in wet rooms, carpet in bedrooms and offices, wood in
+/// living areas, an acoustic ceiling in offices.
+pub(crate) fn finish(kind: RoomKind) -> RoomFinish {
+    use MaterialKind::*;
+    let (floor, ceiling) = match kind {
+        RoomKind::LivingRoom | RoomKind::DiningRoom | RoomKind::Hallway => (WoodFloor, Plaster),
+        RoomKind::Bedroom => (Carpet, Plaster),
+        RoomKind::Kitchen | RoomKind::Bathroom => (Tile, Plaster),
+        RoomKind::Office => (Carpet, AcousticTile),
+        RoomKind::Empty => (Concrete, Plaster),
+    };
+    RoomFinish { floor, ceiling }
+}
+
+/// Assigns a kind to every room of the plan: hallway strips stay hallways, the largest other
+/// room is the living room, then (with three or more rooms) a kitchen and the smallest room a
+/// bathroom; the rest are bedrooms, offices, dining rooms and (in large homes) more bathrooms.
+pub(crate) fn assign_kinds(rng: &mut ChaCha8Rng, plan: &FloorPlan) -> Vec<RoomKind> {
+    let n = plan.cells.len();
+    let mut kinds = vec![RoomKind::Bedroom; n];
+    let mut order: Vec<usize> = (0..n).filter(|&i| !plan.hallway[i]).collect();
+    for (i, kind) in kinds.iter_mut().enumerate() {
+        if plan.hallway[i] {
+            *kind = RoomKind::Hallway;
+        }
+    }
+    // Largest first; ties by index, so the order is deterministic.
+    order.sort_by(|&a, &b| plan.cells[b].area().cmp(&plan.cells[a].area()).then(a.cmp(&b)));
+    let Some((&largest, rest)) = order.split_first() else { return kinds };
+    kinds[largest] = RoomKind::LivingRoom;
+    let mut rest: Vec<usize> = rest.to_vec();
+    if rest.len() >= 2 {
+        kinds[rest.remove(0)] = RoomKind::Kitchen;
+        if let Some(smallest) = rest.pop() {
+            kinds[smallest] = RoomKind::Bathroom;
+        }
+    }
+    let many = rest.len() >= 6;
+    for i in rest {
+        let roll = rng.random_range(0..10u32);
+        kinds[i] = match roll {
+            0..=4 => RoomKind::Bedroom,
+            5..=6 => RoomKind::Office,
+            7 => RoomKind::DiningRoom,
+            _ if many => RoomKind::Bathroom,
+            _ => RoomKind::Bedroom,
+        };
+    }
+    kinds
+}
