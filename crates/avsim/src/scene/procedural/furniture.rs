@@ -248,7 +248,7 @@ impl RoomSpace {
     }
 
     /// Whether, with `blocked` footprints, the clear lattice nodes form one component that holds
-    /// every door node.
+    /// every door node and at least half of the room's lattice.
     fn walkable(&self, blocked: &[Rect]) -> bool {
         let [ni, nj] = self.lattice_dims;
         let n = ni * nj;
@@ -297,7 +297,8 @@ impl RoomSpace {
                 }
             }
         }
-        reached == clear.iter().filter(|&&c| c).count()
+        let clear_count = clear.iter().filter(|&&c| c).count();
+        reached == clear_count && 2 * clear_count >= n
     }
 }
 

@@ -23,6 +23,9 @@ use rand_chacha::ChaCha8Rng;
 pub const DOOR_HEIGHT_M: f32 = 2.1;
 /// Thickness of exterior walls in metres.
 pub const EXTERIOR_WALL_M: f32 = 0.2;
+/// Walls stop this far (metres) below the ceiling, which covers them: a wall top is then never
+/// mistaken for open floor by a downward probe (no coplanar wall-top/ceiling faces).
+const WALL_TOP_GAP_M: f32 = 0.002;
 
 /// A door opening of a generated floor plan.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -218,8 +221,10 @@ pub fn procedural_layout(seed: u64, preset: Preset) -> Result<(Scene, Vec<Doorwa
     let mut materials = Materials([None; MaterialKind::ALL.len()]);
     let v = Vec3::new;
 
-    // Floors and ceilings span whole cells (to the wall centre lines), so door thresholds have floor.
+    // Floors span whole cells (to the wall centre lines), so door thresholds have floor; ceilings
+    // also cover the outer half of exterior walls.
     let mut rooms = Vec::with_capacity(plan.cells.len());
+    let out = 0.5 * EXTERIOR_WALL_M;
     for (cell, &kind) in plan.cells.iter().zip(&kinds) {
         let finish = rooms::finish(kind);
         let (x0, z0) = (cell.min[0] as f32 * s, cell.min[1] as f32 * s);
@@ -227,7 +232,10 @@ pub fn procedural_layout(seed: u64, preset: Preset) -> Result<(Scene, Vec<Doorwa
         let floor = materials.id(&mut mesh, finish.floor);
         mesh.push_quad(v(x0, 0.0, z0), v(x0, 0.0, z1), v(x1, 0.0, z1), v(x1, 0.0, z0), floor);
         let ceiling = materials.id(&mut mesh, finish.ceiling);
-        mesh.push_quad(v(x0, h, z0), v(x1, h, z0), v(x1, h, z1), v(x0, h, z1), ceiling);
+        let grow = |line: i32, axis: usize, sign: f32| if line == 0 || line == footprint[axis] { sign * out } else { 0.0 };
+        let (cx0, cz0) = (x0 + grow(cell.min[0], 0, -1.0), z0 + grow(cell.min[1], 1, -1.0));
+        let (cx1, cz1) = (x1 + grow(cell.max[0], 0, 1.0), z1 + grow(cell.max[1], 1, 1.0));
+        mesh.push_quad(v(cx0, h, cz0), v(cx1, h, cz0), v(cx1, h, cz1), v(cx0, h, cz1), ceiling);
         let r = dims.room_rect(cell, footprint);
         rooms.push(Room { kind, min_xz: r.min, max_xz: r.max, floor_y: 0.0, ceiling_height_m: h });
     }
@@ -245,15 +253,16 @@ pub fn procedural_layout(seed: u64, preset: Preset) -> Result<(Scene, Vec<Doorwa
             .collect();
         gaps.sort_by(|a, b| a.0.total_cmp(&b.0));
         let line_m = wall.line as f32 * s;
+        let top = h - WALL_TOP_GAP_M;
         let mut start = wall.lo as f32 * s - extend;
         for &(g0, g1) in &gaps {
-            let (a, b) = wall_box(wall.axis, line_m, half, start, g0, 0.0, h);
+            let (a, b) = wall_box(wall.axis, line_m, half, start, g0, 0.0, top);
             push_block(&mut mesh, a, b, material);
-            let (a, b) = wall_box(wall.axis, line_m, half, g0, g1, DOOR_HEIGHT_M, h);
+            let (a, b) = wall_box(wall.axis, line_m, half, g0, g1, DOOR_HEIGHT_M, top);
             push_block(&mut mesh, a, b, material);
             start = g1;
         }
-        let (a, b) = wall_box(wall.axis, line_m, half, start, wall.hi as f32 * s + extend, 0.0, h);
+        let (a, b) = wall_box(wall.axis, line_m, half, start, wall.hi as f32 * s + extend, 0.0, top);
         push_block(&mut mesh, a, b, material);
     }
 
