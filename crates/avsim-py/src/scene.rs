@@ -1,6 +1,7 @@
 //! `avsim.Scene`: scene construction, export, rendering and the navigation graph.
 
 use crate::errors::IntoPyResult;
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use std::sync::Arc;
 
@@ -21,6 +22,74 @@ impl PyScene {
     fn shoebox(py: Python<'_>, size: [f32; 3], absorption: Vec<f32>) -> PyResult<Self> {
         let scene = py.detach(|| avsim::scene::Scene::shoebox(size, &absorption)).py()?;
         Ok(PyScene { inner: Arc::new(scene) })
+    }
+
+    /// A procedural home for `seed` and `preset` ("replica": 1–6 rooms, 10–150 m²; "mp3d":
+    /// 4–30 rooms, 50–1500 m²). Deterministic: the same arguments give the same mesh.
+    #[staticmethod]
+    #[pyo3(signature = (seed, preset = "replica"))]
+    fn procedural(py: Python<'_>, seed: u64, preset: &str) -> PyResult<Self> {
+        let preset: avsim::scene::Preset = preset.parse().py()?;
+        let scene = py.detach(move || avsim::scene::Scene::procedural(seed, preset)).py()?;
+        Ok(PyScene { inner: Arc::new(scene) })
+    }
+
+    /// The navigation grid graph with nodes every `spacing` metres (default: the preset's spacing
+    /// for procedural scenes, 0.5 otherwise), for an agent of radius 0.2 m and height 1.5 m.
+    #[pyo3(signature = (spacing = None))]
+    fn nav_graph(&self, py: Python<'_>, spacing: Option<f32>) -> PyResult<crate::nav::PyNavGraph> {
+        let spacing = spacing.unwrap_or(match &self.inner.source {
+            avsim::scene::SceneSource::Procedural { preset, .. } => preset.grid_spacing_m(),
+            _ => 0.5,
+        });
+        let scene = self.inner.clone();
+        let config = avsim::nav::NavConfig::with_spacing(spacing);
+        let graph = py.detach(move || avsim::nav::NavGraph::build(&scene, &config)).py()?;
+        Ok(crate::nav::PyNavGraph { inner: Arc::new(graph) })
+    }
+
+    /// Rooms of the floor plan: a list of dicts with `kind`, `min_xz`, `max_xz` (metres, the free
+    /// floor inside the walls), `floor_y` and `ceiling_height` (metres).
+    #[getter]
+    fn rooms<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, pyo3::types::PyDict>>> {
+        use pyo3::types::PyDictMethods;
+        self.inner
+            .rooms
+            .iter()
+            .map(|r| {
+                let d = pyo3::types::PyDict::new(py);
+                d.set_item("kind", r.kind.name())?;
+                d.set_item("min_xz", (r.min_xz[0], r.min_xz[1]))?;
+                d.set_item("max_xz", (r.max_xz[0], r.max_xz[1]))?;
+                d.set_item("floor_y", r.floor_y)?;
+                d.set_item("ceiling_height", r.ceiling_height_m)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// The mesh as arrays: vertices (V, 3) float32 metres, faces (F, 3) int64, and the material
+    /// index of each face (F,) int64 into `material_names`.
+    #[allow(clippy::type_complexity)]
+    fn triangles<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<i64>>)> {
+        let mesh = &self.inner.mesh;
+        let v: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
+        let f: Vec<i64> = mesh.triangles.iter().flatten().map(|&i| i as i64).collect();
+        let m: Vec<i64> = mesh.triangle_materials.iter().map(|&i| i as i64).collect();
+        Ok((
+            PyArray1::from_vec(py, v).reshape([mesh.positions.len(), 3])?,
+            PyArray1::from_vec(py, f).reshape([mesh.triangles.len(), 3])?,
+            PyArray1::from_vec(py, m),
+        ))
+    }
+
+    /// Names of the mesh's materials (`"carpet"`, `"tile"`, …), indexed by `triangles()[2]`.
+    #[getter]
+    fn material_names(&self) -> Vec<String> {
+        self.inner.mesh.materials.iter().map(|m| m.name.clone()).collect()
     }
 
     /// Number of triangles of the scene mesh.

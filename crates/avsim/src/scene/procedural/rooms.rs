@@ -62,3 +62,19 @@ pub(crate) fn assign_kinds(rng: &mut ChaCha8Rng, plan: &FloorPlan) -> Vec<RoomKi
     }
     kinds
 }
+
+impl RoomKind {
+    /// The kind's name as written in configs and reports (`"living_room"`, `"bathroom"`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            RoomKind::LivingRoom => "living_room",
+            RoomKind::Bedroom => "bedroom",
+            RoomKind::Kitchen => "kitchen",
+            RoomKind::Bathroom => "bathroom",
+            RoomKind::Hallway => "hallway",
+            RoomKind::Office => "office",
+            RoomKind::DiningRoom => "dining_room",
+            RoomKind::Empty => "empty",
+        }
+    }
+}

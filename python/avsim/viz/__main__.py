@@ -1,0 +1,39 @@
+"""Entry point of ``python -m avsim.viz``: dispatches to a subcommand module, imported lazily."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from avsim.viz import SUBCOMMANDS
+
+
+def _usage() -> str:
+    names = ", ".join(SUBCOMMANDS)
+    return f"usage: python -m avsim.viz {{{names}}} [options]   (python -m avsim.viz SUBCOMMAND --help)"
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_usage())
+        return 0 if argv else 2
+    name, rest = argv[0], argv[1:]
+    if name not in SUBCOMMANDS:
+        print(f"unknown subcommand '{name}'\n{_usage()}", file=sys.stderr)
+        return 2
+    try:
+        module = importlib.import_module(SUBCOMMANDS[name])
+    except ModuleNotFoundError as err:
+        if err.name != SUBCOMMANDS[name]:
+            raise
+        print(f"subcommand '{name}' is not available in this build", file=sys.stderr)
+        return 2
+    parser = argparse.ArgumentParser(prog=f"python -m avsim.viz {name}", description=module.__doc__)
+    module.add_arguments(parser)
+    return int(module.run(parser.parse_args(rest)) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
