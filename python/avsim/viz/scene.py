@@ -88,8 +88,10 @@ def draw_map(scene: avsim.Scene, graph: avsim.NavGraph | None, path: Path, title
     order = np.argsort(height[furniture], kind="stable")
     fidx = np.flatnonzero(furniture)[order]
     colors = [MATERIAL_COLORS.get(names[m], "#777777") for m in materials[fidx]]
-    for sel, color, z in ((fidx, colors, 2.0), (wall_top, WALL_COLOR, 3.0), (lintel, DOOR_COLOR, 3.5)):
-        ax.add_collection(PolyCollection(polys[sel], facecolors=color, edgecolors=color, linewidths=0.3, zorder=z))
+    layers = ((fidx, colors, 2.0), (wall_top, WALL_COLOR, 3.0), (lintel, DOOR_COLOR, 3.5))
+    for sel, color, z in layers:
+        collection = PolyCollection(polys[sel], facecolors=color, edgecolors=color, linewidths=0.3, zorder=z)
+        ax.add_collection(collection)
 
     num_nodes = 0
     if graph is not None:
