@@ -1,1 +1,22 @@
-//! Sounds, FFT convolution and spectrograms.
+//! Sounds, FFT convolution and spectrograms: the audio observation of the AudioGoal task
+//! (`DESIGN.md` §6).
+//!
+//! - [`spectrogram`]: the SoundSpaces log-magnitude spectrogram, `(65, T, 2)`, matching
+//!   librosa + skimage;
+//! - [`convolve`]: per-step overlap-save convolution of a looping source with the current
+//!   binaural RIR, with cacheable spectra;
+//! - [`sound_bank`]: ~100 procedurally synthesised everyday sounds with a fixed train/val/test
+//!   split, plus user WAV files;
+//! - [`wav`] and [`resample`]: WAV loading and band-limited sample-rate conversion.
+
+pub mod convolve;
+pub mod resample;
+pub mod sound_bank;
+pub mod spectrogram;
+pub mod wav;
+
+pub use convolve::{RirSpectrum, SegmentKey, SourceSpectrum, StepConvolver};
+pub use resample::resample;
+pub use sound_bank::{Sound, SoundBank, SoundInfo, Split};
+pub use spectrogram::{spectrogram, Spectrogram};
+pub use wav::load_wav;

@@ -1,0 +1,302 @@
+//! Per-step binaural convolution with the SoundSpaces definition, by overlap-save.
+//!
+//! The source sound `x` loops forever from time 0 (and is silent before). At step `t` the agent
+//! hears second `t` of `y = x_looped ∗ h` with the *current* binaural RIR `h` (two channels of
+//! length `L`): `y[n]` for `n ∈ [t·sr, (t+1)·sr)`. That needs the source segment
+//! `x[t·sr − L + 1 .. (t+1)·sr)`, which is `sr + L − 1` samples; one circular convolution of size
+//! `N ≥ sr + L − 1` gives it exactly (the first `L − 1` outputs are the wrapped part and are
+//! dropped). For `L ≤ sr` this equals SoundSpaces' "convolve the previous and current second with
+//! the current RIR and keep the last second".
+//!
+//! Spectra are computed once and cached by the caller: the RIR spectrum per (receiver, heading)
+//! ([`RirSpectrum`]), the source segment spectrum per (sound, [`SegmentKey`]) ([`SourceSpectrum`]):
+//! because the source loops, segment `t` only depends on `(t·sr − L + 1) mod len` once it lies in
+//! non-negative time, so a sound has at most `len` distinct steady segments (usually a handful)
+//! plus the first `⌈(L − 1) / sr⌉` warm-up seconds that reach into silence.
+
+use crate::audio::spectrogram::check_sample_rate;
+use crate::{Error, Result};
+use realfft::num_complex::Complex;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use std::sync::Arc;
+
+/// Smallest even `n ≥ min_len` whose prime factors are all in {2, 3, 5, 7} (fast FFT sizes).
+pub fn next_fast_len(min_len: usize) -> usize {
+    let mut n = min_len.max(2);
+    loop {
+        if n % 2 == 0 {
+            let mut m = n;
+            for p in [2, 3, 5, 7] {
+                while m % p == 0 {
+                    m /= p;
+                }
+            }
+            if m == 1 {
+                return n;
+            }
+        }
+        n += 1;
+    }
+}
+
+/// The spectrum of one binaural RIR (left and right ear), zero-padded to the convolver's FFT
+/// size and pre-scaled by `1/N` so the inverse FFT needs no normalisation.
+#[derive(Clone, Debug)]
+pub struct RirSpectrum {
+    fft_len: usize,
+    left: Vec<Complex<f32>>,
+    right: Vec<Complex<f32>>,
+}
+
+impl RirSpectrum {
+    /// FFT size this spectrum was computed for (samples).
+    pub fn fft_len(&self) -> usize {
+        self.fft_len
+    }
+
+    /// Heap memory used, bytes (for cache budgets).
+    pub fn size_bytes(&self) -> usize {
+        (self.left.len() + self.right.len()) * std::mem::size_of::<Complex<f32>>()
+    }
+}
+
+/// Which source segment a step needs: steps in [`SegmentKey::Warmup`] reach into the silence
+/// before time 0 and are distinct per step; [`SegmentKey::Steady`] segments repeat with the loop
+/// and are keyed by their start offset in the sound (samples). Use it (with the sound's id) as a
+/// cache key for [`SourceSpectrum`]s.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SegmentKey {
+    /// Step index `t` of a segment that starts before time 0.
+    Warmup(u64),
+    /// Start offset of the segment in the looped sound, samples in `[0, sound_len)`.
+    Steady(u64),
+}
+
+/// The spectrum of the source segment heard at one step (mono), for the convolver's FFT size.
+#[derive(Clone, Debug)]
+pub struct SourceSpectrum {
+    fft_len: usize,
+    bins: Vec<Complex<f32>>,
+}
+
+impl SourceSpectrum {
+    /// FFT size this spectrum was computed for (samples).
+    pub fn fft_len(&self) -> usize {
+        self.fft_len
+    }
+
+    /// Heap memory used, bytes (for cache budgets).
+    pub fn size_bytes(&self) -> usize {
+        self.bins.len() * std::mem::size_of::<Complex<f32>>()
+    }
+}
+
+/// Overlap-save convolver for one (sample rate, maximum RIR length): plans the FFTs once and
+/// holds the scratch buffers, so rendering a step does not allocate. `Clone` gives an independent
+/// convolver (one per thread or env).
+#[derive(Clone)]
+pub struct StepConvolver {
+    sample_rate_hz: u32,
+    rir_len: usize,
+    fft_len: usize,
+    forward: Arc<dyn RealToComplex<f32>>,
+    inverse: Arc<dyn ComplexToReal<f32>>,
+    time: Vec<f32>,
+    freq: Vec<Complex<f32>>,
+    scratch_fwd: Vec<Complex<f32>>,
+    scratch_inv: Vec<Complex<f32>>,
+}
+
+impl std::fmt::Debug for StepConvolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StepConvolver")
+            .field("sample_rate_hz", &self.sample_rate_hz)
+            .field("rir_len", &self.rir_len)
+            .field("fft_len", &self.fft_len)
+            .finish()
+    }
+}
+
+impl StepConvolver {
+    /// A convolver producing `sample_rate_hz` samples per step (one second) for RIRs of at most
+    /// `rir_len` samples (≥ 1; shorter RIRs are zero-padded). FFT size: the next fast size
+    /// ≥ `sample_rate_hz + rir_len − 1`.
+    pub fn new(sample_rate_hz: u32, rir_len: usize) -> Result<StepConvolver> {
+        check_sample_rate(sample_rate_hz)?;
+        if rir_len == 0 || rir_len > 60 * sample_rate_hz as usize {
+            return Err(Error::invalid("rir_len", rir_len, "an RIR must have between 1 sample and 60 s"));
+        }
+        let fft_len = next_fast_len(sample_rate_hz as usize + rir_len - 1);
+        let mut planner = RealFftPlanner::<f32>::new();
+        let forward = planner.plan_fft_forward(fft_len);
+        let inverse = planner.plan_fft_inverse(fft_len);
+        Ok(StepConvolver {
+            sample_rate_hz,
+            rir_len,
+            fft_len,
+            time: forward.make_input_vec(),
+            freq: forward.make_output_vec(),
+            scratch_fwd: forward.make_scratch_vec(),
+            scratch_inv: inverse.make_scratch_vec(),
+            forward,
+            inverse,
+        })
+    }
+
+    /// Samples per step (one second), i.e. the sample rate in Hz.
+    pub fn step_len(&self) -> usize {
+        self.sample_rate_hz as usize
+    }
+
+    /// Maximum RIR length, samples.
+    pub fn rir_len(&self) -> usize {
+        self.rir_len
+    }
+
+    /// FFT size, samples.
+    pub fn fft_len(&self) -> usize {
+        self.fft_len
+    }
+
+    fn forward_time(&mut self) -> Result<Vec<Complex<f32>>> {
+        self.forward
+            .process_with_scratch(&mut self.time, &mut self.freq, &mut self.scratch_fwd)
+            .map_err(|e| Error::State(format!("convolution FFT failed: {e}")))?;
+        Ok(self.freq.clone())
+    }
+
+    /// The spectrum of a binaural RIR (`left`, `right`: equal lengths, 1 … `rir_len` samples).
+    pub fn rir_spectrum(&mut self, left: &[f32], right: &[f32]) -> Result<RirSpectrum> {
+        if left.len() != right.len() {
+            return Err(Error::invalid("right", right.len(), format!("RIR channels differ (left has {})", left.len())));
+        }
+        if left.is_empty() || left.len() > self.rir_len {
+            return Err(Error::invalid("rir length", left.len(), format!("expected 1 … {} samples", self.rir_len)));
+        }
+        let scale = 1.0 / self.fft_len as f32;
+        let mut channel = |h: &[f32]| -> Result<Vec<Complex<f32>>> {
+            self.time.fill(0.0);
+            for (d, &s) in self.time.iter_mut().zip(h) {
+                *d = s * scale;
+            }
+            self.forward_time()
+        };
+        let left = channel(left)?;
+        let right = channel(right)?;
+        Ok(RirSpectrum { fft_len: self.fft_len, left, right })
+    }
+
+    /// Which segment of a `sound_len`-sample looped sound step `t` needs (the cache key of
+    /// [`StepConvolver::source_spectrum`]). `sound_len` must be ≥ 1.
+    pub fn segment_key(&self, sound_len: usize, t: u64) -> SegmentKey {
+        let start = t as i128 * self.sample_rate_hz as i128 - (self.rir_len as i128 - 1);
+        if start < 0 {
+            SegmentKey::Warmup(t)
+        } else {
+            SegmentKey::Steady((start % sound_len.max(1) as i128) as u64)
+        }
+    }
+
+    /// The spectrum of the looped source segment `x[t·sr − L + 1 .. (t+1)·sr)` needed at step `t`
+    /// (zeros before time 0). `sound` is the mono source at this convolver's sample rate.
+    pub fn source_spectrum(&mut self, sound: &[f32], t: u64) -> Result<SourceSpectrum> {
+        if sound.is_empty() {
+            return Err(Error::invalid("sound", "0 samples", "a source sound needs at least one sample"));
+        }
+        let seg_len = self.sample_rate_hz as usize + self.rir_len - 1;
+        let period = sound.len();
+        let start = t as i128 * self.sample_rate_hz as i128 - (self.rir_len as i128 - 1);
+        self.time.fill(0.0);
+        // Skip the part in negative time, then copy the looped sound in contiguous runs.
+        let skip = (-start).max(0) as usize;
+        let mut m = skip.min(seg_len);
+        let mut pos = ((start + m as i128) % period as i128) as usize;
+        while m < seg_len {
+            let run = (period - pos).min(seg_len - m);
+            self.time[m..m + run].copy_from_slice(&sound[pos..pos + run]);
+            m += run;
+            pos = 0;
+        }
+        let bins = self.forward_time()?;
+        Ok(SourceSpectrum { fft_len: self.fft_len, bins })
+    }
+
+    /// Renders one step: `out_left`, `out_right` (each [`StepConvolver::step_len`] samples) receive
+    /// second `t` of the looped source (whose segment spectrum is `src`) convolved with `rir`.
+    pub fn render(
+        &mut self,
+        src: &SourceSpectrum,
+        rir: &RirSpectrum,
+        out_left: &mut [f32],
+        out_right: &mut [f32],
+    ) -> Result<()> {
+        if src.fft_len != self.fft_len || rir.fft_len != self.fft_len {
+            return Err(Error::invalid(
+                "spectrum fft_len",
+                format!("{} / {}", src.fft_len, rir.fft_len),
+                format!("this convolver uses FFT size {}", self.fft_len),
+            ));
+        }
+        let step = self.step_len();
+        for (name, len) in [("out_left", out_left.len()), ("out_right", out_right.len())] {
+            if len != step {
+                return Err(Error::invalid(name, len, format!("expected {step} samples (one second)")));
+            }
+        }
+        let offset = self.rir_len - 1;
+        for (h, out) in [(&rir.left, out_left), (&rir.right, out_right)] {
+            for ((f, &s), &hk) in self.freq.iter_mut().zip(&src.bins).zip(h) {
+                *f = s * hk;
+            }
+            // The DC and Nyquist bins of a product of real spectra are real up to rounding; the
+            // inverse real FFT insists that their imaginary parts be exactly zero.
+            if let Some(first) = self.freq.first_mut() {
+                first.im = 0.0;
+            }
+            if let Some(last) = self.freq.last_mut() {
+                last.im = 0.0;
+            }
+            self.inverse
+                .process_with_scratch(&mut self.freq, &mut self.time, &mut self.scratch_inv)
+                .map_err(|e| Error::State(format!("inverse convolution FFT failed: {e}")))?;
+            out.copy_from_slice(&self.time[offset..offset + step]);
+        }
+        Ok(())
+    }
+
+    /// Convenience without caching: step `t` of `sound` looped through the RIR (`left`, `right`).
+    pub fn step(
+        &mut self,
+        sound: &[f32],
+        rir_left: &[f32],
+        rir_right: &[f32],
+        t: u64,
+        out_left: &mut [f32],
+        out_right: &mut [f32],
+    ) -> Result<()> {
+        let rir = self.rir_spectrum(rir_left, rir_right)?;
+        let src = self.source_spectrum(sound, t)?;
+        self.render(&src, &rir, out_left, out_right)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_sizes() {
+        assert_eq!(next_fast_len(31_999), 32_000);
+        assert_eq!(next_fast_len(11), 12);
+        assert_eq!(next_fast_len(1), 2);
+        assert_eq!(next_fast_len(97), 98);
+    }
+
+    #[test]
+    fn segment_keys_repeat_with_the_loop() {
+        let conv = StepConvolver::new(8_000, 100).unwrap();
+        assert_eq!(conv.segment_key(16_000, 0), SegmentKey::Warmup(0));
+        assert_eq!(conv.segment_key(16_000, 1), SegmentKey::Steady(7_901));
+        assert_eq!(conv.segment_key(16_000, 3), conv.segment_key(16_000, 1));
+    }
+}

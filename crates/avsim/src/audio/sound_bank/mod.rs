@@ -1,0 +1,323 @@
+//! The sound bank: 102 procedurally synthesised everyday sounds in 22 categories, with a fixed
+//! train/val/test split (73/11/18, stratified across categories), plus user WAV files.
+//!
+//! Built-in sounds are synthesised lazily at 44.1 kHz (deterministically, from a ChaCha8 seed
+//! derived from the sound's name), made loop-seamless and normalised (RMS 0.1, peak ≤ 0.95), then
+//! resampled to whatever rate is requested; every (sound, rate) is cached.
+
+mod alerts;
+mod impacts;
+mod machines;
+mod music;
+mod nature;
+pub mod synth;
+mod voices;
+
+use crate::audio::resample::resample;
+use crate::audio::spectrogram::check_sample_rate;
+use crate::audio::wav::load_wav;
+use crate::{Error, Result};
+use parking_lot::Mutex;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
+/// Which part of the sound split a sound belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Split {
+    /// Heard during training.
+    Train,
+    /// Held out for validation.
+    Val,
+    /// Held out for testing (unheard sounds).
+    Test,
+}
+
+impl Split {
+    /// Lower-case name: `train`, `val`, `test`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Split::Train => "train",
+            Split::Val => "val",
+            Split::Test => "test",
+        }
+    }
+
+    /// Parses `train`, `val` or `test`.
+    pub fn parse(name: &str) -> Result<Split> {
+        match name {
+            "train" => Ok(Split::Train),
+            "val" => Ok(Split::Val),
+            "test" => Ok(Split::Test),
+            other => Err(Error::invalid("split", format!("'{other}'"), "expected 'train', 'val' or 'test'")),
+        }
+    }
+}
+
+/// A synthesiser of one sound family: `(variant, rng) → samples at 44.1 kHz`.
+type SynthFn = fn(usize, &mut ChaCha8Rng) -> Vec<f32>;
+
+/// The built-in categories: (name, number of variants, synthesiser).
+const CATEGORIES: [(&str, usize, SynthFn); 22] = [
+    ("telephone", 5, alerts::telephone),
+    ("alarm", 5, alerts::alarm),
+    ("siren", 5, alerts::siren),
+    ("doorbell", 5, alerts::doorbell),
+    ("beeps", 5, alerts::beeps),
+    ("knocking", 5, impacts::knocking),
+    ("clock", 4, impacts::clock),
+    ("typing", 4, impacts::typing),
+    ("footsteps", 4, impacts::footsteps),
+    ("speech", 5, voices::speech),
+    ("baby_cry", 4, voices::baby_cry),
+    ("dog", 5, voices::dog),
+    ("bird", 5, voices::bird),
+    ("music", 5, music::music),
+    ("piano", 5, music::piano),
+    ("guitar", 5, music::guitar),
+    ("bells", 4, music::bells),
+    ("water", 5, nature::water),
+    ("rain", 4, nature::rain),
+    ("fan", 4, machines::fan),
+    ("engine", 5, machines::engine),
+    ("vacuum", 4, machines::vacuum),
+];
+
+/// Number of built-in sounds in each split: train, val, test.
+pub const SPLIT_SIZES: (usize, usize, usize) = (73, 11, 18);
+
+/// The sound of the `heard` setting (in the train split).
+pub const TELEPHONE: &str = "telephone";
+
+/// Cross-fade at the loop point of built-in sounds, seconds.
+const LOOP_FADE_S: f32 = 0.02;
+
+/// Where a sound's samples come from.
+#[derive(Clone, Debug)]
+enum Source {
+    Builtin { synth: SynthFn, variant: usize, seed: u64 },
+    Samples { sample_rate_hz: u32, samples: Arc<[f32]> },
+}
+
+/// Name, category and split of a sound (cheap: no synthesis).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SoundInfo {
+    /// Unique name, e.g. `telephone`, `siren_2`.
+    pub name: String,
+    /// Category, e.g. `siren`; `user` for added WAV files.
+    pub category: String,
+    /// Split membership.
+    pub split: Split,
+}
+
+/// A sound with its samples at its native rate (44.1 kHz for built-ins, the file's rate for WAVs).
+#[derive(Clone, Debug)]
+pub struct Sound {
+    /// Unique name.
+    pub name: String,
+    /// Category.
+    pub category: String,
+    /// Split membership.
+    pub split: Split,
+    /// Sample rate of `samples`, Hz.
+    pub sample_rate_hz: u32,
+    /// Mono samples in [−1, 1].
+    pub samples: Arc<[f32]>,
+}
+
+struct Entry {
+    info: SoundInfo,
+    source: Source,
+    /// Samples per sample rate (Hz), filled on first request.
+    cache: Mutex<HashMap<u32, Arc<[f32]>>>,
+}
+
+/// A named collection of sounds with a train/val/test split; synthesises and resamples lazily.
+pub struct SoundBank {
+    entries: Vec<Entry>,
+    index: HashMap<String, usize>,
+}
+
+impl std::fmt::Debug for SoundBank {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SoundBank").field("num_sounds", &self.entries.len()).finish()
+    }
+}
+
+/// FNV-1a hash of a name (stable seed source, independent of the catalogue order).
+fn fnv1a(name: &str) -> u64 {
+    name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+fn sound_name(category: &str, variant: usize) -> String {
+    if category == TELEPHONE && variant == 0 {
+        TELEPHONE.to_string()
+    } else {
+        format!("{category}_{variant}")
+    }
+}
+
+/// The fixed split: sounds in round-robin order over categories (variant-major, categories in
+/// catalogue order rotated per variant), `telephone` excluded; the first 18 go to test, the next
+/// 11 to val, the rest (and `telephone`) to train. Each held-out sound thus comes from a
+/// different category where possible.
+fn split_of(category_index: usize, variant: usize) -> Split {
+    let num = CATEGORIES.len();
+    let mut rank = 0usize;
+    let max_variants = CATEGORIES.iter().map(|c| c.1).max().unwrap_or(0);
+    for v in 0..max_variants {
+        for k in 0..num {
+            let c = (k + 7 * v) % num;
+            if v >= CATEGORIES[c].1 || (c == 0 && v == 0) {
+                continue;
+            }
+            if c == category_index && v == variant {
+                return if rank < SPLIT_SIZES.2 {
+                    Split::Test
+                } else if rank < SPLIT_SIZES.2 + SPLIT_SIZES.1 {
+                    Split::Val
+                } else {
+                    Split::Train
+                };
+            }
+            rank += 1;
+        }
+    }
+    Split::Train
+}
+
+impl Default for SoundBank {
+    fn default() -> Self {
+        SoundBank::new()
+    }
+}
+
+impl SoundBank {
+    /// The built-in bank (nothing is synthesised until requested).
+    pub fn new() -> SoundBank {
+        let mut bank = SoundBank { entries: Vec::new(), index: HashMap::new() };
+        for (c, &(category, variants, synth)) in CATEGORIES.iter().enumerate() {
+            for variant in 0..variants {
+                let name = sound_name(category, variant);
+                let info = SoundInfo { name: name.clone(), category: category.to_string(), split: split_of(c, variant) };
+                let seed = fnv1a(&name);
+                bank.push(info, Source::Builtin { synth, variant, seed });
+            }
+        }
+        bank
+    }
+
+    /// A process-wide shared built-in bank (its caches are shared too).
+    pub fn builtin() -> &'static SoundBank {
+        static BANK: OnceLock<SoundBank> = OnceLock::new();
+        BANK.get_or_init(SoundBank::new)
+    }
+
+    fn push(&mut self, info: SoundInfo, source: Source) {
+        self.index.insert(info.name.clone(), self.entries.len());
+        self.entries.push(Entry { info, source, cache: Mutex::new(HashMap::new()) });
+    }
+
+    fn entry(&self, name: &str) -> Result<&Entry> {
+        self.index
+            .get(name)
+            .and_then(|&i| self.entries.get(i))
+            .ok_or_else(|| Error::invalid("sound", format!("'{name}'"), "no sound of that name (see sound_names())"))
+    }
+
+    /// Number of sounds.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// True when the bank holds no sound.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// All sound names, in catalogue order.
+    pub fn names(&self) -> Vec<&str> {
+        self.entries.iter().map(|e| e.info.name.as_str()).collect()
+    }
+
+    /// Names of the sounds in `split`, in catalogue order.
+    pub fn split(&self, split: Split) -> Vec<&str> {
+        self.entries.iter().filter(|e| e.info.split == split).map(|e| e.info.name.as_str()).collect()
+    }
+
+    /// Name, category and split of `name`.
+    pub fn info(&self, name: &str) -> Result<SoundInfo> {
+        Ok(self.entry(name)?.info.clone())
+    }
+
+    /// The sound `name` at its native rate (synthesised on first use).
+    pub fn get(&self, name: &str) -> Result<Sound> {
+        let entry = self.entry(name)?;
+        let rate = match &entry.source {
+            Source::Builtin { .. } => synth::SYNTH_RATE_HZ,
+            Source::Samples { sample_rate_hz, .. } => *sample_rate_hz,
+        };
+        let samples = self.samples(name, rate)?;
+        let info = entry.info.clone();
+        Ok(Sound { name: info.name, category: info.category, split: info.split, sample_rate_hz: rate, samples })
+    }
+
+    /// Mono samples of `name` at `sample_rate_hz` (8 kHz – 192 kHz), synthesised and resampled on
+    /// first use and cached.
+    pub fn samples(&self, name: &str, sample_rate_hz: u32) -> Result<Arc<[f32]>> {
+        check_sample_rate(sample_rate_hz)?;
+        let entry = self.entry(name)?;
+        let mut cache = entry.cache.lock();
+        if let Some(s) = cache.get(&sample_rate_hz) {
+            return Ok(s.clone());
+        }
+        let (native_rate, native): (u32, Arc<[f32]>) = match &entry.source {
+            Source::Samples { sample_rate_hz, samples } => (*sample_rate_hz, samples.clone()),
+            Source::Builtin { synth, variant, seed } => {
+                let rate = synth::SYNTH_RATE_HZ;
+                let native = match cache.get(&rate) {
+                    Some(s) => s.clone(),
+                    None => {
+                        let mut rng = ChaCha8Rng::seed_from_u64(*seed);
+                        let raw = synth(*variant, &mut rng);
+                        let looped = synth::loop_crossfade(raw, synth::samples(LOOP_FADE_S));
+                        let s: Arc<[f32]> = synth::normalise(looped).into();
+                        cache.insert(rate, s.clone());
+                        s
+                    }
+                };
+                (rate, native)
+            }
+        };
+        let out: Arc<[f32]> =
+            if native_rate == sample_rate_hz { native } else { resample(&native, native_rate, sample_rate_hz).into() };
+        cache.insert(sample_rate_hz, out.clone());
+        Ok(out)
+    }
+
+    /// Adds the WAV file at `path` (any rate, mixed to mono) as sound `name` in `split`, category
+    /// `user`. Errors if the name is taken or the file cannot be loaded.
+    pub fn add_wav(&mut self, name: &str, path: impl AsRef<Path>, split: Split) -> Result<()> {
+        if self.index.contains_key(name) || name.is_empty() {
+            return Err(Error::invalid("name", format!("'{name}'"), "a sound of that name exists (or it is empty)"));
+        }
+        let (samples, rate) = load_wav(path)?;
+        self.add_samples(name, samples, rate, split)
+    }
+
+    /// Adds mono `samples` at `sample_rate_hz` as sound `name` in `split`, category `user`.
+    pub fn add_samples(&mut self, name: &str, samples: Vec<f32>, sample_rate_hz: u32, split: Split) -> Result<()> {
+        if self.index.contains_key(name) || name.is_empty() {
+            return Err(Error::invalid("name", format!("'{name}'"), "a sound of that name exists (or it is empty)"));
+        }
+        if samples.is_empty() {
+            return Err(Error::invalid("samples", 0, "a sound needs at least one sample"));
+        }
+        check_sample_rate(sample_rate_hz)?;
+        let info = SoundInfo { name: name.to_string(), category: "user".into(), split };
+        self.push(info, Source::Samples { sample_rate_hz, samples: samples.into() });
+        Ok(())
+    }
+}

@@ -1,0 +1,53 @@
+//! WAV loading (via `hound`): PCM 8/16/24/32-bit integer and 32-bit float, any number of
+//! channels (mixed down to mono by averaging), any sample rate.
+
+use crate::{Error, Result};
+use std::path::Path;
+
+/// Loads a WAV file as mono samples in [−1, 1] and its sample rate in Hz.
+///
+/// Errors: [`Error::Io`] when the file cannot be opened, [`Error::Format`] (naming the file) when
+/// it is empty, truncated, not a WAV file or holds an unsupported sample format or non-finite
+/// values, [`Error::InvalidArgument`] when it holds no samples.
+pub fn load_wav(path: impl AsRef<Path>) -> Result<(Vec<f32>, u32)> {
+    let path = path.as_ref();
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let bad = |message: String| Error::format("WAV", path, message);
+    let reader = hound::WavReader::new(std::io::BufReader::new(file)).map_err(|e| bad(e.to_string()))?;
+    let spec = reader.spec();
+    let channels = spec.channels as usize;
+    if channels == 0 {
+        return Err(bad("the header declares 0 channels".into()));
+    }
+    if spec.sample_rate == 0 {
+        return Err(bad("the header declares a sample rate of 0 Hz".into()));
+    }
+    let truncated = |e: hound::Error| bad(format!("cannot read the samples (truncated file?): {e}"));
+    let interleaved: Vec<f32> = match (spec.sample_format, spec.bits_per_sample) {
+        (hound::SampleFormat::Float, 32) => {
+            reader.into_samples::<f32>().collect::<std::result::Result<_, _>>().map_err(truncated)?
+        }
+        (hound::SampleFormat::Int, bits @ (8 | 16 | 24 | 32)) => {
+            let scale = 1.0 / (1u64 << (bits - 1)) as f64;
+            reader
+                .into_samples::<i32>()
+                .map(|s| s.map(|v| (v as f64 * scale) as f32))
+                .collect::<std::result::Result<_, _>>()
+                .map_err(truncated)?
+        }
+        (format, bits) => return Err(bad(format!("unsupported sample format {format:?} with {bits} bits"))),
+    };
+    if let Some(i) = interleaved.iter().position(|v| !v.is_finite()) {
+        return Err(bad(format!("sample {i} is not finite ({})", interleaved[i])));
+    }
+    let mono: Vec<f32> = if channels == 1 {
+        interleaved
+    } else {
+        let scale = 1.0 / channels as f32;
+        interleaved.chunks_exact(channels).map(|frame| frame.iter().sum::<f32>() * scale).collect()
+    };
+    if mono.is_empty() {
+        return Err(Error::invalid("wav file", path.display(), "the file holds no samples"));
+    }
+    Ok((mono, spec.sample_rate))
+}
