@@ -1,0 +1,258 @@
+//! The acoustic field of one source: per receiver, the exact direct path, the early energy by time
+//! bin × azimuth sector × band, and the late energy by coarse time bin × band.
+//!
+//! Memory per receiver (f32): `early_bins · sectors · 7 · 4` + `late_bins · 7 · 4` + 32 bytes —
+//! with [`AcousticConfig::accurate`] (50 × 8 early, 195 late bins) 16.7 KB, with
+//! [`AcousticConfig::fast`] (50 × 8, 95 late bins) 13.9 KB; an mp3d-size field of 1 500 receivers
+//! stays under 26 MB. See [`AcousticField::bytes_per_receiver`].
+
+use super::binaural::{synthesize, BinauralRir};
+use super::config::{AcousticConfig, AIR_ABSORPTION_PER_M, SPEED_OF_SOUND_M_S};
+use super::direct::DirectPath;
+use super::tracer;
+use crate::error::{Error, Result};
+use crate::geometry::NUM_BANDS;
+use crate::math::Vec3;
+use crate::scene::Scene;
+use rayon::prelude::*;
+
+/// Points may sit this far outside the mesh bounds (on a wall), in metres.
+const BOUNDS_TOLERANCE_M: f32 = 1e-3;
+
+/// Energy fields of one source at a set of receivers (see the module docs for the layout).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AcousticField {
+    pub(crate) config: AcousticConfig,
+    pub(crate) source: Vec3,
+    pub(crate) receivers: Vec<Vec3>,
+    pub(crate) direct: Vec<DirectPath>,
+    /// `[receiver][early_bin][sector][band]`, squared amplitude per bin, air absorption applied.
+    pub(crate) early: Vec<f32>,
+    /// `[receiver][late_bin][band]`.
+    pub(crate) late: Vec<f32>,
+    /// RIR length per receiver in seconds.
+    pub(crate) length_s: Vec<f32>,
+    /// Reflections followed by the tracer.
+    pub(crate) reflections: u64,
+}
+
+fn check_point(name: &'static str, index: Option<usize>, p: Vec3, scene: &Scene) -> Result<()> {
+    let label = match index {
+        Some(i) => format!("#{i} ({}, {}, {})", p.x, p.y, p.z),
+        None => format!("({}, {}, {})", p.x, p.y, p.z),
+    };
+    if !p.is_finite() {
+        return Err(Error::invalid(name, label, "coordinates must be finite metres"));
+    }
+    let b = scene.bounds;
+    let t = Vec3::splat(BOUNDS_TOLERANCE_M);
+    if !(p.cmpge(b.min - t).all() && p.cmple(b.max + t).all()) {
+        return Err(Error::invalid(
+            name,
+            label,
+            format!("lies outside the scene bounds {:?} … {:?}", b.min.to_array(), b.max.to_array()),
+        ));
+    }
+    Ok(())
+}
+
+/// Rejects a source that sits on a surface (most probe rays hit within 1 cm) or inside a small
+/// closed solid (every probe ray hits the back of a triangle within 2 m).
+fn check_source_free(scene: &Scene, source: Vec3) -> Result<()> {
+    let probes = 64;
+    let (mut near, mut inside) = (0, 0);
+    for i in 0..probes {
+        let y = 1.0 - (2 * i + 1) as f32 / probes as f32;
+        let r = (1.0 - y * y).max(0.0).sqrt();
+        let phi = 2.399_963_1 * i as f32;
+        let dir = Vec3::new(r * phi.cos(), y, r * phi.sin());
+        if let Some(hit) = scene.rays.cast(source, dir, 1.0e4) {
+            if hit.distance < 0.01 {
+                near += 1;
+            }
+            let face = scene.mesh.triangles.get(hit.triangle as usize).map(|_| scene.mesh.triangle_normal(hit.triangle as usize));
+            if hit.distance < 2.0 && face.is_some_and(|n| n.dot(dir) > 0.0) {
+                inside += 1;
+            }
+        }
+    }
+    let label = || format!("({}, {}, {})", source.x, source.y, source.z);
+    if 2 * near >= probes {
+        return Err(Error::invalid("source", label(), "lies on a surface (rays hit geometry within 1 cm)"));
+    }
+    if inside == probes {
+        return Err(Error::invalid("source", label(), "lies inside geometry (every ray hits a back face)"));
+    }
+    Ok(())
+}
+
+impl AcousticField {
+    /// Traces the field of `source` at every receiver in one pass (see [`super::tracer`]).
+    ///
+    /// Errors: invalid config; empty receiver list; a NaN point or one outside the scene bounds; a
+    /// source on a surface or inside geometry. Each names the value.
+    /// Cost: about `num_rays × reflections per ray` ray casts plus the receiver walk; a 150 m²
+    /// scene with 600 receivers takes ≈ 0.1 s with [`AcousticConfig::fast`] on 2 cores
+    /// (docs/BENCHMARKS.md "Acoustics").
+    pub fn trace(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticConfig) -> Result<AcousticField> {
+        config.validate()?;
+        check_point("source", None, source, scene)?;
+        if receivers.is_empty() {
+            return Err(Error::invalid("receivers", "[]", "need at least one receiver position"));
+        }
+        for (i, &p) in receivers.iter().enumerate() {
+            check_point("receiver", Some(i), p, scene)?;
+        }
+        check_source_free(scene, source)?;
+        let direct: Vec<DirectPath> = receivers.par_iter().map(|&r| DirectPath::compute(scene, source, r)).collect();
+        let traced = tracer::trace(scene, source, receivers, config);
+        let mut field = AcousticField {
+            config: config.clone(),
+            source,
+            receivers: receivers.to_vec(),
+            direct,
+            early: traced.early,
+            late: traced.late,
+            length_s: Vec::new(),
+            reflections: traced.reflections,
+        };
+        field.apply_air_absorption();
+        field.length_s = (0..receivers.len()).map(|i| field.decay_length_s(i)).collect();
+        Ok(field)
+    }
+
+    /// Multiplies each bin by `exp(−m_band · c · t_bin_centre)` (air absorption depends only on path length).
+    fn apply_air_absorption(&mut self) {
+        if !self.config.air_absorption {
+            return;
+        }
+        let (ne, nl, s) = (self.config.num_early_bins(), self.config.num_late_bins(), self.config.azimuth_sectors as usize);
+        let eb = self.config.early_bin_ms / 1000.0;
+        let lb = self.config.late_bin_ms / 1000.0;
+        let early_s = self.config.early_s();
+        let factor = |t: f32| AIR_ABSORPTION_PER_M.map(|m| (-m * SPEED_OF_SOUND_M_S * t).exp());
+        let early_f: Vec<[f32; NUM_BANDS]> = (0..ne).map(|j| factor((j as f32 + 0.5) * eb)).collect();
+        let late_f: Vec<[f32; NUM_BANDS]> = (0..nl).map(|j| factor(early_s + (j as f32 + 0.5) * lb)).collect();
+        for (i, chunk) in self.early.chunks_exact_mut(NUM_BANDS).enumerate() {
+            let f = &early_f[(i / s) % ne];
+            chunk.iter_mut().zip(f).for_each(|(e, f)| *e *= f);
+        }
+        for (i, chunk) in self.late.chunks_exact_mut(NUM_BANDS).enumerate() {
+            let f = &late_f[i % nl];
+            chunk.iter_mut().zip(f).for_each(|(e, f)| *e *= f);
+        }
+    }
+
+    /// Time at which the broadband energy decay curve (backward integral) of receiver `i` has
+    /// fallen by 60 dB, rounded up to a late bin, at most `max_duration_s`.
+    fn decay_length_s(&self, i: usize) -> f32 {
+        let direct = self.direct[i].gain().powi(2) * NUM_BANDS as f32;
+        let early: f32 = self.early(i).iter().sum();
+        let late = self.late(i);
+        let per_bin: Vec<f32> = late.chunks_exact(NUM_BANDS).map(|c| c.iter().sum()).collect();
+        let total = direct + early + per_bin.iter().sum::<f32>();
+        let mut remaining = total;
+        let lb = self.config.late_bin_ms / 1000.0;
+        for (j, e) in per_bin.iter().enumerate() {
+            remaining -= e;
+            if remaining <= total * 1e-6 {
+                return (self.config.early_s() + (j + 1) as f32 * lb).min(self.config.max_duration_s);
+            }
+        }
+        self.config.max_duration_s
+    }
+
+    /// The configuration the field was traced with.
+    pub fn config(&self) -> &AcousticConfig {
+        &self.config
+    }
+
+    /// Source position in metres.
+    pub fn source(&self) -> Vec3 {
+        self.source
+    }
+
+    /// Receiver positions in metres.
+    pub fn receivers(&self) -> &[Vec3] {
+        &self.receivers
+    }
+
+    /// Number of receivers.
+    pub fn num_receivers(&self) -> usize {
+        self.receivers.len()
+    }
+
+    /// Reflections the tracer followed in total.
+    pub fn reflections(&self) -> u64 {
+        self.reflections
+    }
+
+    /// Direct path of receiver `i` (panics if `i` is out of range: callers check `num_receivers`).
+    pub fn direct(&self, i: usize) -> &DirectPath {
+        &self.direct[i]
+    }
+
+    /// Early energies of receiver `i`: `[early_bin][sector][band]`, squared amplitude per bin.
+    pub fn early(&self, i: usize) -> &[f32] {
+        let n = self.config.num_early_bins() * self.config.azimuth_sectors as usize * NUM_BANDS;
+        &self.early[i * n..(i + 1) * n]
+    }
+
+    /// Late energies of receiver `i`: `[late_bin][band]`, squared amplitude per bin.
+    pub fn late(&self, i: usize) -> &[f32] {
+        let n = self.config.num_late_bins() * NUM_BANDS;
+        &self.late[i * n..(i + 1) * n]
+    }
+
+    /// Air-absorption amplitude gain of the direct path of receiver `i`, per band.
+    pub fn direct_air_gains(&self, i: usize) -> [f32; NUM_BANDS] {
+        if !self.config.air_absorption {
+            return [1.0; NUM_BANDS];
+        }
+        let d = self.direct[i].distance_m;
+        AIR_ABSORPTION_PER_M.map(|m| (-0.5 * m * d).exp())
+    }
+
+    /// Length of receiver `i`'s impulse response in seconds.
+    pub fn rir_length_s(&self, i: usize) -> f32 {
+        self.length_s[i]
+    }
+
+    /// Reflected (early + late) energy of receiver `i` per band, squared amplitude.
+    pub fn reflected_energy(&self, i: usize) -> [f32; NUM_BANDS] {
+        let mut e = [0.0; NUM_BANDS];
+        for c in self.early(i).chunks_exact(NUM_BANDS).chain(self.late(i).chunks_exact(NUM_BANDS)) {
+            e.iter_mut().zip(c).for_each(|(a, b)| *a += b);
+        }
+        e
+    }
+
+    /// Direct-to-reverberant ratio of receiver `i` in band `band`, in dB (−∞ when occluded).
+    pub fn direct_to_reverberant_db(&self, i: usize, band: usize) -> f32 {
+        let b = band.min(NUM_BANDS - 1);
+        let d = (self.direct[i].gain() * self.direct_air_gains(i)[b]).powi(2);
+        10.0 * (d / self.reflected_energy(i)[b].max(1e-30)).log10()
+    }
+
+    /// Bytes of per-receiver state with this config (energies, direct path, length, position).
+    pub fn bytes_per_receiver(config: &AcousticConfig) -> usize {
+        let early = config.num_early_bins() * config.azimuth_sectors as usize * NUM_BANDS;
+        let late = config.num_late_bins() * NUM_BANDS;
+        (early + late) * 4 + std::mem::size_of::<DirectPath>() + 4 + std::mem::size_of::<Vec3>()
+    }
+
+    /// Heap bytes held by the field.
+    pub fn bytes(&self) -> usize {
+        (self.early.len() + self.late.len() + self.length_s.len()) * 4
+            + self.direct.len() * std::mem::size_of::<DirectPath>()
+            + self.receivers.len() * std::mem::size_of::<Vec3>()
+            + std::mem::size_of::<Self>()
+    }
+
+    /// Binaural RIR of receiver `receiver` for a listener facing `yaw_deg` (0 = −z, 90 = −x) at
+    /// `sample_rate_hz` (8 kHz … 192 kHz). Deterministic in (seed, receiver, yaw, sample rate).
+    /// Cost ≈ 0.1–0.3 ms at 16 kHz single-threaded (docs/BENCHMARKS.md "Acoustics").
+    pub fn binaural_rir(&self, receiver: usize, yaw_deg: f32, sample_rate_hz: u32) -> Result<BinauralRir> {
+        synthesize(self, receiver, yaw_deg, sample_rate_hz)
+    }
+}
