@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::geometry::NUM_BANDS;
 use crate::math::Vec3;
 use crate::scene::Scene;
+use parry3d::query::{PointQuery, RayCast};
 use rayon::prelude::*;
 
 /// Points may sit this far outside the mesh bounds (on a wall), in metres.
@@ -56,32 +57,38 @@ fn check_point(name: &'static str, index: Option<usize>, p: Vec3, scene: &Scene)
     Ok(())
 }
 
-/// Rejects a source that sits on a surface (most probe rays hit within 1 cm) or inside a small
-/// closed solid (every probe ray hits the back of a triangle within 2 m).
+/// Rejects a source that sits on a surface (closer than 1 cm to a triangle) or inside a closed
+/// solid (most probe rays hit the back of a triangle, by the mesh's winding: walls, furniture and
+/// shoebox faces all face the free space; "most" rather than "all" because solids that touch share
+/// coplanar faces, where either triangle may be reported). A mesh whose faces all point away from
+/// the free space is rejected too: fix its winding.
 fn check_source_free(scene: &Scene, source: Vec3) -> Result<()> {
+    let label = || format!("({}, {}, {})", source.x, source.y, source.z);
+    if scene.rays.trimesh().distance_to_local_point(source, false) < 0.01 {
+        return Err(Error::invalid("source", label(), "lies on a surface (geometry within 1 cm)"));
+    }
     let probes = 64;
-    let (mut near, mut inside) = (0, 0);
+    let mut inside = 0;
     for i in 0..probes {
         let y = 1.0 - (2 * i + 1) as f32 / probes as f32;
         let r = (1.0 - y * y).max(0.0).sqrt();
         let phi = 2.399_963_1 * i as f32;
         let dir = Vec3::new(r * phi.cos(), y, r * phi.sin());
-        if let Some(hit) = scene.rays.cast(source, dir, 1.0e4) {
-            if hit.distance < 0.01 {
-                near += 1;
-            }
-            let face = scene.mesh.triangles.get(hit.triangle as usize).map(|_| scene.mesh.triangle_normal(hit.triangle as usize));
-            if hit.distance < 2.0 && face.is_some_and(|n| n.dot(dir) > 0.0) {
+        // Through parry directly: its sub-shape id is the triangle index whatever `RayMesh` does.
+        let ray = parry3d::query::Ray::new(source, dir);
+        if let Some(hit) = scene.rays.trimesh().cast_local_ray_and_get_normal(&ray, 1.0e5, false) {
+            let t = hit.subshape as usize;
+            if t < scene.mesh.triangles.len() && scene.mesh.triangle_normal(t).dot(dir) > 0.0 {
                 inside += 1;
             }
         }
     }
-    let label = || format!("({}, {}, {})", source.x, source.y, source.z);
-    if 2 * near >= probes {
-        return Err(Error::invalid("source", label(), "lies on a surface (rays hit geometry within 1 cm)"));
-    }
-    if inside == probes {
-        return Err(Error::invalid("source", label(), "lies inside geometry (every ray hits a back face)"));
+    if 2 * inside > probes {
+        return Err(Error::invalid(
+            "source",
+            label(),
+            format!("lies inside geometry ({inside} of {probes} probe rays hit the back of a surface)"),
+        ));
     }
     Ok(())
 }
@@ -146,20 +153,22 @@ impl AcousticField {
     /// Time at which the broadband energy decay curve (backward integral) of receiver `i` has
     /// fallen by 60 dB, rounded up to a late bin, at most `max_duration_s`.
     fn decay_length_s(&self, i: usize) -> f32 {
-        let direct = self.direct[i].gain().powi(2) * NUM_BANDS as f32;
-        let early: f32 = self.early(i).iter().sum();
-        let late = self.late(i);
-        let per_bin: Vec<f32> = late.chunks_exact(NUM_BANDS).map(|c| c.iter().sum()).collect();
-        let total = direct + early + per_bin.iter().sum::<f32>();
-        let mut remaining = total;
-        let lb = self.config.late_bin_ms / 1000.0;
-        for (j, e) in per_bin.iter().enumerate() {
-            remaining -= e;
-            if remaining <= total * 1e-6 {
-                return (self.config.early_s() + (j + 1) as f32 * lb).min(self.config.max_duration_s);
-            }
+        let direct = self.direct[i].gain() as f64 * self.direct[i].gain() as f64 * NUM_BANDS as f64;
+        let early: f64 = self.early(i).iter().map(|&e| e as f64).sum();
+        let per_bin: Vec<f64> = self.late(i).chunks_exact(NUM_BANDS).map(|c| c.iter().map(|&e| e as f64).sum()).collect();
+        // Suffix sums: energy still to come after each late bin.
+        let mut after = vec![0.0f64; per_bin.len()];
+        let mut acc = 0.0;
+        for j in (0..per_bin.len()).rev() {
+            after[j] = acc;
+            acc += per_bin[j];
         }
-        self.config.max_duration_s
+        let total = direct + early + acc;
+        let lb = self.config.late_bin_ms / 1000.0;
+        match after.iter().position(|&a| a <= total * 1e-6) {
+            Some(j) => (self.config.early_s() + (j + 1) as f32 * lb).min(self.config.max_duration_s),
+            None => self.config.max_duration_s,
+        }
     }
 
     /// The configuration the field was traced with.
