@@ -1,0 +1,360 @@
+"""Typed training configuration: dataclasses, presets, config files and dotted overrides.
+
+A :class:`Config` has four sections (``env``, ``model``, ``ppo``, ``train``). It is built from a
+preset, then a TOML/JSON file, then ``--set section.key=value`` overrides, in that order. Every key and
+type is checked before any work starts: an unknown key or a wrong type raises :class:`ConfigError`
+naming the key and the expected type.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import tomllib
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+
+class ConfigError(ValueError):
+    """A configuration key, type or value is invalid; the message names the key."""
+
+
+@dataclass
+class EnvConfig:
+    """The vector environment (DESIGN.md §4, §7)."""
+
+    id: str = "avsim/AudioGoal-v0"
+    """Gymnasium id passed to ``gymnasium.make_vec`` (``module:Id-v0`` imports ``module`` first)."""
+    num_envs: int = 4
+    """Environments stepped in parallel per process (per rank when distributed)."""
+    preset: str = "replica"
+    """Scene preset: ``replica`` (0.5 m grid) or ``mp3d`` (1.0 m grid)."""
+    split: str = "train"
+    """Episode split used for training: ``train``, ``val`` or ``test``."""
+    sounds: str = "heard"
+    """Sound setting: ``heard`` (one telephone sound) or ``multiple`` (unheard test sounds)."""
+    sensors: tuple[str, ...] = ("depth", "spectrogram")
+    """Observation keys requested from the env: any of ``depth``, ``rgb``, ``spectrogram``, ``pointgoal``."""
+    sample_rate: int = 16000
+    """Audio sample rate in Hz: 16000 (spectrogram T=26) or 44100 (T=69)."""
+    width: int = 128
+    """Image width in pixels."""
+    height: int = 128
+    """Image height in pixels."""
+    oracle_actions: bool = False
+    """Ask the env for ``info["oracle_action"]`` (needed by the oracle agent)."""
+    autoreset_mode: str = "same_step"
+    """Autoreset mode requested from the env. Training requires ``same_step`` (see rollout.py)."""
+
+
+@dataclass
+class ModelConfig:
+    """The policy network (DESIGN.md §8)."""
+
+    variant: str = "dmtf"
+    """Policy variant by name (see ``dmtf.models.VARIANTS``)."""
+    hidden_size: int = 512
+    """GRU hidden size."""
+    feature_size: int = 512
+    """Output size of each AV-Nav CNN encoder (and of the mean/product projections)."""
+    d_model: int = 256
+    """Transformer width (DMTF and self-attention fusion)."""
+    num_heads: int = 2
+    """Attention heads."""
+    ff_dim: int = 384
+    """Transformer feed-forward width."""
+    num_encoder_layers: int = 2
+    """Encoder layers per modality (DMTF ENSA) or in the self-attention fusion."""
+    num_decoder_layers: int = 2
+    """Multi-target decoder layers (DMTF MTI)."""
+    num_queries: int = 4
+    """Learned target queries T (DMTF); the ``dmtf-wo-mti`` variant forces 1."""
+    patch_size: int = 16
+    """Square patch side in pixels / spectrogram bins (DMTF patch embedding)."""
+    dropout: float = 0.0
+    """Dropout inside transformer layers."""
+
+
+@dataclass
+class PPOConfig:
+    """Recurrent PPO; defaults are SoundSpaces AV-Nav's."""
+
+    num_steps: int = 150
+    """Environment steps per rollout (per env)."""
+    epochs: int = 4
+    """PPO epochs over each rollout."""
+    num_minibatches: int = 1
+    """Minibatches per epoch, split by environment so GRU sequences stay intact."""
+    clip_coef: float = 0.1
+    """Surrogate clipping range ε."""
+    clip_value_loss: bool = True
+    """Clip the value update to ±ε around the old value."""
+    value_coef: float = 0.5
+    """Value-loss coefficient."""
+    entropy_coef: float = 0.2
+    """Entropy-bonus coefficient (SoundSpaces' value)."""
+    lr: float = 2.5e-4
+    """Adam learning rate at the start."""
+    adam_eps: float = 1e-5
+    """Adam epsilon."""
+    max_grad_norm: float = 0.5
+    """Global gradient-norm clip."""
+    gamma: float = 0.99
+    """Discount factor γ."""
+    gae_lambda: float = 0.95
+    """GAE λ."""
+    linear_lr_decay: bool = True
+    """Decay the learning rate linearly to 0 over training."""
+    linear_clip_decay: bool = True
+    """Decay the clip range linearly to 0 over training."""
+    normalize_advantages: bool = False
+    """Normalise advantages per minibatch (SoundSpaces AV-Nav: off)."""
+    amp: str = "bf16"
+    """Mixed precision on CUDA: ``off``, ``bf16`` or ``fp16`` (with GradScaler). Ignored on CPU."""
+
+
+@dataclass
+class TrainConfig:
+    """The training run."""
+
+    total_steps: int = 1_000_000
+    """Environment steps (frames) over all envs and ranks."""
+    seed: int = 0
+    """Seed for torch/numpy/python RNGs and the env (offset by rank)."""
+    device: str = "auto"
+    """``auto`` (CUDA when available), ``cpu`` or ``cuda``."""
+    out: str = "runs/dmtf"
+    """Output directory: checkpoints, TensorBoard events, reports."""
+    checkpoint_interval: int = 50
+    """Updates between checkpoints (a final one is always written)."""
+    log_interval: int = 1
+    """Updates between TensorBoard writes."""
+    eval_episodes: int = 10
+    """Episodes per setting in the short evaluation at the end (0 disables it)."""
+    eval_splits: tuple[str, ...] = ("val",)
+    """Splits for the final evaluation."""
+    torch_threads: int = 0
+    """``torch.set_num_threads`` value (0 leaves torch's default)."""
+    progress: bool = True
+    """Show a tqdm progress bar."""
+
+
+@dataclass
+class Config:
+    """A full training configuration."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    """The vector environment."""
+    model: ModelConfig = field(default_factory=ModelConfig)
+    """The policy network."""
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    """PPO hyper-parameters."""
+    train: TrainConfig = field(default_factory=TrainConfig)
+    """The run itself."""
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Plain nested dict (tuples become lists), safe for JSON and ``torch.load(weights_only=True)``."""
+        out: dict[str, dict[str, Any]] = {}
+        for section in dataclasses.fields(self):
+            values = dataclasses.asdict(getattr(self, section.name))
+            out[section.name] = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
+        return out
+
+
+def _small_dmtf(cfg: Config) -> None:
+    m = cfg.model
+    m.hidden_size, m.feature_size, m.d_model, m.num_heads, m.ff_dim = 128, 128, 64, 2, 128
+    m.num_encoder_layers, m.num_decoder_layers = 1, 1
+
+
+def _preset_cpu_default() -> Config:
+    cfg = Config()
+    cfg.env.num_envs, cfg.env.width, cfg.env.height = 8, 64, 64
+    _small_dmtf(cfg)
+    cfg.ppo.num_steps, cfg.ppo.lr, cfg.ppo.entropy_coef = 64, 2.5e-4, 0.05
+    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 500_000, "runs/cpu-default", 2
+    return cfg
+
+
+def _preset_paper(preset: str) -> Config:
+    cfg = Config()
+    cfg.env.preset, cfg.env.num_envs = preset, 10
+    cfg.ppo.lr = 1e-4 if preset == "replica" else 5e-5
+    cfg.train.total_steps = 30_000_000 if preset == "replica" else 60_000_000
+    cfg.train.out, cfg.train.checkpoint_interval = f"runs/paper-{preset}", 200
+    cfg.train.eval_episodes, cfg.train.eval_splits = 100, ("val", "test")
+    return cfg
+
+
+PRESETS: dict[str, typing.Callable[[], Config]] = {
+    "cpu-default": _preset_cpu_default,
+    "paper-replica": lambda: _preset_paper("replica"),
+    "paper-mp3d": lambda: _preset_paper("mp3d"),
+}
+"""Named starting points: a small CPU run and the paper's Replica / Matterport3D settings."""
+
+
+def preset(name: str) -> Config:
+    """A fresh :class:`Config` for preset ``name``; unknown names raise :class:`ConfigError`."""
+    if name not in PRESETS:
+        raise ConfigError(f"unknown preset {name!r}; valid presets: {', '.join(PRESETS)}")
+    return PRESETS[name]()
+
+
+# ----------------------------------------------------------------------------- typed assignment
+
+
+def _type_name(tp: Any) -> str:
+    if typing.get_origin(tp) is tuple:
+        return f"list of {typing.get_args(tp)[0].__name__}"
+    return getattr(tp, "__name__", str(tp))
+
+
+def _coerce(key: str, value: Any, tp: Any) -> Any:
+    """``value`` as type ``tp`` (file values: exact types, int accepted for float), else ConfigError."""
+    bad = ConfigError(f"config key {key!r} expects {_type_name(tp)}, got {value!r} ({type(value).__name__})")
+    if typing.get_origin(tp) is tuple:
+        (item,) = typing.get_args(tp)[:1]
+        if not isinstance(value, list | tuple) or not all(isinstance(v, item) for v in value):
+            raise bad
+        return tuple(value)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise bad
+        return float(value)
+    if tp is int and isinstance(value, bool):
+        raise bad
+    if not isinstance(value, tp):
+        raise bad
+    return value
+
+
+def _parse_text(key: str, text: str, tp: Any) -> Any:
+    """A command-line string parsed as type ``tp`` (``a,b`` for lists, true/false for bools)."""
+    try:
+        if typing.get_origin(tp) is tuple:
+            return tuple(s.strip() for s in text.split(",") if s.strip())
+        if tp is bool:
+            low = text.strip().lower()
+            if low not in ("true", "false", "1", "0", "yes", "no"):
+                raise ValueError(text)
+            return low in ("true", "1", "yes")
+        if tp is int:
+            return int(text.replace("_", ""))
+        if tp is float:
+            return float(text)
+        return text
+    except ValueError:
+        raise ConfigError(f"config key {key!r} expects {_type_name(tp)}, got {text!r}") from None
+
+
+def _section_hints(section: Any) -> dict[str, Any]:
+    return typing.get_type_hints(type(section))
+
+
+def _set(cfg: Config, dotted: str, value: Any, from_text: bool) -> None:
+    parts = dotted.split(".")
+    sections = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg)}
+    if len(parts) != 2 or parts[0] not in sections:
+        raise ConfigError(f"unknown config key {dotted!r}; keys look like SECTION.KEY with SECTION in "
+                          f"{', '.join(sections)}")
+    section = sections[parts[0]]
+    hints = _section_hints(section)
+    if parts[1] not in hints:
+        raise ConfigError(f"unknown config key {dotted!r}; valid keys in [{parts[0]}]: {', '.join(hints)}")
+    tp = hints[parts[1]]
+    parsed = _parse_text(dotted, value, tp) if from_text else _coerce(dotted, value, tp)
+    setattr(section, parts[1], parsed)
+
+
+def apply_mapping(cfg: Config, data: dict[str, Any]) -> Config:
+    """Apply a nested mapping (as read from TOML/JSON) onto ``cfg`` with strict key and type checks."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"a config file must hold a table of sections, got {type(data).__name__}")
+    for name, values in data.items():
+        if not isinstance(values, dict):
+            raise ConfigError(f"config section {name!r} must be a table, got {values!r}")
+        for key, value in values.items():
+            _set(cfg, f"{name}.{key}", value, from_text=False)
+    return cfg
+
+
+def load_file(cfg: Config, path: str | Path) -> Config:
+    """Apply a ``.toml`` or ``.json`` config file onto ``cfg``."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {str(path)!r}: {exc.strerror}") from None
+    try:
+        data = json.loads(raw) if path.suffix == ".json" else tomllib.loads(raw.decode())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"config file {str(path)!r} is not valid {path.suffix or 'TOML'}: {exc}") from None
+    return apply_mapping(cfg, data)
+
+
+def apply_overrides(cfg: Config, overrides: list[str]) -> Config:
+    """Apply ``section.key=value`` strings (command-line ``--set``) onto ``cfg``."""
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"override {item!r} must look like section.key=value")
+        key, value = item.split("=", 1)
+        _set(cfg, key.strip(), value, from_text=True)
+    return cfg
+
+
+def from_dict(data: dict[str, Any]) -> Config:
+    """Rebuild a :class:`Config` from :meth:`Config.to_dict` output (e.g. from a checkpoint)."""
+    return validate(apply_mapping(Config(), copy.deepcopy(data)))
+
+
+_CHOICES: dict[str, tuple[Any, ...]] = {
+    "env.preset": ("replica", "mp3d"),
+    "env.split": ("train", "val", "test"),
+    "env.sounds": ("heard", "multiple"),
+    "env.sample_rate": (16000, 44100),
+    "ppo.amp": ("off", "bf16", "fp16"),
+    "train.device": ("auto", "cpu", "cuda"),
+}
+_SENSORS = ("depth", "rgb", "spectrogram", "pointgoal")
+
+
+def validate(cfg: Config) -> Config:
+    """Check value ranges and choices; returns ``cfg`` or raises :class:`ConfigError`."""
+    from dmtf.models import VARIANTS  # local: models import torch
+
+    for dotted, choices in _CHOICES.items():
+        sec, key = dotted.split(".")
+        value = getattr(getattr(cfg, sec), key)
+        if value not in choices:
+            raise ConfigError(f"config key {dotted!r} must be one of {choices}, got {value!r}")
+    if cfg.model.variant not in VARIANTS:
+        raise ConfigError(f"config key 'model.variant': unknown variant {cfg.model.variant!r}; "
+                          f"valid variants: {', '.join(VARIANTS)}")
+    bad = [s for s in cfg.env.sensors if s not in _SENSORS]
+    if bad or not cfg.env.sensors:
+        raise ConfigError(f"config key 'env.sensors' must be a non-empty subset of {_SENSORS}, got "
+                          f"{list(cfg.env.sensors)!r}")
+    positive = ["env.num_envs", "env.width", "env.height", "model.hidden_size", "model.feature_size",
+                "model.d_model", "model.num_heads", "model.ff_dim", "model.num_queries", "model.patch_size",
+                "ppo.num_steps", "ppo.epochs", "ppo.num_minibatches", "ppo.lr", "train.total_steps",
+                "train.checkpoint_interval", "train.log_interval"]
+    for dotted in positive:
+        sec, key = dotted.split(".")
+        if getattr(getattr(cfg, sec), key) <= 0:
+            raise ConfigError(f"config key {dotted!r} must be > 0, got {getattr(getattr(cfg, sec), key)!r}")
+    if cfg.model.d_model % cfg.model.num_heads:
+        raise ConfigError(f"config key 'model.d_model' ({cfg.model.d_model}) must be divisible by "
+                          f"model.num_heads ({cfg.model.num_heads})")
+    if cfg.env.num_envs % cfg.ppo.num_minibatches:
+        raise ConfigError(f"config key 'ppo.num_minibatches' ({cfg.ppo.num_minibatches}) must divide "
+                          f"env.num_envs ({cfg.env.num_envs}): minibatches are split by environment")
+    for dotted in ("ppo.gamma", "ppo.gae_lambda"):
+        sec, key = dotted.split(".")
+        if not 0.0 <= getattr(getattr(cfg, sec), key) <= 1.0:
+            raise ConfigError(f"config key {dotted!r} must lie in [0, 1]")
+    return cfg
+

@@ -1,0 +1,90 @@
+"""Recurrent actor-critic: fusion features → GRU → linear actor (4 actions) and critic heads."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.distributions import Categorical
+
+NUM_ACTIONS = 4
+"""Discrete actions: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT."""
+
+
+class ActorCritic(nn.Module):
+    """A fusion module followed by a GRU, an actor and a critic (SoundSpaces' policy layout).
+
+    Init: GRU weights orthogonal and biases 0; actor orthogonal with gain 0.01, critic gain 1.
+    Hidden states are (1, N, hidden_size); ``masks`` are 0.0 at the first step of an episode (the
+    hidden state is zeroed there) and 1.0 elsewhere.
+
+    After each call of :meth:`act`, ``last_extras`` holds the fusion's per-step extras (for DMTF the
+    audio/visual attention shares, each (N,)).
+    """
+
+    def __init__(self, fusion: nn.Module, hidden_size: int = 512) -> None:
+        super().__init__()
+        self.fusion = fusion
+        self.hidden_size = hidden_size
+        self.gru = nn.GRU(fusion.output_size, hidden_size)
+        for name, param in self.gru.named_parameters():
+            if "weight" in name:
+                nn.init.orthogonal_(param)
+            else:
+                nn.init.zeros_(param)
+        self.actor = nn.Linear(hidden_size, NUM_ACTIONS)
+        self.critic = nn.Linear(hidden_size, 1)
+        nn.init.orthogonal_(self.actor.weight, gain=0.01)
+        nn.init.zeros_(self.actor.bias)
+        nn.init.orthogonal_(self.critic.weight, gain=1.0)
+        nn.init.zeros_(self.critic.bias)
+        self.last_extras: dict[str, torch.Tensor] = {}
+
+    def initial_hidden(self, num_envs: int, device: torch.device | str = "cpu") -> torch.Tensor:
+        """Zero hidden state (1, num_envs, hidden_size)."""
+        return torch.zeros(1, num_envs, self.hidden_size, device=device)
+
+    def _step(self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor
+              ) -> tuple[torch.Tensor, torch.Tensor]:
+        features, self.last_extras = self.fusion(obs)
+        out, hidden = self.gru(features.float().unsqueeze(0), hidden * masks.view(1, -1, 1))
+        return out.squeeze(0), hidden
+
+    @torch.no_grad()
+    def act(self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor,
+            deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """One step for N envs → (action (N,), log_prob (N,), value (N,), new hidden (1,N,H))."""
+        x, hidden = self._step(obs, hidden, masks)
+        dist = Categorical(logits=self.actor(x).float())
+        action = dist.probs.argmax(dim=-1) if deterministic else dist.sample()
+        return action, dist.log_prob(action), self.critic(x).float().squeeze(-1), hidden
+
+    @torch.no_grad()
+    def get_value(self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor) -> torch.Tensor:
+        """V(obs) (N,) given the hidden state before ``obs``."""
+        x, _ = self._step(obs, hidden, masks)
+        return self.critic(x).float().squeeze(-1)
+
+    def evaluate_actions(self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor,
+                         actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Replay sequences for PPO.
+
+        Args:
+            obs: observation tensors of shape (T, N, ...).
+            hidden: hidden state (1, N, H) before the first step.
+            masks: (T, N) episode-start masks.
+            actions: (T, N) actions taken.
+
+        Returns:
+            (log_probs (T, N), values (T, N), entropy (T, N)).
+        """
+        steps, n = masks.shape
+        flat = {k: v.reshape(steps * n, *v.shape[2:]) for k, v in obs.items()}
+        features, _ = self.fusion(flat)
+        features = features.float().view(steps, n, -1)
+        outputs = []
+        for t in range(steps):  # masks reset the hidden state inside the sequence
+            out, hidden = self.gru(features[t : t + 1], hidden * masks[t].view(1, -1, 1))
+            outputs.append(out)
+        x = torch.cat(outputs, dim=0)
+        dist = Categorical(logits=self.actor(x).float())
+        return dist.log_prob(actions), self.critic(x).float().squeeze(-1), dist.entropy()
