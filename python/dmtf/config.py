@@ -140,6 +140,8 @@ class TrainConfig:
     """``torch.set_num_threads`` value (0 leaves torch's default)."""
     progress: bool = True
     """Show a tqdm progress bar."""
+    max_updates: int = 0
+    """Stop this invocation after this many updates (0: run to total_steps); resume later with --resume."""
 
 
 @dataclass

@@ -1,23 +1,111 @@
-"""``python -m dmtf.train``: train an audio-visual navigation policy on avsim.
+"""``python -m dmtf.train``: train an audio-visual navigation policy (DMTF or a baseline) with PPO.
 
-Until the learner lands this builds a procedural scene and prints a summary, so the README's
-quick-start command is already the final one.
+The config is built as preset → ``--config`` file → ``--set key=value`` overrides → the shortcut flags
+(``--model``, ``--total-steps``, ``--seed``, ``--device``, ``--out``), and fully validated before any
+work starts. Outputs in ``--out``: ``checkpoint.pt`` (atomic, resumable with ``--resume``),
+``tb/`` (TensorBoard), ``summary.json`` and ``eval/report.{json,md}`` from the short final evaluation.
+
+Examples::
+
+    python -m dmtf.train --preset cpu-default --out runs/first
+    python -m dmtf.train --preset paper-replica --model dmtf-wo-mti --set ppo.lr=1e-4
+    torchrun --nproc_per_node=2 -m dmtf.train --distributed --preset cpu-default
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
-import avsim
+from dmtf import config as config_mod
+from dmtf.checkpoint import CheckpointError
+from dmtf.config import Config, ConfigError
 
 
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m dmtf.train", description=__doc__)
-    parser.add_argument("--seed", type=int, default=0, help="scene and training seed")
-    args = parser.parse_args(argv)
-    scene = avsim.Scene.shoebox((4.0, 3.0, 5.0), [0.2])
-    print(f"avsim {avsim.__version__}: {scene!r} (seed {args.seed}); the learner is not built yet.")
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m dmtf.train", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--preset", default="cpu-default", help=f"one of {', '.join(config_mod.PRESETS)}")
+    p.add_argument("--config", help="a TOML or JSON file with [env] [model] [ppo] [train] tables")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="dotted override, e.g. --set ppo.lr=1e-4 (repeatable)")
+    p.add_argument("--model", help="policy variant (model.variant)")
+    p.add_argument("--total-steps", type=int, help="environment frames to train (train.total_steps)")
+    p.add_argument("--seed", type=int, help="train.seed")
+    p.add_argument("--device", choices=["auto", "cpu", "cuda"], help="train.device")
+    p.add_argument("--out", help="output directory (train.out), e.g. runs/NAME")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    p.add_argument("--distributed", action="store_true", help="DD-PPO under torchrun")
+    return p
+
+
+def build_config(args: argparse.Namespace) -> Config:
+    """The validated config for parsed CLI ``args``."""
+    cfg = config_mod.preset(args.preset)
+    if args.config:
+        config_mod.load_file(cfg, args.config)
+    config_mod.apply_overrides(cfg, args.set)
+    shortcuts = {"model.variant": args.model, "train.total_steps": args.total_steps, "train.seed": args.seed,
+                 "train.device": args.device, "train.out": args.out}
+    config_mod.apply_mapping(cfg, _nest({k: v for k, v in shortcuts.items() if v is not None}))
+    return config_mod.validate(cfg)
+
+
+def _nest(flat: dict) -> dict:
+    out: dict = {}
+    for key, value in flat.items():
+        section, name = key.split(".")
+        out.setdefault(section, {})[name] = value
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        cfg = build_config(args)
+        from dmtf.trainer import CHECKPOINT_NAME, Trainer, ensure_writable, resolve_device
+
+        out = Path(cfg.train.out)
+        ensure_writable(out)
+        if args.resume and not (out / CHECKPOINT_NAME).is_file():
+            raise CheckpointError(f"--resume: no checkpoint at {str(out / CHECKPOINT_NAME)!r}")
+        ctx = None
+        if args.distributed:
+            from dmtf.distributed import init_distributed
+
+            ctx = init_distributed(resolve_device(cfg.train.device).type)
+        trainer = Trainer(cfg, resume=args.resume, ctx=ctx)
+    except (ConfigError, CheckpointError, OSError, RuntimeError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        summary = trainer.run()
+        if trainer.ctx.is_main:
+            print(f"trained {summary['variant']} ({summary['parameters']:,} parameters): step {summary['step']:,}, "
+                  f"{summary['fps']:.0f} frames/s, env time share {summary['env_time_share']:.0%}")
+            if cfg.train.eval_episodes > 0:
+                _final_evaluation(trainer)
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        if args.distributed and trainer.ctx is not None:
+            from dmtf.distributed import shutdown
+
+            shutdown(trainer.ctx)
+    return 0
+
+
+def _final_evaluation(trainer) -> None:
+    from dmtf.agents import PolicyAgent
+    from dmtf.evaluate import evaluate, markdown_table
+
+    cfg = trainer.cfg
+    results = evaluate(cfg, lambda: PolicyAgent(trainer.policy, trainer.device), list(cfg.train.eval_splits),
+                       [cfg.env.sounds], cfg.train.eval_episodes, Path(cfg.train.out) / "eval", record=2,
+                       seed=cfg.train.seed + 1, name=cfg.model.variant)
+    print(markdown_table(f"{cfg.model.variant} after {trainer.step:,} frames", results))
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

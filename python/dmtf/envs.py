@@ -1,0 +1,59 @@
+"""The one place that builds the vector environment (so tests can swap in a fake by ``env.id``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+
+from dmtf.config import Config
+
+RANK_SEED_STRIDE = 10_000
+"""Env seed offset between distributed ranks (rank r uses ``seed + r · RANK_SEED_STRIDE``)."""
+
+
+def env_kwargs(cfg: Config, *, rank: int = 0, split: str | None = None, sounds: str | None = None,
+               oracle_actions: bool | None = None) -> dict[str, Any]:
+    """The keyword arguments passed to the env constructor (DESIGN.md §4, §7)."""
+    e = cfg.env
+    return {
+        "preset": e.preset,
+        "split": split or e.split,
+        "sounds": sounds or e.sounds,
+        "sensors": tuple(e.sensors),
+        "sample_rate": e.sample_rate,
+        "width": e.width,
+        "height": e.height,
+        "seed": cfg.train.seed + rank * RANK_SEED_STRIDE,
+        "oracle_actions": e.oracle_actions if oracle_actions is None else oracle_actions,
+        "autoreset_mode": e.autoreset_mode,
+    }
+
+
+def make_vector_env(cfg: Config, *, rank: int = 0, num_envs: int | None = None, split: str | None = None,
+                    sounds: str | None = None, oracle_actions: bool | None = None) -> gymnasium.vector.VectorEnv:
+    """``gymnasium.make_vec(cfg.env.id, ...)`` with the config's env kwargs.
+
+    ``avsim/...`` ids import :mod:`avsim` first (it registers them); ``module:Id-v0`` ids make
+    gymnasium import ``module``, which is how the tests register their fake env.
+    """
+    if cfg.env.id.startswith("avsim/"):
+        import avsim  # noqa: F401  (registers avsim/AudioGoal-v0 and avsim/AudioPointGoal-v0)
+    kwargs = env_kwargs(cfg, rank=rank, split=split, sounds=sounds, oracle_actions=oracle_actions)
+    return gymnasium.make_vec(cfg.env.id, num_envs=num_envs or cfg.env.num_envs,
+                              vectorization_mode="vector_entry_point", **kwargs)
+
+
+def autoreset_mode_name(env: gymnasium.vector.VectorEnv) -> str:
+    """The env's autoreset mode normalised to ``next_step`` / ``same_step`` / ``disabled``."""
+    mode = getattr(env, "autoreset_mode", None) or env.metadata.get("autoreset_mode", "NextStep")
+    text = str(getattr(mode, "value", mode)).replace("_", "").lower()
+    return {"nextstep": "next_step", "samestep": "same_step", "disabled": "disabled"}.get(text, text)
+
+
+def require_same_step(env: gymnasium.vector.VectorEnv) -> None:
+    """Raise RuntimeError unless ``env`` autoresets in SAME_STEP mode (what the rollout code assumes)."""
+    mode = autoreset_mode_name(env)
+    if mode != "same_step":
+        raise RuntimeError(f"the env autoresets in {mode!r} mode; dmtf needs 'same_step' "
+                           "(set env.autoreset_mode=same_step and use an env that honours it)")

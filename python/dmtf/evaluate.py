@@ -1,0 +1,237 @@
+"""``python -m dmtf.evaluate``: SR / SPL / SNA of a checkpoint or a baseline agent on val/test × heard/unheard.
+
+Writes ``report.json`` and ``report.md`` (mean ± 95 % confidence half-width, normal approximation
+1.96·s/√n), top-down trajectory PNGs when the env exposes ``positions`` (and ``goal_positions``), and,
+for DMTF policies, the audio-vs-visual cross-attention share over an episode's steps.
+
+Examples::
+
+    python -m dmtf.evaluate --checkpoint runs/cpu-default/checkpoint.pt --splits val,test
+    python -m dmtf.evaluate --agent oracle --preset cpu-default --episodes 50
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from dmtf import config as config_mod
+from dmtf.agents import BASELINES, PolicyAgent, make_baseline
+from dmtf.checkpoint import CheckpointError, load_checkpoint, load_policy_state
+from dmtf.config import Config, ConfigError
+from dmtf.envs import make_vector_env, require_same_step
+from dmtf.models import build_policy
+from dmtf.models.encoders import ObsSpec
+
+METRICS = ("success", "spl", "sna", "distance_to_goal", "num_actions", "collisions", "r", "l")
+"""Per-episode metrics reported (env names; ``r`` return, ``l`` length)."""
+SOUND_LABEL = {"heard": "heard", "multiple": "unheard"}
+
+
+def run_episodes(env, agent, episodes: int, seed: int = 0, record: int = 0, max_env_steps: int = 100_000
+                 ) -> tuple[list[dict[str, float]], list[dict[str, Any]]]:
+    """Run ``agent`` until each env has finished ``ceil(episodes / N)`` episodes (no short-episode bias).
+
+    Returns:
+        (the first ``episodes`` episode rows, traces of the first episode of up to ``record`` envs: each
+        ``{"positions": (L,3), "goal": (3,) or None, "attn_audio": [...], "attn_visual": [...]}``).
+    """
+    require_same_step(env)
+    n = env.num_envs
+    quota = math.ceil(episodes / n)
+    obs, infos = env.reset(seed=seed)
+    starts = np.ones(n, bool)
+    counts = np.zeros(n, np.int64)
+    rows: list[tuple[int, int, dict[str, float]]] = []
+    has_pos = hasattr(env, "positions")
+    traces = [{"positions": [], "goal": None, "attn_audio": [], "attn_visual": []} for _ in range(min(record, n))]
+    for _ in range(max_env_steps):
+        if (counts >= quota).all():
+            break
+        actions = agent.act(obs, infos, starts)
+        attention = getattr(agent, "attention", {})
+        for i, tr in enumerate(traces):
+            if counts[i] == 0:
+                if has_pos:
+                    tr["positions"].append(np.asarray(env.positions)[i].tolist())
+                    if tr["goal"] is None and hasattr(env, "goal_positions"):
+                        tr["goal"] = np.asarray(env.goal_positions)[i].tolist()
+                for key in ("attn_audio", "attn_visual"):
+                    if key in attention:
+                        tr[key].append(float(attention[key][i]))
+        obs, _, terminated, truncated, infos = env.step(actions)
+        done = np.asarray(terminated) | np.asarray(truncated)
+        if done.any() and "episode" in infos:
+            mask = infos.get("_episode", done)
+            for i in np.flatnonzero(done & mask):
+                if counts[i] < quota:
+                    rows.append((int(counts[i]), int(i), {k: float(infos["episode"][k][i]) for k in METRICS
+                                                          if k in infos["episode"]}))
+                counts[i] += 1
+        starts = done
+    rows.sort(key=lambda r: (r[0], r[1]))
+    return [r[2] for r in rows[:episodes]], traces
+
+
+def summarize(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
+    """Per metric: mean, 95 % CI half-width (1.96·s/√n, 0 for n < 2) and n."""
+    out = {}
+    for key in METRICS:
+        values = np.array([r[key] for r in rows if key in r], np.float64)
+        if values.size == 0:
+            continue
+        half = 1.96 * values.std(ddof=1) / math.sqrt(values.size) if values.size > 1 else 0.0
+        out[key] = {"mean": float(values.mean()), "ci95": float(half), "n": int(values.size)}
+    return out
+
+
+def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]]) -> str:
+    """A Markdown table: one row per setting, SR / SPL / SNA / distance to goal as mean ± CI."""
+    lines = [f"### {name}", "", "| setting | episodes | SR | SPL | SNA | distance to goal (m) |",
+             "|---|---|---|---|---|---|"]
+    for setting, summary in results.items():
+        def cell(key: str, summary: dict = summary) -> str:
+            s = summary.get(key)
+            return "n/a" if s is None else f"{s['mean']:.3f} ± {s['ci95']:.3f}"
+        n = summary.get("success", {}).get("n", 0)
+        lines.append(f"| {setting} | {n} | {cell('success')} | {cell('spl')} | {cell('sna')} | "
+                     f"{cell('distance_to_goal')} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_traces(traces: list[dict[str, Any]], path: Path, title: str) -> list[Path]:
+    """Top-down trajectories (x right, z down as on a floor plan) and, when present, attention shares."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    with_pos = [t for t in traces if len(t["positions"]) > 0]
+    if with_pos:
+        fig, ax = plt.subplots(figsize=(5, 5))
+        for k, t in enumerate(with_pos):
+            p = np.asarray(t["positions"])
+            ax.plot(p[:, 0], p[:, 2], "-o", ms=2, label=f"episode {k}")
+            ax.plot(p[0, 0], p[0, 2], "ks", ms=6)
+            if t["goal"] is not None:
+                ax.plot(t["goal"][0], t["goal"][2], "r*", ms=12)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("z (m)")
+        ax.invert_yaxis()
+        ax.set_aspect("equal")
+        ax.set_title(f"{title}: trajectories (square start, star goal)")
+        fig.savefig(path.with_name(path.stem + "_trajectories.png"), dpi=100, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path.with_name(path.stem + "_trajectories.png"))
+    with_attn = [t for t in traces if t["attn_audio"]]
+    if with_attn:
+        t = with_attn[0]
+        fig, ax = plt.subplots(figsize=(6, 3))
+        steps = np.arange(len(t["attn_audio"]))
+        ax.stackplot(steps, t["attn_audio"], t["attn_visual"], labels=["audio", "visual"], alpha=0.8)
+        ax.set_xlabel("step")
+        ax.set_ylabel("cross-attention share")
+        ax.set_ylim(0, 1)
+        ax.legend(loc="upper right")
+        ax.set_title(f"{title}: DMTF attention on audio vs visual tokens")
+        fig.savefig(path.with_name(path.stem + "_attention.png"), dpi=100, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path.with_name(path.stem + "_attention.png"))
+    return written
+
+
+def evaluate(cfg: Config, make_agent, splits: list[str], sounds: list[str], episodes: int,
+             out_dir: Path | None = None, record: int = 0, seed: int = 0, needs_oracle: bool = False,
+             name: str = "agent") -> dict[str, dict[str, dict[str, float]]]:
+    """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if given."""
+    results: dict[str, dict[str, dict[str, float]]] = {}
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    for split in splits:
+        for sound in sounds:
+            setting = f"{split}/{SOUND_LABEL.get(sound, sound)}"
+            env = make_vector_env(cfg, split=split, sounds=sound, oracle_actions=needs_oracle or None)
+            try:
+                rows, traces = run_episodes(env, make_agent(), episodes, seed=seed, record=record)
+            finally:
+                env.close()
+            results[setting] = summarize(rows)
+            if out_dir is not None and record:
+                plot_traces(traces, out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}.png", f"{name} {setting}")
+    if out_dir is not None:
+        (out_dir / "report.json").write_text(json.dumps({"agent": name, "results": results}, indent=2))
+        (out_dir / "report.md").write_text(markdown_table(name, results))
+    return results
+
+
+def _policy_agent_factory(ck: dict[str, Any], cfg: Config, device: torch.device, path: str, deterministic: bool):
+    env = make_vector_env(cfg, num_envs=1)
+    spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), cfg.env.sample_rate)
+    env.close()
+    policy = build_policy(cfg.model.variant, spec, cfg.model).to(device)
+    load_policy_state(policy, ck, path)
+    return lambda: PolicyAgent(policy, device, deterministic)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m dmtf.evaluate", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    who = parser.add_mutually_exclusive_group(required=True)
+    who.add_argument("--checkpoint", help="a dmtf checkpoint (its config is used, then --config/--set)")
+    who.add_argument("--agent", choices=list(BASELINES), help="a baseline agent")
+    parser.add_argument("--preset", default="cpu-default", help="config preset for baseline agents")
+    parser.add_argument("--config", help="TOML/JSON config file applied on top")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="dotted override")
+    parser.add_argument("--splits", default="val,test", help="comma-separated splits")
+    parser.add_argument("--sounds", default="heard,multiple", help="comma-separated: heard, multiple (unheard)")
+    parser.add_argument("--episodes", type=int, default=20, help="episodes per setting")
+    parser.add_argument("--out", default=None, help="report folder (default: next to the checkpoint or runs/eval-AGENT)")
+    parser.add_argument("--device", default="cpu", choices=["auto", "cpu", "cuda"])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--plots", type=int, default=4, help="episodes drawn per setting (0: none)")
+    parser.add_argument("--stochastic", action="store_true", help="sample policy actions instead of argmax")
+    args = parser.parse_args(argv)
+    try:
+        device = torch.device("cuda" if args.device == "cuda" or (args.device == "auto" and torch.cuda.is_available())
+                              else "cpu")
+        if args.checkpoint:
+            ck = load_checkpoint(args.checkpoint, map_location=device)
+            cfg = config_mod.from_dict(ck["config"])
+        else:
+            cfg = config_mod.preset(args.preset)
+        if args.config:
+            config_mod.load_file(cfg, args.config)
+        config_mod.apply_overrides(cfg, args.set)
+        cfg.train.seed = args.seed
+        config_mod.validate(cfg)
+        if args.checkpoint:
+            factory = _policy_agent_factory(ck, cfg, device, args.checkpoint, not args.stochastic)
+            name, needs_oracle = f"{cfg.model.variant} ({Path(args.checkpoint).name})", False
+            out = Path(args.out) if args.out else Path(args.checkpoint).parent / "eval"
+        else:
+            agent_name = args.agent
+            factory = lambda: make_baseline(agent_name, args.seed)  # noqa: E731
+            name, needs_oracle = agent_name, BASELINES[agent_name].needs_oracle
+            out = Path(args.out) if args.out else Path("runs") / f"eval-{agent_name}"
+        splits = [s for s in args.splits.split(",") if s]
+        sounds = [s for s in args.sounds.split(",") if s]
+        results = evaluate(cfg, factory, splits, sounds, args.episodes, out, args.plots, args.seed,
+                           needs_oracle, name)
+    except (ConfigError, CheckpointError, OSError, RuntimeError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(markdown_table(name, results))
+    print(f"reports written to {out}/report.json and report.md")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
