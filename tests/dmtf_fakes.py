@@ -16,10 +16,20 @@ Registered as ``dmtf_fakes:FakeAudioGoal-v0`` (``gymnasium.make_vec`` imports th
 
 from __future__ import annotations
 
+import importlib.util
+import sys
+from pathlib import Path
+
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
+
+if importlib.util.find_spec("dmtf") is None:  # not installed with maturin develop: use the source tree
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+
+REPO = Path(__file__).resolve().parents[1]
+"""Repository root."""
 
 HEADINGS = np.array([[0, -1], [-1, 0], [0, 1], [1, 0]])  # (dx, dz) for yaw 0, 90, 180, 270 degrees
 

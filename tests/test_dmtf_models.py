@@ -1,0 +1,115 @@
+"""Every policy variant runs forward and backward at both sample rates; DMTF internals behave."""
+
+import pytest
+import torch
+
+import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
+from dmtf.config import ModelConfig
+from dmtf.models import VARIANTS, ObsSpec, build_policy, count_parameters
+from dmtf.models.dmtf import crop_or_pad, patch_grid
+
+torch.set_num_threads(1)
+
+SMALL = ModelConfig(hidden_size=32, feature_size=32, d_model=32, num_heads=2, ff_dim=48, num_encoder_layers=1,
+                    num_decoder_layers=1, num_queries=3)
+SENSORS = ("depth", "rgb", "spectrogram", "pointgoal")
+
+
+def _obs(steps: int, n: int, size: int, t: int, gen: torch.Generator) -> dict[str, torch.Tensor]:
+    return {
+        "depth": torch.rand(steps, n, size, size, 1, generator=gen),
+        "rgb": torch.randint(0, 256, (steps, n, size, size, 3), generator=gen, dtype=torch.uint8),
+        "spectrogram": torch.rand(steps, n, 65, t, 2, generator=gen) * 3,
+        "pointgoal": torch.rand(steps, n, 2, generator=gen),
+    }
+
+
+@pytest.mark.parametrize("sample_rate,frames", [(16000, 26), (44100, 69)])
+@pytest.mark.parametrize("variant", list(VARIANTS))
+def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -> None:
+    torch.manual_seed(0)
+    spec = ObsSpec(SENSORS, 48, 48, 65, frames, sample_rate)
+    policy = build_policy(variant, spec, SMALL)
+    gen = torch.Generator().manual_seed(1)
+    steps, n = 3, 2
+    obs = _obs(steps, n, 48, frames, gen)
+    masks = torch.tensor([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    actions = torch.tensor([[0, 1], [2, 3], [1, 1]])
+    log_probs, values, entropy = policy.evaluate_actions(obs, policy.initial_hidden(n), masks, actions)
+    assert log_probs.shape == values.shape == entropy.shape == (steps, n)
+    assert torch.isfinite(log_probs).all() and torch.isfinite(values).all()
+    # a near-uniform initial policy: actor gain 0.01 → entropy ≈ log 4
+    assert torch.allclose(entropy, torch.full_like(entropy, torch.log(torch.tensor(4.0))), atol=0.05)
+    (values.sum() - log_probs.sum() - entropy.sum()).backward()
+    grads = [p.grad for p in policy.fusion.parameters() if p.grad is not None]
+    assert grads and all(torch.isfinite(g).all() for g in grads)
+    assert any(g.abs().sum() > 0 for g in grads), "no gradient reaches the fusion module"
+    action, lp, value, hidden = policy.act({k: v[0] for k, v in obs.items()}, policy.initial_hidden(n),
+                                           torch.zeros(n))
+    assert action.shape == (n,) and hidden.shape == (1, n, SMALL.hidden_size)
+    # act() at a sequence start agrees with the first step of evaluate_actions
+    lp0, v0, _ = policy.evaluate_actions({k: v[:1] for k, v in obs.items()}, policy.initial_hidden(n),
+                                         masks[:1], action.view(1, n))
+    assert torch.allclose(lp0[0], lp, atol=1e-5) and torch.allclose(v0[0], value, atol=1e-5)
+
+
+def test_masks_reset_the_hidden_state_inside_a_sequence() -> None:
+    torch.manual_seed(0)
+    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
+    policy = build_policy("dmtf", spec, SMALL)
+    obs = {k: v for k, v in _obs(3, 2, 48, 26, torch.Generator().manual_seed(2)).items()
+           if k in spec.sensors}
+    actions = torch.zeros(3, 2, dtype=torch.long)
+    masks = torch.tensor([[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]])  # env 0 starts a new episode at t=1
+    _, values, _ = policy.evaluate_actions(obs, policy.initial_hidden(2), masks, actions)
+    tail = {k: v[1:] for k, v in obs.items()}
+    _, fresh, _ = policy.evaluate_actions(tail, policy.initial_hidden(2), torch.tensor([[0.0, 0.0], [1.0, 1.0]]),
+                                          actions[1:])
+    assert torch.allclose(values[1:, 0], fresh[:, 0], atol=1e-5)
+    assert not torch.allclose(values[1:, 1], fresh[:, 1], atol=1e-5)  # env 1 carried its state
+
+
+@pytest.mark.parametrize("variant", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"])
+def test_dmtf_attention_shares_sum_to_one(variant: str) -> None:
+    spec = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26, 16000)
+    policy = build_policy(variant, spec, SMALL)
+    obs = {k: v[0] for k, v in _obs(1, 4, 64, 26, torch.Generator().manual_seed(3)).items() if k in spec.sensors}
+    policy.act(obs, policy.initial_hidden(4), torch.zeros(4))
+    shares = policy.last_extras
+    total = shares["attn_audio"] + shares["attn_visual"] + shares["attn_goal"]
+    assert torch.allclose(total, torch.ones(4), atol=1e-5)
+    assert (shares["attn_audio"] > 0).all() and (shares["attn_visual"] > 0).all()
+    assert (shares["attn_goal"] == 0).all()  # no pointgoal sensor
+    fusion = policy.fusion
+    audio_tokens = int((fusion.token_kinds == 0).sum())
+    assert audio_tokens == (1 if variant == "dmtf-wo-pe" else 4 * 2)  # 65×26 → 64×32 → 4×2 patches
+    assert int((fusion.token_kinds == 1).sum()) == 16  # 64×64 depth → 4×4 patches
+    assert fusion.num_queries == (1 if variant == "dmtf-wo-mti" else SMALL.num_queries)
+    assert (fusion.modalities[0].encoder is None) == (variant == "dmtf-wo-ensa")
+
+
+def test_patch_grid_rounds_to_the_nearest_multiple() -> None:
+    assert [patch_grid(n, 16) for n in (65, 26, 69, 128, 8)] == [4, 2, 4, 8, 1]
+    x = torch.arange(2 * 1 * 65 * 26, dtype=torch.float32).view(2, 1, 65, 26)
+    y = crop_or_pad(x, 64, 32)
+    assert y.shape == (2, 1, 64, 32)
+    assert torch.equal(y[:, :, :, :26], x[:, :, :64, :]) and (y[:, :, :, 26:] == 0).all()
+
+
+def test_unknown_variant_lists_the_valid_names() -> None:
+    spec = ObsSpec(("depth",), 64, 64)
+    with pytest.raises(ValueError, match="unknown policy variant 'dmtf-xl'.*av-nav.*dmtf-wo-ensa"):
+        build_policy("dmtf-xl", spec, SMALL)
+
+
+def test_too_small_image_is_a_clear_error() -> None:
+    with pytest.raises(ValueError, match="image of size 16x16 is too small"):
+        build_policy("av-nav", ObsSpec(("depth",), 16, 16), SMALL)
+
+
+def test_reference_dmtf_is_larger_than_the_small_one() -> None:
+    spec = ObsSpec(("depth", "spectrogram"), 128, 128, 65, 26, 16000)
+    ref = count_parameters(build_policy("dmtf", spec, ModelConfig()))
+    small = count_parameters(build_policy("dmtf", spec, SMALL))
+    # reference: d_model 256, 4 queries → GRU input 1024 → GRU 512 alone has 3·512·(1024+512+2) weights
+    assert ref > 3 * 512 * (1024 + 512 + 2) > small
