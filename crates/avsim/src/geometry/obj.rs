@@ -9,6 +9,7 @@ use super::io::{self, MaterialTable, DEFAULT_ALBEDO, DEFAULT_MATERIAL_NAME};
 use super::mesh::TriangleMesh;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -42,30 +43,38 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
             joined.push(' ');
             continue;
         }
-        joined.push_str(text);
-        let statement = std::mem::take(&mut joined);
+        let statement: Cow<str> = if joined.is_empty() {
+            Cow::Borrowed(text)
+        } else {
+            joined.push_str(text);
+            Cow::Owned(std::mem::take(&mut joined))
+        };
         let line = statement.split('#').next().unwrap_or("").trim();
         let mut tokens = line.split_ascii_whitespace();
         let Some(keyword) = tokens.next() else { continue };
         match keyword {
             "v" => {
-                let values = tokens
-                    .map(|t| {
-                        t.parse::<f32>().map_err(|_| fail(line_no, format!("vertex coordinate '{t}' is not a number")))
-                    })
-                    .collect::<Result<Vec<f32>>>()?;
-                let [x, y, z] = match values.get(..3) {
-                    Some(&[x, y, z]) => [x, y, z],
-                    _ => return Err(fail(line_no, format!("vertex has {} coordinates, expected 3", values.len()))),
-                };
-                positions.push(Vec3::new(x, y, z));
-                // `v x y z r g b [a]` carries a vertex colour; `v x y z w` a weight we ignore.
-                match values.get(3..6) {
-                    Some(&[r, g, b]) if values.len() >= 6 => {
-                        colors.push([r, g, b]);
-                        any_color = true;
+                // `v x y z`, `v x y z w` (a weight we ignore) or `v x y z r g b [a]` (a colour).
+                let mut values = [0.0f32; 6];
+                let mut count = 0;
+                for t in tokens {
+                    let v: f32 =
+                        t.parse().map_err(|_| fail(line_no, format!("vertex coordinate '{t}' is not a number")))?;
+                    if let Some(slot) = values.get_mut(count) {
+                        *slot = v;
                     }
-                    _ => colors.push([1.0; 3]),
+                    count += 1;
+                }
+                if count < 3 {
+                    return Err(fail(line_no, format!("vertex has {count} coordinates, expected 3")));
+                }
+                let [x, y, z, r, g, b] = values;
+                positions.push(Vec3::new(x, y, z));
+                if count >= 6 {
+                    colors.push([r, g, b]);
+                    any_color = true;
+                } else {
+                    colors.push([1.0; 3]);
                 }
             }
             "f" => {
