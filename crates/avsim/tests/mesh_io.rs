@@ -415,6 +415,45 @@ fn glb_with_bin_chunk() {
     check_gltf_transforms(&load_mesh(&path, UpAxis::Y).unwrap());
 }
 
+#[test]
+fn gltf_strips_vertex_colours_and_skipped_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut buf = Vec::new();
+    for p in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]] {
+        for c in p {
+            buf.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for rgba in [[255u8, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255], [255, 255, 255, 255]] {
+        buf.extend_from_slice(&rgba);
+    }
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"primitives": [
+    {{"attributes": {{"POSITION": 0, "COLOR_0": 1}}, "mode": 5}},
+    {{"attributes": {{"POSITION": 0}}, "mode": 0}},
+    {{"attributes": {{"POSITION": 0}}, "mode": 6}}
+  ]}}],
+  "buffers": [{{"uri": "data:application/octet-stream;base64,{}", "byteLength": 64}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 16}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}},
+    {{"bufferView": 1, "componentType": 5121, "normalized": true, "count": 4, "type": "VEC4"}}
+  ]}}"#,
+        base64(&buf)
+    );
+    let mesh = load_mesh(&write(dir.path(), "strip.gltf", json.as_bytes()), UpAxis::Y).unwrap();
+    // Strip 0 1 2 3 → (0 1 2), (2 1 3); the points primitive adds nothing; the fan adds (4 5 6), (4 6 7).
+    assert_eq!(mesh.triangles, vec![[0, 1, 2], [2, 1, 3], [4, 5, 6], [4, 6, 7]]);
+    let colors = mesh.vertex_colors.unwrap();
+    assert_eq!(colors[0], [1.0, 0.0, 0.0]);
+    assert_eq!(colors[2], [0.0, 0.0, 1.0]);
+    assert_eq!(colors[4], [0.7, 0.7, 0.7], "primitives without COLOR_0 take their material colour");
+    assert_eq!(mesh.materials.len(), 1);
+    assert_eq!(mesh.materials[0].name, "default");
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad input: every case fails with an error whose message says what is wrong.
 
@@ -569,6 +608,11 @@ fn malformed_content_is_named() {
     let json = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
         "nodes": [{"children": [0]}]}"#;
     assert!(load_mesh(&write(dir.path(), "cycle.gltf", json.as_bytes()), UpAxis::Y).is_err());
+    let json = r#"{"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_draco_mesh_compression"],
+        "extensionsRequired": ["KHR_draco_mesh_compression"]}"#;
+    assert_error(&write(dir.path(), "draco.gltf", json.as_bytes()), &["KHR_draco_mesh_compression"]);
+    let json = r#"{"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 3}}]}]}"#;
+    assert_error(&write(dir.path(), "no_accessor.gltf", json.as_bytes()), &["POSITION accessor 3"]);
 }
 
 /// Random bytes and random corruptions of valid files: any result but a panic is fine, and most

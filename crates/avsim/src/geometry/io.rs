@@ -106,6 +106,15 @@ fn kind_for_name(name: &str) -> Option<MaterialKind> {
     })
 }
 
+/// A colour component from a file, made safe for rendering: clamped to [0, 1], non-finite → 1.
+pub(crate) fn color_component(c: f32) -> f32 {
+    if c.is_finite() {
+        c.clamp(0.0, 1.0)
+    } else {
+        1.0
+    }
+}
+
 /// A material table filled while parsing: one entry per distinct name, in order of first use.
 #[derive(Default)]
 pub(crate) struct MaterialTable {

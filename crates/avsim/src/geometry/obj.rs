@@ -71,7 +71,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
                 let [x, y, z, r, g, b] = values;
                 positions.push(Vec3::new(x, y, z));
                 if count >= 6 {
-                    colors.push([r, g, b]);
+                    colors.push([r, g, b].map(io::color_component));
                     any_color = true;
                 } else {
                     colors.push([1.0; 3]);

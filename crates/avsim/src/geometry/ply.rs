@@ -344,8 +344,11 @@ fn read_body<V: Values>(values: &mut V, header: &Header) -> std::result::Result<
                 colors = read_vertices(values, element, &mut positions, capacity).map_err(in_element)?;
             }
             "face" => {
-                triangles.reserve(capacity);
-                triangle_materials.reserve(capacity);
+                // A face takes 8 bytes or more (`3 0 1 2\n`, or a count and three indices), so this
+                // reserves at most about twice the file size even when the header lies.
+                let faces = capacity.min(values.remaining() / 8);
+                triangles.reserve(faces);
+                triangle_materials.reserve(faces);
                 read_faces(values, element, file_materials, &mut table, &mut triangles, &mut triangle_materials)
                     .map_err(in_element)?;
             }
@@ -434,7 +437,7 @@ fn read_vertices<V: Values>(
         for (prop, &role) in element.properties.iter().zip(&roles) {
             read_property(values, prop.kind, |v| match role {
                 VertexRole::Coord(axis) => p[axis] = v as f32,
-                VertexRole::Color(channel, scale) => c[channel] = (v as f32 * scale).clamp(0.0, 1.0),
+                VertexRole::Color(channel, scale) => c[channel] = io::color_component(v as f32 * scale),
                 VertexRole::Skip => {}
             })
             .map_err(|m| format!("row {row}: {m}"))?;
