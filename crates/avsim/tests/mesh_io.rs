@@ -125,6 +125,13 @@ fn obj_export_writes_mtl_with_kd_beside_it() {
     let mtl = std::fs::read_to_string(dir.path().join("room.mtl")).unwrap();
     assert!(mtl.contains("newmtl carpet\nKd 0.45 0.3 0.25"), "{mtl}");
     assert!(mtl.contains("newmtl blue_paint\nKd 0.1 0.2 0.9"), "{mtl}");
+    // A file name with a space still finds its MTL.
+    let spaced = dir.path().join("my room.obj");
+    save_mesh(&test_mesh(), &spaced).unwrap();
+    assert!(dir.path().join("my_room.mtl").exists());
+    let loaded = load_mesh(&spaced, UpAxis::Y).unwrap();
+    let paint = loaded.materials.iter().find(|m| m.name == "blue_paint").unwrap();
+    assert_eq!(paint.albedo, [0.1, 0.2, 0.9]);
 }
 
 #[test]

@@ -171,7 +171,9 @@ fn parse_mtl(bytes: &[u8]) -> Vec<(String, [f32; 3])> {
 /// Writes `mesh` (already validated) to `path` and its materials to `<stem>.mtl` beside it.
 pub fn write_obj(mesh: &TriangleMesh, path: &Path) -> Result<()> {
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "mesh".into());
-    let mtl_name = format!("{stem}.mtl");
+    // `mtllib` takes whitespace-separated names, so the MTL's name has none.
+    let mtl_stem: String = stem.chars().map(|c| if c.is_whitespace() { '_' } else { c }).collect();
+    let mtl_name = format!("{mtl_stem}.mtl");
     let names = io::file_material_names(&mesh.materials);
 
     let mut mtl = String::from("# avsim materials: diffuse albedo (linear RGB)\n");
