@@ -72,9 +72,14 @@ fn assert_body_clear(scene: &Scene, p: Vec3, what: &str) {
     }
 }
 
+/// Seeds checked per preset: 100, or `AVSIM_PROCEDURAL_SEEDS` for a longer soak.
+fn seed_count() -> u64 {
+    std::env::var("AVSIM_PROCEDURAL_SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(100)
+}
+
 fn check_preset(preset: Preset, rooms: [usize; 2], area: [f32; 2]) {
     let spacing = preset.grid_spacing_m();
-    for seed in 0..100u64 {
+    for seed in 0..seed_count() {
         let what = format!("{} seed {seed}", preset.name());
         let (scene, doors) = procedural_layout(seed, preset).unwrap();
         let n = scene.rooms.len();
@@ -100,9 +105,9 @@ fn check_preset(preset: Preset, rooms: [usize; 2], area: [f32; 2]) {
         assert!(dist.iter().all(|d| d.is_finite()), "{what}: graph not connected");
         // Every room holds a node, and every door has a node in its opening.
         for (i, r) in scene.rooms.iter().enumerate() {
-            let inside = positions.iter().any(|p| {
-                p.x > r.min_xz[0] && p.x < r.max_xz[0] && p.z > r.min_xz[1] && p.z < r.max_xz[1]
-            });
+            let inside = positions
+                .iter()
+                .any(|p| p.x > r.min_xz[0] && p.x < r.max_xz[0] && p.z > r.min_xz[1] && p.z < r.max_xz[1]);
             assert!(inside, "{what}: no node in room {i} ({:?})", r.kind);
         }
         for d in &doors {
@@ -143,8 +148,6 @@ fn rooms_get_materials_of_their_kind() {
         for r in &scene.rooms {
             // The floor material under the room's centre.
             let c = Vec3::new(0.5 * (r.min_xz[0] + r.max_xz[0]), 0.5, 0.5 * (r.min_xz[1] + r.max_xz[1]));
-            let hit = scene.rays.trimesh();
-            let _ = hit;
             let floor = floor_material(&scene, c);
             let expected = match r.kind {
                 RoomKind::Bathroom | RoomKind::Kitchen => "tile",
