@@ -182,3 +182,36 @@ fn two_storeys_give_two_levels_and_separate_components_on_request() {
     let low = both.positions().iter().filter(|p| p.y.abs() < 1e-4).count();
     assert_eq!(low, 49);
 }
+
+#[test]
+fn a_thin_wall_between_two_clear_nodes_removes_their_edge() {
+    // Spacing 1 m; a 2 cm wall at x = 1.5 for z in [0, 2.5]: the nodes at x = 1 and 2 stay clear
+    // (0.49 m away) but cannot be joined, except at z = 3 past the wall's end.
+    let scene = room_with(4.0, 4.0, &[(Vec3::new(1.49, 0.0, 0.0), Vec3::new(1.51, 3.0, 2.5))]);
+    let g = NavGraph::build(&scene, &NavConfig::with_spacing(1.0)).unwrap();
+    assert_eq!(g.num_nodes(), 9);
+    let east = Heading::new(3).unwrap();
+    for z in [1.0, 2.0] {
+        assert_eq!(g.neighbor(node_at(&g, 1.0, z), east), None, "edge through the wall at z = {z}");
+    }
+    assert_eq!(g.neighbor(node_at(&g, 1.0, 3.0), east), Some(node_at(&g, 2.0, 3.0)));
+    assert!((g.geodesic_distance(node_at(&g, 1.0, 1.0), node_at(&g, 2.0, 1.0)).unwrap() - 5.0).abs() < 1e-5);
+}
+
+#[test]
+fn a_step_higher_than_max_step_has_no_edge() {
+    // A 0.5 m platform over x in [2, 4]: 4×7 nodes on it (x = 2.0 … 3.5), 3×7 on the floor
+    // (x = 0.5 … 1.5); not joined, so only the larger platform component is kept.
+    let scene = room_with(4.0, 4.0, &[(Vec3::new(2.0, 0.0, 0.0), Vec3::new(4.0, 0.5, 4.0))]);
+    let g = NavGraph::build(&scene, &NavConfig::with_spacing(0.5)).unwrap();
+    assert_eq!(g.num_nodes(), 28);
+    assert!(g.positions().iter().all(|p| (p.y - 0.5).abs() < 1e-5 && p.x > 1.9));
+    // Both levels when components of ≥ 10 nodes are kept, still not joined.
+    let cfg = NavConfig { min_component_nodes: Some(10), ..NavConfig::with_spacing(0.5) };
+    let g = NavGraph::build(&scene, &cfg).unwrap();
+    assert_eq!(g.num_nodes(), 28 + 21);
+    let high: Vec<u32> = (0..g.num_nodes() as u32).filter(|&n| g.position(n).unwrap().y > 0.4).collect();
+    assert!(!high.is_empty());
+    let d = g.geodesic_distances(high[0]).unwrap();
+    assert!(g.positions().iter().zip(&d).all(|(p, d)| (p.y > 0.4) == d.is_finite()));
+}

@@ -2,7 +2,7 @@
 //! the generator and of the graph builder (rays against the finished mesh).
 
 use avsim::nav::{NavConfig, NavGraph};
-use avsim::scene::procedural::{procedural_layout, Doorway};
+use avsim::scene::procedural::{procedural_layout, Doorway, DOOR_HEIGHT_M};
 use avsim::scene::{Preset, Scene};
 use avsim::Vec3;
 
@@ -114,9 +114,14 @@ fn check_preset(preset: Preset, rooms: [usize; 2], area: [f32; 2]) {
             let at = positions.iter().any(|p| (*p - d.center).length() < 1e-3);
             assert!(at, "{what}: no node in the door at {:?}", d.center);
         }
-        // No node inside furniture or walls.
+        // No node inside furniture or walls; seen from just under the door lintels (above all
+        // furniture), the node's floor is the first surface (no wardrobe hides the node inside it).
         for &p in positions {
             assert_body_clear(&scene, p, &what);
+            let top = Vec3::new(p.x, DOOR_HEIGHT_M - 0.05, p.z);
+            let hit = scene.rays.cast(top, -Vec3::Y, DOOR_HEIGHT_M);
+            let floor_y = hit.map(|h| top.y - h.distance);
+            assert!(floor_y.is_some_and(|y| (y - p.y).abs() < 1e-3), "{what}: node {p:?} is under {floor_y:?}");
         }
         // No edge through a wall or furniture, at knee and chest height.
         for [a, b] in graph.edges() {
