@@ -33,6 +33,8 @@ fn node_at(g: &NavGraph, x: f32, z: f32) -> u32 {
     let n = g.nearest_node(Vec3::new(x, 0.0, z)).unwrap();
     let p = g.position(n).unwrap();
     assert!((p.x - x).abs() < 1e-4 && (p.z - z).abs() < 1e-4, "no node at ({x}, {z}); nearest {p:?}");
+    let s = g.spacing_m();
+    assert_eq!(g.node_at_grid((x / s).round() as i32, (z / s).round() as i32), Some(n));
     n
 }
 
@@ -214,4 +216,23 @@ fn a_step_higher_than_max_step_has_no_edge() {
     assert!(!high.is_empty());
     let d = g.geodesic_distances(high[0]).unwrap();
     assert!(g.positions().iter().zip(&d).all(|(p, d)| (p.y > 0.4) == d.is_finite()));
+}
+
+#[test]
+fn a_mesh_whose_floor_faces_down_still_gets_a_graph() {
+    // Only a floor and a ceiling, both wound facing down: no surface faces up, so the builder
+    // falls back to winding-agnostic probing (a horizontal surface under another one).
+    let mut mesh = TriangleMesh::default();
+    let m = mesh.add_material(Material::from_color("slab", [0.5; 3]));
+    let v = Vec3::new;
+    for y in [0.0, 3.0] {
+        mesh.push_quad(v(-0.25, y, -0.25), v(4.25, y, -0.25), v(4.25, y, 5.25), v(-0.25, y, 5.25), m);
+    }
+    assert!(mesh.triangle_normal(0).y < -0.99);
+    let scene = Scene::from_mesh(mesh, SceneSource::Mesh, vec![]).unwrap();
+    let g = NavGraph::build(&scene, &NavConfig::with_spacing(0.5)).unwrap();
+    assert_eq!(g.num_nodes(), 9 * 11);
+    assert!(g.positions().iter().all(|p| p.y.abs() < 1e-5));
+    assert_eq!(g.node_at_grid(100, 100), None);
+    assert_eq!(g.node_at_grid(0, 0), Some(0));
 }

@@ -75,7 +75,11 @@ impl Body<'_> {
 /// Floor heights (y, metres, ascending) under the column at `(x, z)`: surfaces that face up,
 /// have open space above them (the surface passed just before faces down, or there is none) and at
 /// least `clearance_m` of it.
-fn floor_levels(scene: &Scene, x: f32, z: f32, clearance_m: f32) -> Vec<f32> {
+///
+/// With `oriented == false` (meshes whose winding is unreliable) any horizontal surface with
+/// another surface above it (a ceiling; the roof of a closed mesh is not a floor) is a candidate,
+/// whatever either faces.
+fn floor_levels(scene: &Scene, x: f32, z: f32, clearance_m: f32, oriented: bool) -> Vec<f32> {
     let top = scene.bounds.max.y + 0.05;
     let bottom = scene.bounds.min.y - 0.05;
     let mut levels = Vec::new();
@@ -91,8 +95,11 @@ fn floor_levels(scene: &Scene, x: f32, z: f32, clearance_m: f32) -> Vec<f32> {
         let hit_y = y - hit.time_of_impact;
         let Some(triangle) = scene.mesh.triangles.get(hit.subshape as usize) else { break };
         let [a, b, c] = triangle.map(|i| scene.mesh.positions.get(i as usize).copied().unwrap_or(Vec3::ZERO));
-        let normal_y = (b - a).cross(c - a).normalize_or_zero().y;
-        let open_above = above.is_none_or(|(_, open)| open);
+        let mut normal_y = (b - a).cross(c - a).normalize_or_zero().y;
+        if !oriented {
+            normal_y = normal_y.abs();
+        }
+        let open_above = if oriented { above.is_none_or(|(_, open)| open) } else { above.is_some() };
         let room = above.map_or(f32::INFINITY, |(ay, _)| ay - hit_y);
         if normal_y >= MIN_FLOOR_NORMAL_Y && open_above && room >= clearance_m {
             levels.push(hit_y);
@@ -134,16 +141,24 @@ impl NavGraph {
         }
         let body = Body::new(scene, *config);
 
-        // Floors and body clearance per column, in (j, i) order.
-        let columns: Vec<Vec<f32>> = (0..ni * nj)
-            .into_par_iter()
-            .map(|c| {
-                let (x, z) = (((c % ni) as i64 + i0) as f32 * s, ((c / ni) as i64 + j0) as f32 * s);
-                let mut levels = floor_levels(scene, x, z, config.agent_height_m);
-                levels.retain(|&y| body.fits(Vec3::new(x, y, z)));
-                levels
-            })
-            .collect();
+        // Floors and body clearance per column, in (j, i) order. Meshes with consistent winding
+        // (floors face up) are probed with the oriented rule; if that finds no floor at all, the
+        // winding is taken to be unreliable and any horizontal surface may be a floor.
+        let probe = |oriented: bool| -> Vec<Vec<f32>> {
+            (0..ni * nj)
+                .into_par_iter()
+                .map(|c| {
+                    let (x, z) = (((c % ni) as i64 + i0) as f32 * s, ((c / ni) as i64 + j0) as f32 * s);
+                    let mut levels = floor_levels(scene, x, z, config.agent_height_m, oriented);
+                    levels.retain(|&y| body.fits(Vec3::new(x, y, z)));
+                    levels
+                })
+                .collect()
+        };
+        let mut columns = probe(true);
+        if columns.iter().all(Vec::is_empty) {
+            columns = probe(false);
+        }
         let mut column_start = Vec::with_capacity(ni * nj + 1);
         let mut positions = Vec::new();
         let mut grid = Vec::new();

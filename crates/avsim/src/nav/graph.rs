@@ -75,6 +75,14 @@ impl NavGraph {
         edges
     }
 
+    /// The lowest node at lattice coordinates `(i, j)` (`x = i·spacing_m`, `z = j·spacing_m`),
+    /// by binary search (nodes are sorted by `(j, i)`, then height).
+    pub fn node_at_grid(&self, i: i32, j: i32) -> Option<u32> {
+        let key = |g: &[i32; 2]| (g[1], g[0]);
+        let k = self.grid.partition_point(|g| key(g) < (j, i));
+        (self.grid.get(k) == Some(&[i, j])).then_some(k as u32)
+    }
+
     /// The node nearest to `point` (Euclidean, metres; ties to the lowest index), `None` for an
     /// empty graph or a non-finite point.
     pub fn nearest_node(&self, point: Vec3) -> Option<u32> {
