@@ -37,6 +37,11 @@ impl NavConfig {
         NavConfig { spacing_m, ..NavConfig::default() }
     }
 
+    /// The default body at a preset's grid spacing (0.5 m Replica, 1.0 m Matterport3D).
+    pub fn for_preset(preset: crate::scene::Preset) -> Self {
+        NavConfig::with_spacing(preset.grid_spacing_m())
+    }
+
     /// Checks that every length is finite and positive, and that the body is taller than wide.
     pub fn validate(&self) -> Result<()> {
         let positive = |name: &'static str, v: f32| {
