@@ -138,11 +138,11 @@ def test_load_wav_stereo_22k(tmp_path: Path, writer: str, dtype: type) -> None:
 
 
 def test_bad_inputs_raise(tmp_path: Path) -> None:
-    with pytest.raises(OSError, match="missing.wav"):
+    with pytest.raises(OSError, match=r"missing\.wav"):
         avsim.load_wav(tmp_path / "missing.wav")
     junk = tmp_path / "junk.wav"
     junk.write_bytes(b"not a wav file")
-    with pytest.raises(ValueError, match="junk.wav"):
+    with pytest.raises(ValueError, match=r"junk\.wav"):
         avsim.load_wav(junk)
     with pytest.raises(ValueError, match="7000"):
         avsim.spectrogram(np.zeros((2, 100), np.float32), 7000)

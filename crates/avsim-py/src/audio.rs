@@ -9,6 +9,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyRe
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 
 /// A 1-D or 2-D float array from Python, float32 or float64.
@@ -48,7 +49,8 @@ fn mono(array: &Floats1<'_>) -> Vec<f32> {
 }
 
 fn rate_u32(name: &'static str, value: i64) -> PyResult<u32> {
-    u32::try_from(value).map_err(|_| PyValueError::new_err(format!("invalid {name} = {value}: must be a positive rate in Hz")))
+    u32::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("invalid {name} = {value}: must be a positive rate in Hz")))
 }
 
 /// The SoundSpaces spectrogram of a binaural waveform: `waveform` (2, N) float32 (or float64) at
@@ -169,13 +171,11 @@ fn _step_audio_loop<'py>(
             let mut out = vec![0.0; spec.len()];
             for t in 0..num_steps {
                 let key = conv.segment_key(sound.len(), t);
-                if !cache.contains_key(&key) {
-                    let src = conv.source_spectrum(&sound, t)?;
-                    cache.insert(key, src);
-                }
-                if let Some(src) = cache.get(&key) {
-                    conv.render(src, &rir, &mut l, &mut r)?;
-                }
+                let src = match cache.entry(key) {
+                    Entry::Occupied(e) => e.into_mut(),
+                    Entry::Vacant(e) => e.insert(conv.source_spectrum(&sound, t)?),
+                };
+                conv.render(src, &rir, &mut l, &mut r)?;
                 spec.compute(&l, &r, &mut out)?;
             }
             Ok((out, spec.shape()))

@@ -181,9 +181,11 @@ impl Spectrogram {
             self.fft
                 .process_with_scratch(&mut self.frame, &mut self.spectrum, &mut self.scratch)
                 .map_err(|e| Error::State(format!("spectrogram FFT failed: {e}")))?;
+            // |X| as sqrt(re² + im²): `Complex::norm` uses `hypot`, several times slower.
             let col = t / POOL;
-            for (bin, c) in self.spectrum.iter().enumerate() {
-                self.pooled[(bin / POOL) * self.num_cols + col] += c.norm();
+            for (row, block) in self.spectrum.chunks(POOL).enumerate() {
+                let sum: f32 = block.iter().map(|c| (c.re * c.re + c.im * c.im).sqrt()).sum();
+                self.pooled[row * self.num_cols + col] += sum;
             }
         }
         Ok(())
@@ -193,7 +195,11 @@ impl Spectrogram {
 /// Convenience: the `(65, T, 2)` spectrogram of (`left`, `right`) at `sample_rate_hz`, with its shape.
 pub fn spectrogram(left: &[f32], right: &[f32], sample_rate_hz: u32) -> Result<(Vec<f32>, (usize, usize, usize))> {
     if left.len() != right.len() {
-        return Err(Error::invalid("right", right.len(), format!("channels differ in length (left has {})", left.len())));
+        return Err(Error::invalid(
+            "right",
+            right.len(),
+            format!("channels differ in length (left has {})", left.len()),
+        ));
     }
     let mut spec = Spectrogram::new(sample_rate_hz, left.len())?;
     let mut out = vec![0.0; spec.len()];
