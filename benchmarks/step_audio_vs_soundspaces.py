@@ -9,7 +9,8 @@ pose, source spectra per loop phase) and its own spectrogram.
 
     python benchmarks/step_audio_vs_soundspaces.py [--steps 200] [--repeats 5]
 
-Reports ms/step (best of ``--repeats`` runs of ``--steps`` steps) and the ratio, at 16 kHz and
+Reports ms/step, wall and thread CPU time (best of ``--repeats`` runs of ``--steps`` steps) and the
+ratios, at 16 kHz and
 44.1 kHz, for 0.5 s and 1 s RIRs (exponentially decaying noise, two channels).
 """
 
@@ -50,14 +51,19 @@ def soundspaces_step(looped: np.ndarray, rir: np.ndarray, t: int, sample_rate: i
     return np.stack(channels, axis=-1)
 
 
-def best_of(repeats: int, fn, *args) -> float:
-    """Best wall time of ``repeats`` calls of ``fn(*args)``, seconds."""
-    best = float("inf")
+def best_of(repeats: int, fn, *args) -> tuple[float, float]:
+    """Best wall time and best CPU time of this thread over ``repeats`` calls of ``fn(*args)``, s.
+
+    Everything timed runs on the calling thread (avsim releases the GIL but does not spawn
+    threads; scipy's and librosa's FFTs are single-threaded), so the thread's CPU time is the cost
+    without the waiting that a loaded machine adds to wall time."""
+    best_wall, best_cpu = float("inf"), float("inf")
     for _ in range(repeats):
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.thread_time()
         fn(*args)
-        best = min(best, time.perf_counter() - start)
-    return best
+        best_wall = min(best_wall, time.perf_counter() - wall)
+        best_cpu = min(best_cpu, time.thread_time() - cpu)
+    return best_wall, best_cpu
 
 
 def binding_steps(sound: np.ndarray, rir: np.ndarray, steps: int, sample_rate: int) -> None:
@@ -78,8 +84,11 @@ def main() -> None:
     parser.add_argument("--sound", default="telephone", help="bank sound used as the source")
     args = parser.parse_args()
 
-    header = ["rate", "rir", "avsim ms/step", "binding ms/step", "soundspaces ms/step", "ratio"]
-    print(" ".join(f"{h:>{w}}" for h, w in zip(header, [6, 5, 14, 16, 20, 7], strict=True)))
+    header = ["rate", "rir", "avsim wall", "avsim cpu", "binding wall", "binding cpu"]
+    header += ["soundspaces wall", "soundspaces cpu", "ratio wall", "ratio cpu"]
+    widths = [6, 5, 11, 10, 13, 12, 17, 16, 11, 10]
+    print("ms per step (best of repeats); binding = per-call _step_audio + spectrogram, no caches")
+    print(" ".join(f"{h:>{w}}" for h, w in zip(header, widths, strict=True)))
     for sample_rate in (16000, 44100):
         sound = avsim.sound_samples(args.sound, sample_rate)
         steps = args.steps
@@ -96,14 +105,12 @@ def main() -> None:
             avsim_s = best_of(args.repeats, _native._step_audio_loop, sound, rir, steps, sample_rate)
             binding_s = best_of(args.repeats, binding_steps, sound, rir, few, sample_rate)
             soundspaces_s = best_of(args.repeats, soundspaces_steps, looped, rir, few, sample_rate)
-            avsim_ms = 1e3 * avsim_s / steps
-            binding_ms = 1e3 * binding_s / few
-            soundspaces_ms = 1e3 * soundspaces_s / few
-            print(
-                f"{sample_rate:>6} {rir_seconds:>4}s {avsim_ms:>14.3f} {binding_ms:>16.3f} "
-                f"{soundspaces_ms:>20.3f} {soundspaces_ms / avsim_ms:>6.1f}x"
-            )
-
+            results = [1e3 * avsim_s[i] / steps for i in (0, 1)]
+            results += [1e3 * binding_s[i] / few for i in (0, 1)]
+            results += [1e3 * soundspaces_s[i] / few for i in (0, 1)]
+            cells = [f"{sample_rate}", f"{rir_seconds}s"] + [f"{v:.3f}" for v in results]
+            cells += [f"{results[4] / results[0]:.1f}x", f"{results[5] / results[1]:.1f}x"]
+            print(" ".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True)))
 
 if __name__ == "__main__":
     main()
