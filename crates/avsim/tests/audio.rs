@@ -360,6 +360,34 @@ fn every_builtin_sound_is_valid() {
     }
 }
 
+/// Longest stretch of the looped sound (50 ms frames, wrapping around) quieter than −40 dB
+/// relative to its RMS, seconds.
+fn longest_quiet_s(x: &[f32], sample_rate_hz: u32) -> f64 {
+    let frame = sample_rate_hz as usize / 20;
+    let threshold = 0.01 * rms(x);
+    let quiet: Vec<bool> = x.chunks_exact(frame).map(|c| rms(c) < threshold).collect();
+    let (mut best, mut run) = (0usize, 0usize);
+    for &q in quiet.iter().chain(&quiet) {
+        run = if q { run + 1 } else { 0 };
+        best = best.max(run);
+    }
+    best.min(quiet.len()) as f64 * 0.05
+}
+
+#[test]
+fn every_heard_second_of_every_sound_holds_sound() {
+    // The agent hears one second per step: a loop with long silences would leave steps without
+    // any cue but the reverberant tail.
+    let bank = SoundBank::builtin();
+    let gaps: Vec<(String, f64)> = bank
+        .names()
+        .into_iter()
+        .map(|name| (name.to_string(), longest_quiet_s(&bank.samples(name, 16_000).unwrap(), 16_000)))
+        .filter(|(_, gap)| *gap >= 0.75)
+        .collect();
+    assert!(gaps.is_empty(), "sounds with silent stretches ≥ 0.75 s: {gaps:?}");
+}
+
 #[test]
 fn sound_synthesis_is_deterministic_and_resampled_on_request() {
     let a = SoundBank::new();

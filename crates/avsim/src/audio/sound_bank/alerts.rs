@@ -4,18 +4,18 @@ use super::synth::*;
 use rand_chacha::ChaCha8Rng;
 
 /// Telephone rings. Variant 0 is the `telephone` of the heard setting: a North-American ring
-/// (440 + 480 Hz, 2 s on, 1 s off). Others: UK double ring, electronic warble, bell ringer,
+/// (440 + 480 Hz; 2 s on, then a 0.5 s pause so that every heard second holds ringing). Others: UK double ring, electronic warble, bell ringer,
 /// digital trill.
 pub fn telephone(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     match variant % 5 {
         0 => {
-            let mut out = vec![0.0; samples(3.0)];
+            let mut out = vec![0.0; samples(2.5)];
             add_tone(&mut out, 0, samples(2.0), 440.0, &[(1.0, 1.0)], 0.5, |t| gate(t, 2.0, 0.01));
             add_tone(&mut out, 0, samples(2.0), 480.0, &[(1.0, 1.0)], 0.5, |t| gate(t, 2.0, 0.01));
             out
         }
         1 => {
-            let mut out = vec![0.0; samples(3.0)];
+            let mut out = vec![0.0; samples(1.6)];
             let f = uniform(rng, 395.0, 405.0);
             for start in [0.0, 0.6] {
                 let s = samples(start);
@@ -25,11 +25,11 @@ pub fn telephone(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             out
         }
         2 => {
-            let len = uniform(rng, 2.5, 4.0);
+            let len = uniform(rng, 2.0, 2.8);
             let (lo, hi) = (uniform(rng, 900.0, 1100.0), uniform(rng, 1250.0, 1450.0));
             let rate = uniform(rng, 12.0, 20.0);
             let mut out = vec![0.0; samples(len)];
-            let on = len * 0.6;
+            let on = len - 0.5;
             add_sweep(
                 &mut out,
                 0,
@@ -44,7 +44,7 @@ pub fn telephone(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         3 => {
             // Electromechanical bell: a clapper strikes ~20 times a second.
             let len = uniform(rng, 2.0, 3.0);
-            let mut out = vec![0.0; samples(len + 1.0)];
+            let mut out = vec![0.0; samples(len + 0.4)];
             let f = uniform(rng, 1800.0, 2300.0);
             let partials = [(1.0, 1.0), (2.76, 0.5), (5.4, 0.25), (8.93, 0.12)];
             let strikes = (len * 20.0) as usize;
@@ -55,7 +55,7 @@ pub fn telephone(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             out
         }
         _ => {
-            let mut out = vec![0.0; samples(4.0)];
+            let mut out = vec![0.0; samples(2.0)];
             let f = uniform(rng, 1400.0, 2000.0);
             for burst in 0..2 {
                 for k in 0..8 {
@@ -95,7 +95,7 @@ pub fn alarm(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         }
         2 => {
             let f = uniform(rng, 90.0, 130.0);
-            let on = len * 0.8;
+            let on = len - 0.4;
             add_tone(&mut out, 0, samples(on), f, &odd_harmonics(40), 0.3, |u| gate(u, on, 0.02));
         }
         3 => {
@@ -204,14 +204,16 @@ pub fn beeps(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     let (on, period, len) = match variant % 5 {
         0 => (0.25, 0.5, 2.0),
         1 => (0.5, 1.0, 3.0),
-        2 => (0.12, uniform(rng, 0.7, 1.0), 3.0),
+        2 => (0.12, uniform(rng, 0.5, 0.65), 3.0),
         3 => (0.08, 0.18, 2.0),
-        _ => (0.1, 1.0, 4.0),
+        _ => (0.1, 0.5, 4.0),
     };
+    // A whole number of periods, so the loop keeps the rhythm.
+    let len = ((len / period).round().max(1.0) * period).max(1.0);
     let mut out = vec![0.0; samples(len)];
     let mut t = 0.0;
     let mut k = 0;
-    while t + on < len {
+    while t + on <= len {
         let fk = if variant % 5 == 3 { f * [1.0, 1.19, 1.33, 1.5, 1.26][k % 5] } else { f };
         add_tone(&mut out, samples(t), samples(on), fk, &[(1.0, 1.0), (3.0, 0.05)], 0.5, move |u| gate(u, on, 0.004));
         t += period;

@@ -14,10 +14,9 @@ fn hit(out: &mut [f32], rng: &mut ChaCha8Rng, at_s: f32, freq_hz: f32, click_hz:
     add_tone(out, start, len, freq_hz, &partials, 0.6 * gain, |t| attack_decay(t, 0.0008, decay_s));
 }
 
-/// Knocking on a door or table: 2–5 knocks in one or two groups, wood or metal.
+/// Knocking on a door or table: groups of 2–5 knocks separated by short pauses, wood or metal.
 pub fn knocking(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
-    let len = uniform(rng, 2.0, 4.0);
-    let mut out = vec![0.0; samples(len)];
+    let mut out = vec![0.0; samples(6.0)];
     let (freq, click, decay) = match variant % 5 {
         0 | 3 => (uniform(rng, 120.0, 220.0), 900.0, 0.03),
         1 => (uniform(rng, 250.0, 400.0), 2500.0, 0.02),
@@ -26,25 +25,27 @@ pub fn knocking(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     };
     let knocks = 2 + variant % 4;
     let gap = uniform(rng, 0.12, 0.22);
-    let groups = if variant % 2 == 0 { 1 } else { 2 };
-    for g in 0..groups {
-        for k in 0..knocks {
-            let at = 0.05 + g as f32 * (len / 2.0) + k as f32 * gap;
+    let groups = 2 + variant % 2;
+    let mut t = 0.05;
+    for _ in 0..groups {
+        for _ in 0..knocks {
             let gain = uniform(rng, 0.7, 1.0);
             let f = freq * uniform(rng, 0.95, 1.05);
-            hit(&mut out, rng, at, f, click, decay, gain);
+            hit(&mut out, rng, t, f, click, decay, gain);
+            t += gap;
         }
+        t += uniform(rng, 0.25, 0.45);
     }
-    out
+    truncate_to(out, t.max(1.0))
 }
 
 /// Clocks: tick-tock at 1 or 2 Hz, a fast kitchen timer and a heavy grandfather clock.
 pub fn clock(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     let (rate, len, freq, decay) = match variant % 4 {
-        0 => (1.0, 4.0, uniform(rng, 2500.0, 3500.0), 0.004),
+        0 => (2.0, 4.0, uniform(rng, 2500.0, 3500.0), 0.004),
         1 => (2.0, 3.0, uniform(rng, 3000.0, 4500.0), 0.003),
         2 => (5.0, 2.0, uniform(rng, 4000.0, 6000.0), 0.002),
-        _ => (1.0, 4.0, uniform(rng, 700.0, 1100.0), 0.02),
+        _ => (2.0, 4.0, uniform(rng, 700.0, 1100.0), 0.03),
     };
     let mut out = vec![0.0; samples(len)];
     let ticks = (len * rate).round() as usize;
@@ -79,16 +80,16 @@ pub fn typing(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
 
 /// Footsteps: heel–toe thuds at a walking pace on wood, tiles, carpet or hard shoes.
 pub fn footsteps(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
-    let len = uniform(rng, 3.0, 5.0);
-    let mut out = vec![0.0; samples(len)];
     let pace = uniform(rng, 1.6, 2.2);
+    let steps = (uniform(rng, 3.0, 5.0) * pace).round().max(2.0) as usize;
+    let len = steps as f32 / pace;
+    let mut out = vec![0.0; samples(len)];
     let (freq, click, decay) = match variant % 4 {
         0 => (uniform(rng, 90.0, 140.0), 700.0, 0.04),
         1 => (uniform(rng, 200.0, 300.0), 3000.0, 0.02),
         2 => (uniform(rng, 60.0, 90.0), 300.0, 0.05),
         _ => (uniform(rng, 150.0, 250.0), 5000.0, 0.015),
     };
-    let steps = (len * pace) as usize;
     for k in 0..steps {
         let at = 0.02 + k as f32 / pace + uniform(rng, -0.02, 0.02);
         let gain = uniform(rng, 0.7, 1.0);

@@ -33,11 +33,18 @@ pub fn water(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         0 => (uniform(rng, 600.0, 1200.0), 40.0, false),
         1 => (uniform(rng, 1500.0, 3000.0), 20.0, false),
         2 => (uniform(rng, 400.0, 800.0), 60.0, false),
-        3 => (0.0, uniform(rng, 1.5, 3.0), true),
+        3 => (uniform(rng, 2000.0, 4000.0), 0.0, true),
         _ => (uniform(rng, 200.0, 500.0), 80.0, false),
     };
-    if bed_hz > 0.0 {
-        noise_bed(&mut out, rng, bed_hz, 0.7, 0.5);
+    noise_bed(&mut out, rng, bed_hz, 0.7, if drop { 0.02 } else { 0.5 });
+    if drop {
+        // A dripping tap: drops every 0.25–0.45 s with a little jitter.
+        let period = uniform(rng, 0.25, 0.45);
+        let mut t = 0.02;
+        while t < len - 0.1 {
+            bubble(&mut out, t, uniform(rng, 900.0, 1400.0), 0.8, 0.03, 0.8);
+            t += period * uniform(rng, 0.85, 1.15);
+        }
     }
     let count = (len * bubbles_per_s) as usize;
     for _ in 0..count {

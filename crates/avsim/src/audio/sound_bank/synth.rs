@@ -17,6 +17,12 @@ pub fn samples(seconds: f32) -> usize {
     (seconds * SR).round().max(1.0) as usize
 }
 
+/// Cuts (or zero-extends) `x` to `seconds`.
+pub fn truncate_to(mut x: Vec<f32>, seconds: f32) -> Vec<f32> {
+    x.resize(samples(seconds), 0.0);
+    x
+}
+
 /// Uniform value in `[lo, hi)`.
 pub fn uniform(rng: &mut ChaCha8Rng, lo: f32, hi: f32) -> f32 {
     lo + (hi - lo) * rng.random::<f32>()

@@ -126,18 +126,14 @@ pub fn baby_cry(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     out
 }
 
-/// Dog barks: 1–4 short barks (0.12–0.3 s) with a falling pitch; small to large dogs.
+/// Dog barks: 3–6 short barks (0.15–0.3 s) with a falling pitch; small to large dogs.
 pub fn dog(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
-    let len = uniform(rng, 2.0, 4.0);
-    let mut out = vec![0.0; samples(len)];
+    let mut out = vec![0.0; samples(6.0)];
     let (pitch, f1) = [(700.0, 1200.0), (450.0, 900.0), (300.0, 650.0), (550.0, 1000.0), (250.0, 500.0)][variant % 5];
-    let barks = 1 + variant % 4;
+    let barks = 3 + variant % 4;
     let mut t = 0.05;
     for _ in 0..barks {
-        let bark = uniform(rng, 0.12, 0.3);
-        if t + bark > len - 0.05 {
-            break;
-        }
+        let bark = uniform(rng, 0.15, 0.3);
         let p = pitch * uniform(rng, 0.9, 1.1);
         add_voice(
             &mut out,
@@ -150,24 +146,21 @@ pub fn dog(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             move |_| [f1, 2.2 * f1, 3.5 * f1],
             move |u| attack_decay(u, 0.01, bark / 3.0),
         );
-        t += bark + uniform(rng, 0.15, 0.45);
+        t += bark + uniform(rng, 0.12, 0.35);
     }
-    out
+    truncate_to(out, t.max(1.0))
 }
 
 /// Bird song: sequences of whistled chirps sweeping within 2–7 kHz, trills and warbles.
 pub fn bird(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     let len = uniform(rng, 2.0, 5.0);
-    let mut out = vec![0.0; samples(len)];
+    let mut out = vec![0.0; samples(len + 3.0)];
     let base = uniform(rng, 2500.0, 5000.0);
     let mut t = 0.05;
-    while t < len - 0.3 {
-        let phrase = 2 + (uniform(rng, 0.0, 6.0) as usize);
+    while t < len {
+        let phrase = 3 + (uniform(rng, 0.0, 6.0) as usize);
         for _ in 0..phrase {
-            let chirp = uniform(rng, 0.03, 0.15);
-            if t + chirp > len - 0.05 {
-                break;
-            }
+            let chirp = uniform(rng, 0.05, 0.15);
             let (f0, f1) = match variant % 5 {
                 0 => (base, base * 1.5),
                 1 => (base * 1.4, base * 0.8),
@@ -187,7 +180,7 @@ pub fn bird(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             );
             t += chirp + uniform(rng, 0.02, 0.08);
         }
-        t += uniform(rng, 0.3, 0.9);
+        t += uniform(rng, 0.2, 0.45);
     }
-    out
+    truncate_to(out, t)
 }
