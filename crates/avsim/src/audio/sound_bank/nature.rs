@@ -5,9 +5,15 @@ use rand_chacha::ChaCha8Rng;
 
 /// A bubble or drop: a sine at `freq_hz` gliding up by `rise` (fraction) while decaying.
 fn bubble(out: &mut [f32], at_s: f32, freq_hz: f32, rise: f32, decay_s: f32, gain: f32) {
-    add_sweep(out, samples(at_s), samples(decay_s * 6.0), &[(1.0, 1.0)], gain, move |t| freq_hz * (1.0 + rise * t / decay_s), move |t| {
-        attack_decay(t, 0.0005, decay_s)
-    });
+    add_sweep(
+        out,
+        samples(at_s),
+        samples(decay_s * 6.0),
+        &[(1.0, 1.0)],
+        gain,
+        move |t| freq_hz * (1.0 + rise * t / decay_s),
+        move |t| attack_decay(t, 0.0005, decay_s),
+    );
 }
 
 /// Band-passed noise bed at `centre_hz`, slowly amplitude-modulated.
@@ -27,11 +33,18 @@ pub fn water(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         0 => (uniform(rng, 600.0, 1200.0), 40.0, false),
         1 => (uniform(rng, 1500.0, 3000.0), 20.0, false),
         2 => (uniform(rng, 400.0, 800.0), 60.0, false),
-        3 => (0.0, uniform(rng, 1.5, 3.0), true),
+        3 => (uniform(rng, 2000.0, 4000.0), 0.0, true),
         _ => (uniform(rng, 200.0, 500.0), 80.0, false),
     };
-    if bed_hz > 0.0 {
-        noise_bed(&mut out, rng, bed_hz, 0.7, 0.5);
+    noise_bed(&mut out, rng, bed_hz, 0.7, if drop { 0.02 } else { 0.5 });
+    if drop {
+        // A dripping tap: drops every 0.25–0.45 s with a little jitter.
+        let period = uniform(rng, 0.25, 0.45);
+        let mut t = 0.02;
+        while t < len - 0.1 {
+            bubble(&mut out, t, uniform(rng, 900.0, 1400.0), 0.8, 0.03, 0.8);
+            t += period * uniform(rng, 0.85, 1.15);
+        }
     }
     let count = (len * bubbles_per_s) as usize;
     for _ in 0..count {
@@ -59,7 +72,9 @@ pub fn rain(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         let at = samples(uniform(rng, 0.0, len - 0.05));
         let gain = uniform(rng, 0.1, 0.6);
         let f = click_hz * uniform(rng, 0.7, 1.4);
-        add_noise_burst(&mut out, rng, at, samples(0.01), Biquad::bandpass(f, 2.0), gain, |t| attack_decay(t, 0.0003, 0.002));
+        add_noise_burst(&mut out, rng, at, samples(0.01), Biquad::bandpass(f, 2.0), gain, |t| {
+            attack_decay(t, 0.0003, 0.002)
+        });
     }
     out
 }

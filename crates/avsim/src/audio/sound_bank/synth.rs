@@ -17,6 +17,12 @@ pub fn samples(seconds: f32) -> usize {
     (seconds * SR).round().max(1.0) as usize
 }
 
+/// Cuts (or zero-extends) `x` to `seconds`.
+pub fn truncate_to(mut x: Vec<f32>, seconds: f32) -> Vec<f32> {
+    x.resize(samples(seconds), 0.0);
+    x
+}
+
 /// Uniform value in `[lo, hi)`.
 pub fn uniform(rng: &mut ChaCha8Rng, lo: f32, hi: f32) -> f32 {
     lo + (hi - lo) * rng.random::<f32>()
@@ -154,7 +160,9 @@ impl Biquad {
 
     /// Filters one sample.
     pub fn process(&mut self, x: f32) -> f32 {
-        let y = self.b[0] * x + self.b[1] * self.x[0] + self.b[2] * self.x[1] - self.a[0] * self.y[0] - self.a[1] * self.y[1];
+        let y = self.b[0] * x + self.b[1] * self.x[0] + self.b[2] * self.x[1]
+            - self.a[0] * self.y[0]
+            - self.a[1] * self.y[1];
         self.x = [x, self.x[0]];
         self.y = [y, self.y[0]];
         y

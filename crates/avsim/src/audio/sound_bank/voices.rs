@@ -5,8 +5,13 @@ use super::synth::*;
 use rand_chacha::ChaCha8Rng;
 
 /// Formant targets (F1, F2, F3 in Hz) of the vowels /a/, /e/, /i/, /o/, /u/.
-const VOWELS: [[f32; 3]; 5] =
-    [[730.0, 1090.0, 2440.0], [530.0, 1840.0, 2480.0], [270.0, 2290.0, 3010.0], [570.0, 840.0, 2410.0], [300.0, 870.0, 2240.0]];
+const VOWELS: [[f32; 3]; 5] = [
+    [730.0, 1090.0, 2440.0],
+    [530.0, 1840.0, 2480.0],
+    [270.0, 2290.0, 3010.0],
+    [570.0, 840.0, 2410.0],
+    [300.0, 870.0, 2240.0],
+];
 
 /// Adds a voiced segment: a glottal pulse train with fundamental `f0(t)` through three formant
 /// band-passes at `formants(t)` (Hz, retuned every 64 samples), amplitude `env(t)`, plus
@@ -58,10 +63,13 @@ pub fn speech(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             if t + syl > len - 0.05 {
                 break;
             }
-            let (a, b) = (VOWELS[(uniform(rng, 0.0, 5.0) as usize).min(4)], VOWELS[(uniform(rng, 0.0, 5.0) as usize).min(4)]);
+            let (a, b) =
+                (VOWELS[(uniform(rng, 0.0, 5.0) as usize).min(4)], VOWELS[(uniform(rng, 0.0, 5.0) as usize).min(4)]);
             if uniform(rng, 0.0, 1.0) < 0.5 {
                 let hiss = uniform(rng, 3000.0, 6000.0);
-                add_noise_burst(&mut out, rng, samples(t), samples(0.06), Biquad::bandpass(hiss, 2.0), 0.3, |u| gate(u, 0.06, 0.01));
+                add_noise_burst(&mut out, rng, samples(t), samples(0.06), Biquad::bandpass(hiss, 2.0), 0.3, |u| {
+                    gate(u, 0.06, 0.01)
+                });
             }
             let start_f0 = pitch * uniform(rng, 0.9, 1.2);
             let slope = uniform(rng, -0.4, 0.2);
@@ -102,28 +110,30 @@ pub fn baby_cry(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             samples(cry),
             1.0,
             0.1,
-            move |u| pitch * (1.0 + 0.25 * (u / cry) * (1.0 - u / cry) * 4.0) * (1.0 + 0.03 * (std::f32::consts::TAU * vib * u).sin()),
+            move |u| {
+                pitch
+                    * (1.0 + 0.25 * (u / cry) * (1.0 - u / cry) * 4.0)
+                    * (1.0 + 0.03 * (std::f32::consts::TAU * vib * u).sin())
+            },
             |_| [1000.0, 2200.0, 3500.0],
             move |u| gate(u, cry, 0.08),
         );
         t += cry + uniform(rng, 0.2, 0.5);
-        add_noise_burst(&mut out, rng, samples(t - 0.15), samples(0.1), Biquad::bandpass(1500.0, 1.0), 0.15, |u| gate(u, 0.1, 0.03));
+        add_noise_burst(&mut out, rng, samples(t - 0.15), samples(0.1), Biquad::bandpass(1500.0, 1.0), 0.15, |u| {
+            gate(u, 0.1, 0.03)
+        });
     }
     out
 }
 
-/// Dog barks: 1–4 short barks (0.12–0.3 s) with a falling pitch; small to large dogs.
+/// Dog barks: 3–6 short barks (0.15–0.3 s) with a falling pitch; small to large dogs.
 pub fn dog(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
-    let len = uniform(rng, 2.0, 4.0);
-    let mut out = vec![0.0; samples(len)];
+    let mut out = vec![0.0; samples(6.0)];
     let (pitch, f1) = [(700.0, 1200.0), (450.0, 900.0), (300.0, 650.0), (550.0, 1000.0), (250.0, 500.0)][variant % 5];
-    let barks = 1 + variant % 4;
+    let barks = 3 + variant % 4;
     let mut t = 0.05;
     for _ in 0..barks {
-        let bark = uniform(rng, 0.12, 0.3);
-        if t + bark > len - 0.05 {
-            break;
-        }
+        let bark = uniform(rng, 0.15, 0.3);
         let p = pitch * uniform(rng, 0.9, 1.1);
         add_voice(
             &mut out,
@@ -136,24 +146,21 @@ pub fn dog(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             move |_| [f1, 2.2 * f1, 3.5 * f1],
             move |u| attack_decay(u, 0.01, bark / 3.0),
         );
-        t += bark + uniform(rng, 0.15, 0.45);
+        t += bark + uniform(rng, 0.12, 0.35);
     }
-    out
+    truncate_to(out, t.max(1.0))
 }
 
 /// Bird song: sequences of whistled chirps sweeping within 2–7 kHz, trills and warbles.
 pub fn bird(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     let len = uniform(rng, 2.0, 5.0);
-    let mut out = vec![0.0; samples(len)];
+    let mut out = vec![0.0; samples(len + 3.0)];
     let base = uniform(rng, 2500.0, 5000.0);
     let mut t = 0.05;
-    while t < len - 0.3 {
-        let phrase = 2 + (uniform(rng, 0.0, 6.0) as usize);
+    while t < len {
+        let phrase = 3 + (uniform(rng, 0.0, 6.0) as usize);
         for _ in 0..phrase {
-            let chirp = uniform(rng, 0.03, 0.15);
-            if t + chirp > len - 0.05 {
-                break;
-            }
+            let chirp = uniform(rng, 0.05, 0.15);
             let (f0, f1) = match variant % 5 {
                 0 => (base, base * 1.5),
                 1 => (base * 1.4, base * 0.8),
@@ -173,7 +180,7 @@ pub fn bird(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             );
             t += chirp + uniform(rng, 0.02, 0.08);
         }
-        t += uniform(rng, 0.3, 0.9);
+        t += uniform(rng, 0.2, 0.45);
     }
-    out
+    truncate_to(out, t)
 }
