@@ -47,7 +47,7 @@ class FakeAudioGoalVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 2, sensors=("depth", "spectrogram"), sample_rate: int = 16000,
                  width: int = 128, height: int = 128, seed: int | None = None, oracle_actions: bool = False,
-                 autoreset_mode="next_step", grid: int = 4, max_steps: int = 20, spacing_m: float = 0.5,
+                 autoreset_mode="next_step", grid: int = 3, max_steps: int = 20, spacing_m: float = 0.5,
                  split: str = "train", **_ignored) -> None:
         self.num_envs, self.grid, self.max_steps, self.spacing = num_envs, grid, max_steps, spacing_m
         self.sensors, self.oracle = tuple(sensors), oracle_actions

@@ -42,7 +42,8 @@ class GoalFollowerAgent:
     """Turn towards the goal, walk, and STOP when close.
 
     With ``pointgoal`` (AudioPointGoal; polar (distance m, angle rad), angle positive to the left):
-    STOP when distance < ``stop_radius_m``; turn left if angle > 45°, right if < −45°; else forward.
+    STOP when distance < ``stop_radius_m``; turn left if angle > 45°, right if < −45° (ties at exactly
+    45° go forward, so float32 rounding cannot make it spin); else forward.
     Without it, the spectrogram's interaural level difference (left − right log energy, channel 0 the
     left ear) steers: turn towards the louder ear when |ILD| > ``ild_threshold``, else forward; STOP
     when the mean level exceeds ``stop_level`` (0 disables). ILD cannot tell front from back and
@@ -59,8 +60,9 @@ class GoalFollowerAgent:
         actions = np.full(n, FORWARD)
         if "pointgoal" in obs:
             dist, angle = np.asarray(obs["pointgoal"], np.float64).T
-            actions[angle > math.pi / 4] = LEFT
-            actions[angle < -math.pi / 4] = RIGHT
+            turn = math.pi / 4 + 1e-2  # a goal exactly on a diagonal (45°, ±float32 rounding) → forward
+            actions[angle > turn] = LEFT
+            actions[angle < -turn] = RIGHT
             actions[dist < self.stop_radius_m] = STOP
             return actions
         if "spectrogram" in obs:

@@ -1,0 +1,111 @@
+"""Training on the fake env: it learns, resumes exactly on schedule, and fails early on bad inputs."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+import dmtf_fakes
+from dmtf import config as C
+from dmtf.agents import PolicyAgent, RandomAgent
+from dmtf.checkpoint import load_checkpoint
+from dmtf.envs import make_vector_env
+from dmtf.evaluate import run_episodes, summarize
+from dmtf.train import main
+from dmtf.trainer import Trainer
+
+torch.set_num_threads(1)
+
+TINY = ["env.width=36", "env.height=36", "model.d_model=32", "model.ff_dim=64", "model.hidden_size=64",
+        "model.feature_size=64", "train.progress=false", "train.torch_threads=1", f"env.id={dmtf_fakes.FAKE_ENV_ID}"]
+
+
+def _args(*extra: str, out: Path, steps: int) -> list[str]:
+    sets = [*TINY, "env.num_envs=2", "ppo.num_steps=8", "train.eval_episodes=0", *extra]
+    return [a for s in sets for a in ("--set", s)] + ["--out", str(out), "--total-steps", str(steps)]
+
+
+def test_short_training_run_improves_reward(tmp_path: Path) -> None:
+    # AV-Nav learns the fake task within a few thousand frames (DMTF needs ~15k, too slow for a unit test)
+    cfg = C.apply_overrides(C.preset("cpu-default"), [
+        *TINY, "model.variant=av-nav", "env.num_envs=8", "ppo.num_steps=32", "ppo.lr=1e-3",
+        "ppo.normalize_advantages=true", "ppo.entropy_coef=0.01", "ppo.num_minibatches=2", "train.eval_episodes=0",
+        f"train.out={tmp_path}", "train.total_steps=6144"])
+    trainer = Trainer(C.validate(cfg))
+    summary = trainer.run()
+    assert summary["step"] == 6144 and np.isfinite(summary["losses"]["loss"])
+    eval_cfg = C.apply_overrides(C.from_dict(cfg.to_dict()), ["env.num_envs=8"])
+    env = make_vector_env(eval_cfg, split="val")
+    trained, _ = run_episodes(env, PolicyAgent(trainer.policy, torch.device("cpu")), 48, seed=7)
+    random_rows, _ = run_episodes(env, RandomAgent(0), 48, seed=7)
+    env.close()
+    t, r = summarize(trained), summarize(random_rows)
+    assert t["r"]["mean"] > r["r"]["mean"] + 2.0, (t["r"], r["r"])
+    assert t["success"]["mean"] > r["success"]["mean"] + 0.3, (t["success"], r["success"])
+
+
+def test_resume_continues_the_step_count_and_lr_schedule(tmp_path: Path) -> None:
+    straight, split = tmp_path / "straight", tmp_path / "split"
+    assert main(_args(out=straight, steps=64)) == 0  # 4 updates of 2 envs × 8 steps
+    assert main(_args("train.max_updates=2", out=split, steps=64)) == 0  # "interrupted" after 2 updates
+    half = load_checkpoint(split / "checkpoint.pt")
+    assert half["step"] == 32 and half["update"] == 2
+    assert half["optimizer"]["param_groups"][0]["lr"] == pytest.approx(2.5e-4 * (1 - 1 / 4))
+    assert main([*_args(out=split, steps=64), "--resume"]) == 0
+    a = json.loads((straight / "summary.json").read_text())
+    b = json.loads((split / "summary.json").read_text())
+    assert (b["step"], b["update"]) == (a["step"], a["update"]) == (64, 4)
+    assert b["lr"] == pytest.approx(a["lr"]) == pytest.approx(2.5e-4 * (1 - 3 / 4))
+    ca, cb = load_checkpoint(straight / "checkpoint.pt"), load_checkpoint(split / "checkpoint.pt")
+    assert ca["optimizer"]["param_groups"][0]["lr"] == cb["optimizer"]["param_groups"][0]["lr"]
+    assert ca["optimizer"]["state"][0]["step"] == cb["optimizer"]["state"][0]["step"] == 4 * 4  # Adam steps: 4 epochs
+
+
+def test_resume_rejects_bad_checkpoints(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main([*_args(out=tmp_path / "none", steps=16), "--resume"]) == 2
+    assert "no checkpoint" in capsys.readouterr().err
+    run = tmp_path / "run"
+    assert main(_args(out=run, steps=16)) == 0
+    assert main([*_args(out=run, steps=32), "--resume", "--model", "av-nav"]) == 2
+    assert "different model: model.variant='dmtf' (now 'av-nav')" in capsys.readouterr().err
+    (run / "checkpoint.pt").write_bytes(b"\x80\x02garbage")
+    assert main([*_args(out=run, steps=32), "--resume"]) == 2
+    assert "corrupted or not a dmtf checkpoint" in capsys.readouterr().err
+
+
+def test_unwritable_output_dir_fails_before_training(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    assert main(_args(out=blocker / "run", steps=16)) == 2
+    err = capsys.readouterr().err
+    assert "output directory" in err and "not writable" in err and "a-file" in err
+
+
+def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
+    from dmtf.evaluate import main as evaluate_main
+
+    sets = [a for s in TINY for a in ("--set", s)]
+    out = tmp_path / "oracle"
+    assert evaluate_main(["--agent", "oracle", *sets, "--episodes", "6", "--out", str(out), "--plots", "2"]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert set(report["results"]) == {"val/heard", "val/unheard", "test/heard", "test/unheard"}
+    for summary in report["results"].values():
+        assert summary["success"]["mean"] == 1.0 and summary["spl"]["mean"] == 1.0 and summary["sna"]["mean"] == 1.0
+        assert summary["success"]["n"] == 6
+    assert "| val/unheard | 6 | 1.000 ± 0.000" in (out / "report.md").read_text()
+    assert (out / "val_heard_trajectories.png").stat().st_size > 1000
+    # goal follower with the point goal walks straight to the goal on the open fake grid
+    gf = tmp_path / "gf"
+    assert evaluate_main(["--agent", "goal-follower", *sets, "--set", "env.sensors=depth,pointgoal", "--splits",
+                          "val", "--sounds", "heard", "--episodes", "8", "--out", str(gf)]) == 0
+    assert json.loads((gf / "report.json").read_text())["results"]["val/heard"]["success"]["mean"] == 1.0
+    # a checkpoint: report plus the DMTF attention figure
+    run = tmp_path / "run"
+    assert main(_args(out=run, steps=16)) == 0
+    ev = tmp_path / "ck"
+    assert evaluate_main(["--checkpoint", str(run / "checkpoint.pt"), "--splits", "test", "--sounds", "multiple",
+                          "--episodes", "4", "--out", str(ev), "--plots", "1"]) == 0
+    assert "test/unheard" in json.loads((ev / "report.json").read_text())["results"]
+    assert (ev / "test_unheard_attention.png").stat().st_size > 1000
