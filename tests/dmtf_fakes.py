@@ -38,17 +38,32 @@ def _mode(value) -> AutoresetMode:
     if isinstance(value, AutoresetMode):
         return value
     key = str(value).replace("_", "").lower()
-    return {"nextstep": AutoresetMode.NEXT_STEP, "samestep": AutoresetMode.SAME_STEP,
-            "disabled": AutoresetMode.DISABLED}[key]
+    return {
+        "nextstep": AutoresetMode.NEXT_STEP,
+        "samestep": AutoresetMode.SAME_STEP,
+        "disabled": AutoresetMode.DISABLED,
+    }[key]
 
 
 class FakeAudioGoalVectorEnv(VectorEnv):
     """N fake AudioGoal envs stepped together (see the module docstring)."""
 
-    def __init__(self, num_envs: int = 2, sensors=("depth", "spectrogram"), sample_rate: int = 16000,
-                 width: int = 128, height: int = 128, seed: int | None = None, oracle_actions: bool = False,
-                 autoreset_mode="next_step", grid: int = 3, max_steps: int = 20, spacing_m: float = 0.5,
-                 split: str = "train", **_ignored) -> None:
+    def __init__(
+        self,
+        num_envs: int = 2,
+        sensors=("depth", "spectrogram"),
+        sample_rate: int = 16000,
+        width: int = 128,
+        height: int = 128,
+        seed: int | None = None,
+        oracle_actions: bool = False,
+        autoreset_mode="next_step",
+        grid: int = 3,
+        max_steps: int = 20,
+        spacing_m: float = 0.5,
+        split: str = "train",
+        **_ignored,
+    ) -> None:
         self.num_envs, self.grid, self.max_steps, self.spacing = num_envs, grid, max_steps, spacing_m
         self.sensors, self.oracle = tuple(sensors), oracle_actions
         self.autoreset_mode = _mode(autoreset_mode)
@@ -135,7 +150,9 @@ class FakeAudioGoalVectorEnv(VectorEnv):
         return False
 
     def _obs(self) -> dict[str, np.ndarray]:
-        out = {k: np.zeros((self.num_envs, *s.shape), s.dtype) for k, s in self.single_observation_space.items()}
+        out = {
+            k: np.zeros((self.num_envs, *s.shape), s.dtype) for k, s in self.single_observation_space.items()
+        }
         for i in range(self.num_envs):
             d, th = self._dist(i), self._angle(i)
             if "spectrogram" in out:
@@ -221,11 +238,16 @@ class FakeAudioGoalVectorEnv(VectorEnv):
             trunc[i] = not term[i] and self.steps[i] >= self.max_steps
             if term[i] or trunc[i]:
                 s = float(success)
-                rows[i] = {"r": self.ret[i], "l": self.steps[i], "success": s,
-                           "spl": s * self.shortest[i] / max(self.walked[i], self.shortest[i]),
-                           "sna": s * self.oracle_len[i] / max(self.oracle_len[i], self.steps[i]),
-                           "distance_to_goal": self._dist(i), "num_actions": self.steps[i],
-                           "collisions": self.collisions[i]}
+                rows[i] = {
+                    "r": self.ret[i],
+                    "l": self.steps[i],
+                    "success": s,
+                    "spl": s * self.shortest[i] / max(self.walked[i], self.shortest[i]),
+                    "sna": s * self.oracle_len[i] / max(self.oracle_len[i], self.steps[i]),
+                    "distance_to_goal": self._dist(i),
+                    "num_actions": self.steps[i],
+                    "collisions": self.collisions[i],
+                }
         done = term | trunc
         final_obs = None
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():

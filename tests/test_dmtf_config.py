@@ -21,26 +21,42 @@ def test_paper_presets_use_the_dmtf_learning_rates() -> None:
     assert C.preset("paper-mp3d").ppo.lr == 5e-5
     assert C.preset("paper-mp3d").env.preset == "mp3d"
     ref = C.preset("paper-replica").model
-    assert (ref.d_model, ref.num_heads, ref.ff_dim, ref.num_encoder_layers, ref.num_decoder_layers) == (256, 2, 384,
-                                                                                                      2, 2)
+    assert (ref.d_model, ref.num_heads, ref.ff_dim, ref.num_encoder_layers, ref.num_decoder_layers) == (
+        256,
+        2,
+        384,
+        2,
+        2,
+    )
     assert C.Config().ppo.num_steps == 150 and C.Config().ppo.entropy_coef == 0.2
 
 
 def test_overrides_parse_each_type() -> None:
-    cfg = C.apply_overrides(C.preset("cpu-default"), ["ppo.lr=1e-4", "env.num_envs=2", "ppo.clip_value_loss=false",
-                                                      "env.sensors=depth,rgb,spectrogram", "model.variant=av-nav"])
+    cfg = C.apply_overrides(
+        C.preset("cpu-default"),
+        [
+            "ppo.lr=1e-4",
+            "env.num_envs=2",
+            "ppo.clip_value_loss=false",
+            "env.sensors=depth,rgb,spectrogram",
+            "model.variant=av-nav",
+        ],
+    )
     assert cfg.ppo.lr == 1e-4 and cfg.env.num_envs == 2 and cfg.ppo.clip_value_loss is False
     assert cfg.env.sensors == ("depth", "rgb", "spectrogram") and cfg.model.variant == "av-nav"
 
 
-@pytest.mark.parametrize("item,pattern", [
-    ("ppo.lrr=1", r"unknown config key 'ppo.lrr'.*valid keys in \[ppo\]:.*\blr\b"),
-    ("optim.lr=1", r"unknown config key 'optim.lr'"),
-    ("ppo.epochs=2.5", r"'ppo.epochs' expects int, got '2.5'"),
-    ("ppo.lr=fast", r"'ppo.lr' expects float, got 'fast'"),
-    ("ppo.clip_value_loss=maybe", r"'ppo.clip_value_loss' expects bool"),
-    ("ppo.lr", r"must look like section.key=value"),
-])
+@pytest.mark.parametrize(
+    "item,pattern",
+    [
+        ("ppo.lrr=1", r"unknown config key 'ppo.lrr'.*valid keys in \[ppo\]:.*\blr\b"),
+        ("optim.lr=1", r"unknown config key 'optim.lr'"),
+        ("ppo.epochs=2.5", r"'ppo.epochs' expects int, got '2.5'"),
+        ("ppo.lr=fast", r"'ppo.lr' expects float, got 'fast'"),
+        ("ppo.clip_value_loss=maybe", r"'ppo.clip_value_loss' expects bool"),
+        ("ppo.lr", r"must look like section.key=value"),
+    ],
+)
 def test_bad_overrides_name_the_key_and_type(item: str, pattern: str) -> None:
     with pytest.raises(ConfigError, match=pattern):
         C.apply_overrides(C.Config(), [item])
@@ -57,14 +73,17 @@ def test_files_toml_and_json(tmp_path: Path) -> None:
     assert cfg.train.total_steps == 1000 and cfg.ppo.lr == 1.0 and isinstance(cfg.ppo.lr, float)
 
 
-@pytest.mark.parametrize("text,pattern", [
-    ('[ppo]\nepochs = "4"\n', r"'ppo.epochs' expects int, got '4' \(str\)"),
-    ("[ppo]\nepochs = true\n", r"'ppo.epochs' expects int, got True"),
-    ("[ppo]\nlearning_rate = 1.0\n", r"unknown config key 'ppo.learning_rate'"),
-    ("[env]\nsensors = \"depth\"\n", r"'env.sensors' expects list of str"),
-    ("ppo = 3\n", r"config section 'ppo' must be a table"),
-    ("[ppo\n", r"is not valid"),
-])
+@pytest.mark.parametrize(
+    "text,pattern",
+    [
+        ('[ppo]\nepochs = "4"\n', r"'ppo.epochs' expects int, got '4' \(str\)"),
+        ("[ppo]\nepochs = true\n", r"'ppo.epochs' expects int, got True"),
+        ("[ppo]\nlearning_rate = 1.0\n", r"unknown config key 'ppo.learning_rate'"),
+        ('[env]\nsensors = "depth"\n', r"'env.sensors' expects list of str"),
+        ("ppo = 3\n", r"config section 'ppo' must be a table"),
+        ("[ppo\n", r"is not valid"),
+    ],
+)
 def test_bad_files_are_rejected(tmp_path: Path, text: str, pattern: str) -> None:
     path = tmp_path / "bad.toml"
     path.write_text(text)
@@ -72,14 +91,17 @@ def test_bad_files_are_rejected(tmp_path: Path, text: str, pattern: str) -> None
         C.load_file(C.Config(), path)
 
 
-@pytest.mark.parametrize("item,pattern", [
-    ("env.sample_rate=22050", r"'env.sample_rate' must be one of \(16000, 44100\)"),
-    ("model.variant=dmtf-xl", r"unknown variant 'dmtf-xl'; valid variants: av-nav, mean"),
-    ("env.sensors=depth,sonar", r"'env.sensors' must be a non-empty subset"),
-    ("ppo.num_minibatches=3", r"'ppo.num_minibatches' \(3\) must divide env.num_envs"),
-    ("model.num_heads=3", r"'model.d_model' \(64\) must be divisible"),
-    ("ppo.lr=0", r"'ppo.lr' must be > 0"),
-])
+@pytest.mark.parametrize(
+    "item,pattern",
+    [
+        ("env.sample_rate=22050", r"'env.sample_rate' must be one of \(16000, 44100\)"),
+        ("model.variant=dmtf-xl", r"unknown variant 'dmtf-xl'; valid variants: av-nav, mean"),
+        ("env.sensors=depth,sonar", r"'env.sensors' must be a non-empty subset"),
+        ("ppo.num_minibatches=3", r"'ppo.num_minibatches' \(3\) must divide env.num_envs"),
+        ("model.num_heads=3", r"'model.d_model' \(64\) must be divisible"),
+        ("ppo.lr=0", r"'ppo.lr' must be > 0"),
+    ],
+)
 def test_bad_values_are_rejected(item: str, pattern: str) -> None:
     with pytest.raises(ConfigError, match=pattern):
         C.validate(C.apply_overrides(C.preset("cpu-default"), [item]))

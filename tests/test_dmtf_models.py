@@ -10,8 +10,16 @@ from dmtf.models.dmtf import crop_or_pad, patch_grid
 
 torch.set_num_threads(1)
 
-SMALL = ModelConfig(hidden_size=32, feature_size=32, d_model=32, num_heads=2, ff_dim=48, num_encoder_layers=1,
-                    num_decoder_layers=1, num_queries=3)
+SMALL = ModelConfig(
+    hidden_size=32,
+    feature_size=32,
+    d_model=32,
+    num_heads=2,
+    ff_dim=48,
+    num_encoder_layers=1,
+    num_decoder_layers=1,
+    num_queries=3,
+)
 SENSORS = ("depth", "rgb", "spectrogram", "pointgoal")
 
 
@@ -44,12 +52,14 @@ def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -
     grads = [p.grad for p in policy.fusion.parameters() if p.grad is not None]
     assert grads and all(torch.isfinite(g).all() for g in grads)
     assert any(g.abs().sum() > 0 for g in grads), "no gradient reaches the fusion module"
-    action, lp, value, hidden = policy.act({k: v[0] for k, v in obs.items()}, policy.initial_hidden(n),
-                                           torch.zeros(n))
+    action, lp, value, hidden = policy.act(
+        {k: v[0] for k, v in obs.items()}, policy.initial_hidden(n), torch.zeros(n)
+    )
     assert action.shape == (n,) and hidden.shape == (1, n, SMALL.hidden_size)
     # act() at a sequence start agrees with the first step of evaluate_actions
-    lp0, v0, _ = policy.evaluate_actions({k: v[:1] for k, v in obs.items()}, policy.initial_hidden(n),
-                                         masks[:1], action.view(1, n))
+    lp0, v0, _ = policy.evaluate_actions(
+        {k: v[:1] for k, v in obs.items()}, policy.initial_hidden(n), masks[:1], action.view(1, n)
+    )
     assert torch.allclose(lp0[0], lp, atol=1e-5) and torch.allclose(v0[0], value, atol=1e-5)
 
 
@@ -57,14 +67,14 @@ def test_masks_reset_the_hidden_state_inside_a_sequence() -> None:
     torch.manual_seed(0)
     spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
     policy = build_policy("dmtf", spec, SMALL)
-    obs = {k: v for k, v in _obs(3, 2, 48, 26, torch.Generator().manual_seed(2)).items()
-           if k in spec.sensors}
+    obs = {k: v for k, v in _obs(3, 2, 48, 26, torch.Generator().manual_seed(2)).items() if k in spec.sensors}
     actions = torch.zeros(3, 2, dtype=torch.long)
     masks = torch.tensor([[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]])  # env 0 starts a new episode at t=1
     _, values, _ = policy.evaluate_actions(obs, policy.initial_hidden(2), masks, actions)
     tail = {k: v[1:] for k, v in obs.items()}
-    _, fresh, _ = policy.evaluate_actions(tail, policy.initial_hidden(2), torch.tensor([[0.0, 0.0], [1.0, 1.0]]),
-                                          actions[1:])
+    _, fresh, _ = policy.evaluate_actions(
+        tail, policy.initial_hidden(2), torch.tensor([[0.0, 0.0], [1.0, 1.0]]), actions[1:]
+    )
     assert torch.allclose(values[1:, 0], fresh[:, 0], atol=1e-5)
     assert not torch.allclose(values[1:, 1], fresh[:, 1], atol=1e-5)  # env 1 carried its state
 
@@ -73,7 +83,9 @@ def test_masks_reset_the_hidden_state_inside_a_sequence() -> None:
 def test_dmtf_attention_shares_sum_to_one(variant: str) -> None:
     spec = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26, 16000)
     policy = build_policy(variant, spec, SMALL)
-    obs = {k: v[0] for k, v in _obs(1, 4, 64, 26, torch.Generator().manual_seed(3)).items() if k in spec.sensors}
+    obs = {
+        k: v[0] for k, v in _obs(1, 4, 64, 26, torch.Generator().manual_seed(3)).items() if k in spec.sensors
+    }
     policy.act(obs, policy.initial_hidden(4), torch.zeros(4))
     shares = policy.last_extras
     total = shares["attn_audio"] + shares["attn_visual"] + shares["attn_goal"]
@@ -98,7 +110,7 @@ def test_patch_grid_rounds_to_the_nearest_multiple() -> None:
 
 def test_unknown_variant_lists_the_valid_names() -> None:
     spec = ObsSpec(("depth",), 64, 64)
-    with pytest.raises(ValueError, match="unknown policy variant 'dmtf-xl'.*av-nav.*dmtf-wo-ensa"):
+    with pytest.raises(ValueError, match=r"unknown policy variant 'dmtf-xl'.*av-nav.*dmtf-wo-ensa"):
         build_policy("dmtf-xl", spec, SMALL)
 
 

@@ -26,12 +26,12 @@ def test_gae_matches_hand_computation_with_terminated_and_truncated() -> None:
     next_value = torch.tensor([0.2, 0.7, 0.0])
     adv, ret = compute_gae(rewards, values, terminated, truncated, final_values, next_value, gamma, lam)
     # env 0 by hand
-    a2 = 2.0 + gamma * 0.2 - 0.3                      # 1.88
-    a1 = 0.5 - 0.4                                     # terminated: no bootstrap, trace cut
+    a2 = 2.0 + gamma * 0.2 - 0.3  # 1.88
+    a1 = 0.5 - 0.4  # terminated: no bootstrap, trace cut
     a0 = (1.0 + gamma * 0.4 - 0.5) + gamma * lam * a1  # 0.932
     # env 1 by hand
-    b2 = -1.0 + gamma * 0.7 - 0.6                      # -0.97
-    b1 = 1.0 + gamma * 0.9 - 0.8                       # truncated: bootstrap V(final_obs), trace cut
+    b2 = -1.0 + gamma * 0.7 - 0.6  # -0.97
+    b1 = 1.0 + gamma * 0.9 - 0.8  # truncated: bootstrap V(final_obs), trace cut
     b0 = (0.0 + gamma * 0.8 - 1.0) + gamma * lam * b1  # 0.4472
     # env 2 by hand
     c1 = 1.0
@@ -72,33 +72,47 @@ def test_ppo_loss_matches_hand_computation() -> None:
     old = [math.log(0.4), math.log(0.21)]
     new = [math.log(0.5), math.log(0.2)]
     adv = [1.0, -2.0]
-    ratios = [0.5 / 0.4, 0.2 / 0.21]                  # 1.25 (clipped to 1.1), 0.952 (inside the range)
+    ratios = [0.5 / 0.4, 0.2 / 0.21]  # 1.25 (clipped to 1.1), 0.952 (inside the range)
     pg = [max(-adv[0] * ratios[0], -adv[0] * 1.1), max(-adv[1] * ratios[1], -adv[1] * ratios[1])]
     policy_loss = (pg[0] + pg[1]) / 2
     new_v, old_v, returns = [1.0, 0.0], [0.8, 0.3], [1.5, -0.5]
     v_clipped = [0.8 + 0.1, 0.3 - 0.1]
     v_terms = [max((new_v[i] - returns[i]) ** 2, (v_clipped[i] - returns[i]) ** 2) for i in range(2)]
-    value_loss = 0.5 * (v_terms[0] + v_terms[1]) / 2   # 0.5·(0.36 + 0.49)/2
+    value_loss = 0.5 * (v_terms[0] + v_terms[1]) / 2  # 0.5·(0.36 + 0.49)/2
     entropy = [1.2, 1.0]
     expected = policy_loss + vf * value_loss - ent * (entropy[0] + entropy[1]) / 2
     kl = sum((ratios[i] - 1) - math.log(ratios[i]) for i in range(2)) / 2
     t = lambda a: torch.tensor(a, dtype=torch.float64)  # noqa: E731
-    loss, stats = ppo_loss(t(new), t(old), t(adv), t(new_v), t(old_v), t(returns), t(entropy), clip, True, vf, ent)
+    loss, stats = ppo_loss(
+        t(new), t(old), t(adv), t(new_v), t(old_v), t(returns), t(entropy), clip, True, vf, ent
+    )
     assert loss.item() == pytest.approx(expected, abs=1e-9)
     assert value_loss == pytest.approx(0.2125)
     assert stats["policy_loss"].item() == pytest.approx(policy_loss, abs=1e-9)
     assert stats["value_loss"].item() == pytest.approx(value_loss, abs=1e-9)
     assert stats["approx_kl"].item() == pytest.approx(kl, abs=1e-9)
     assert stats["clipfrac"].item() == pytest.approx(0.5)
-    loss_unclipped, stats_u = ppo_loss(t(new), t(old), t(adv), t(new_v), t(old_v), t(returns), t(entropy), clip,
-                                       False, vf, ent)
+    _, stats_u = ppo_loss(
+        t(new), t(old), t(adv), t(new_v), t(old_v), t(returns), t(entropy), clip, False, vf, ent
+    )
     assert stats_u["value_loss"].item() == pytest.approx(0.5 * (0.25 + 0.25) / 2)
 
 
 def test_ppo_loss_gradient_is_zero_for_clipped_samples() -> None:
     new = torch.tensor([math.log(0.5)], requires_grad=True)  # ratio 1.25 > 1.1 with positive advantage
-    loss, _ = ppo_loss(new, torch.tensor([math.log(0.4)]), torch.tensor([1.0]), torch.zeros(1), torch.zeros(1),
-                       torch.zeros(1), torch.zeros(1), 0.1, True, 0.5, 0.0)
+    loss, _ = ppo_loss(
+        new,
+        torch.tensor([math.log(0.4)]),
+        torch.tensor([1.0]),
+        torch.zeros(1),
+        torch.zeros(1),
+        torch.zeros(1),
+        torch.zeros(1),
+        0.1,
+        True,
+        0.5,
+        0.0,
+    )
     loss.backward()
     assert new.grad.item() == 0.0
 

@@ -18,8 +18,17 @@ from dmtf.trainer import Trainer
 
 torch.set_num_threads(1)
 
-TINY = ["env.width=36", "env.height=36", "model.d_model=32", "model.ff_dim=64", "model.hidden_size=64",
-        "model.feature_size=64", "train.progress=false", "train.torch_threads=1", f"env.id={dmtf_fakes.FAKE_ENV_ID}"]
+TINY = [
+    "env.width=36",
+    "env.height=36",
+    "model.d_model=32",
+    "model.ff_dim=64",
+    "model.hidden_size=64",
+    "model.feature_size=64",
+    "train.progress=false",
+    "train.torch_threads=1",
+    f"env.id={dmtf_fakes.FAKE_ENV_ID}",
+]
 
 
 def _args(*extra: str, out: Path, steps: int) -> list[str]:
@@ -29,10 +38,22 @@ def _args(*extra: str, out: Path, steps: int) -> list[str]:
 
 def test_short_training_run_improves_reward(tmp_path: Path) -> None:
     # AV-Nav learns the fake task within a few thousand frames (DMTF needs ~15k, too slow for a unit test)
-    cfg = C.apply_overrides(C.preset("cpu-default"), [
-        *TINY, "model.variant=av-nav", "env.num_envs=8", "ppo.num_steps=32", "ppo.lr=1e-3",
-        "ppo.normalize_advantages=true", "ppo.entropy_coef=0.01", "ppo.num_minibatches=2", "train.eval_episodes=0",
-        f"train.out={tmp_path}", "train.total_steps=6144"])
+    cfg = C.apply_overrides(
+        C.preset("cpu-default"),
+        [
+            *TINY,
+            "model.variant=av-nav",
+            "env.num_envs=8",
+            "ppo.num_steps=32",
+            "ppo.lr=1e-3",
+            "ppo.normalize_advantages=true",
+            "ppo.entropy_coef=0.01",
+            "ppo.num_minibatches=2",
+            "train.eval_episodes=0",
+            f"train.out={tmp_path}",
+            "train.total_steps=6144",
+        ],
+    )
     trainer = Trainer(C.validate(cfg))
     summary = trainer.run()
     assert summary["step"] == 6144 and np.isfinite(summary["losses"]["loss"])
@@ -60,7 +81,9 @@ def test_resume_continues_the_step_count_and_lr_schedule(tmp_path: Path) -> None
     assert b["lr"] == pytest.approx(a["lr"]) == pytest.approx(2.5e-4 * (1 - 3 / 4))
     ca, cb = load_checkpoint(straight / "checkpoint.pt"), load_checkpoint(split / "checkpoint.pt")
     assert ca["optimizer"]["param_groups"][0]["lr"] == cb["optimizer"]["param_groups"][0]["lr"]
-    assert ca["optimizer"]["state"][0]["step"] == cb["optimizer"]["state"][0]["step"] == 4 * 4  # Adam steps: 4 epochs
+    assert (
+        ca["optimizer"]["state"][0]["step"] == cb["optimizer"]["state"][0]["step"] == 4 * 4
+    )  # Adam steps: 4 epochs
 
 
 def test_resume_rejects_bad_checkpoints(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -88,24 +111,65 @@ def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
 
     sets = [a for s in TINY for a in ("--set", s)]
     out = tmp_path / "oracle"
-    assert evaluate_main(["--agent", "oracle", *sets, "--episodes", "6", "--out", str(out), "--plots", "2"]) == 0
+    assert (
+        evaluate_main(["--agent", "oracle", *sets, "--episodes", "6", "--out", str(out), "--plots", "2"]) == 0
+    )
     report = json.loads((out / "report.json").read_text())
     assert set(report["results"]) == {"val/heard", "val/unheard", "test/heard", "test/unheard"}
     for summary in report["results"].values():
-        assert summary["success"]["mean"] == 1.0 and summary["spl"]["mean"] == 1.0 and summary["sna"]["mean"] == 1.0
+        assert (
+            summary["success"]["mean"] == 1.0
+            and summary["spl"]["mean"] == 1.0
+            and summary["sna"]["mean"] == 1.0
+        )
         assert summary["success"]["n"] == 6
     assert "| val/unheard | 6 | 1.000 ± 0.000" in (out / "report.md").read_text()
     assert (out / "val_heard_trajectories.png").stat().st_size > 1000
     # goal follower with the point goal walks straight to the goal on the open fake grid
     gf = tmp_path / "gf"
-    assert evaluate_main(["--agent", "goal-follower", *sets, "--set", "env.sensors=depth,pointgoal", "--splits",
-                          "val", "--sounds", "heard", "--episodes", "8", "--out", str(gf)]) == 0
+    assert (
+        evaluate_main(
+            [
+                "--agent",
+                "goal-follower",
+                *sets,
+                "--set",
+                "env.sensors=depth,pointgoal",
+                "--splits",
+                "val",
+                "--sounds",
+                "heard",
+                "--episodes",
+                "8",
+                "--out",
+                str(gf),
+            ]
+        )
+        == 0
+    )
     assert json.loads((gf / "report.json").read_text())["results"]["val/heard"]["success"]["mean"] == 1.0
     # a checkpoint: report plus the DMTF attention figure
     run = tmp_path / "run"
     assert main(_args(out=run, steps=16)) == 0
     ev = tmp_path / "ck"
-    assert evaluate_main(["--checkpoint", str(run / "checkpoint.pt"), "--splits", "test", "--sounds", "multiple",
-                          "--episodes", "4", "--out", str(ev), "--plots", "1"]) == 0
+    assert (
+        evaluate_main(
+            [
+                "--checkpoint",
+                str(run / "checkpoint.pt"),
+                "--splits",
+                "test",
+                "--sounds",
+                "multiple",
+                "--episodes",
+                "4",
+                "--out",
+                str(ev),
+                "--plots",
+                "1",
+            ]
+        )
+        == 0
+    )
     assert "test/unheard" in json.loads((ev / "report.json").read_text())["results"]
     assert (ev / "test_unheard_attention.png").stat().st_size > 1000

@@ -52,7 +52,9 @@ class GoalFollowerAgent:
 
     needs_oracle = False
 
-    def __init__(self, stop_radius_m: float = 0.25, ild_threshold: float = 0.05, stop_level: float = 0.0) -> None:
+    def __init__(
+        self, stop_radius_m: float = 0.25, ild_threshold: float = 0.05, stop_level: float = 0.0
+    ) -> None:
         self.stop_radius_m, self.ild_threshold, self.stop_level = stop_radius_m, ild_threshold, stop_level
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
@@ -83,7 +85,9 @@ class OracleAgent:
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
         if "oracle_action" not in infos:
-            raise RuntimeError("the oracle agent needs infos['oracle_action']: make the env with oracle_actions=True")
+            raise RuntimeError(
+                "the oracle agent needs infos['oracle_action']: make the env with oracle_actions=True"
+            )
         return np.asarray(infos["oracle_action"], np.int64).reshape(len(starts))
 
 
@@ -101,8 +105,9 @@ class PolicyAgent:
         if self.hidden is None or self.hidden.shape[1] != n:
             self.hidden = self.policy.initial_hidden(n, self.device)
         masks = torch.as_tensor(~np.asarray(starts, bool), dtype=torch.float32, device=self.device)
-        action, _, _, self.hidden = self.policy.act(obs_to_torch(obs, self.device), self.hidden, masks,
-                                                    self.deterministic)
+        action, _, _, self.hidden = self.policy.act(
+            obs_to_torch(obs, self.device), self.hidden, masks, self.deterministic
+        )
         return action.cpu().numpy()
 
     @property
@@ -111,8 +116,12 @@ class PolicyAgent:
         return {k: v.detach().float().cpu().numpy() for k, v in self.policy.last_extras.items()}
 
 
-BASELINES = {"random": RandomAgent, "forward": ForwardAgent, "goal-follower": GoalFollowerAgent,
-             "oracle": OracleAgent}
+BASELINES = {
+    "random": RandomAgent,
+    "forward": ForwardAgent,
+    "goal-follower": GoalFollowerAgent,
+    "oracle": OracleAgent,
+}
 """Baseline agents by name."""
 
 

@@ -27,14 +27,22 @@ class CheckpointError(ValueError):
 
 def rng_state() -> dict[str, Any]:
     """All RNG states as tensors / plain types (weights_only-safe)."""
-    kind, keys, pos, has_gauss, cached = np.random.get_state()
+    kind, keys, pos, has_gauss, cached = np.random.get_state()  # noqa: NPY002 (global RNG)
     version, internal, gauss_next = random.getstate()
     state: dict[str, Any] = {
         "torch": torch.get_rng_state(),
-        "numpy": {"kind": str(kind), "keys": torch.from_numpy(np.asarray(keys, np.int64)), "pos": int(pos),
-                  "has_gauss": int(has_gauss), "cached_gaussian": float(cached)},
-        "python": {"version": int(version), "internal": torch.tensor(internal, dtype=torch.int64),
-                   "gauss_next": gauss_next},
+        "numpy": {
+            "kind": str(kind),
+            "keys": torch.from_numpy(np.asarray(keys, np.int64)),
+            "pos": int(pos),
+            "has_gauss": int(has_gauss),
+            "cached_gaussian": float(cached),
+        },
+        "python": {
+            "version": int(version),
+            "internal": torch.tensor(internal, dtype=torch.int64),
+            "gauss_next": gauss_next,
+        },
     }
     if torch.cuda.is_available():
         state["cuda"] = torch.cuda.get_rng_state_all()
@@ -45,20 +53,29 @@ def set_rng_state(state: dict[str, Any]) -> None:
     """Restore what :func:`rng_state` saved."""
     torch.set_rng_state(state["torch"])
     n = state["numpy"]
-    np.random.set_state((n["kind"], n["keys"].numpy().astype(np.uint32), n["pos"], n["has_gauss"],
-                         n["cached_gaussian"]))
+    np.random.set_state(  # noqa: NPY002
+        (n["kind"], n["keys"].numpy().astype(np.uint32), n["pos"], n["has_gauss"], n["cached_gaussian"])
+    )
     p = state["python"]
     random.setstate((p["version"], tuple(int(x) for x in p["internal"].tolist()), p["gauss_next"]))
     if "cuda" in state and torch.cuda.is_available():
         torch.cuda.set_rng_state_all(state["cuda"])
 
 
-def save_checkpoint(path: str | Path, *, state_dict: dict, optimizer: dict, config: dict, step: int,
-                    update: int) -> Path:
+def save_checkpoint(
+    path: str | Path, *, state_dict: dict, optimizer: dict, config: dict, step: int, update: int
+) -> Path:
     """Write atomically: a temp file in the same folder, fsync, then ``os.replace``."""
     path = Path(path)
-    payload = {"format": FORMAT, "state_dict": state_dict, "optimizer": optimizer, "config": config,
-               "step": int(step), "update": int(update), "rng": rng_state()}
+    payload = {
+        "format": FORMAT,
+        "state_dict": state_dict,
+        "optimizer": optimizer,
+        "config": config,
+        "step": int(step),
+        "update": int(update),
+        "rng": rng_state(),
+    }
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
@@ -80,8 +97,10 @@ def load_checkpoint(path: str | Path, map_location: str | torch.device = "cpu") 
     try:
         ck = torch.load(path, map_location=map_location, weights_only=True)
     except Exception as exc:  # torch raises many types for truncated / foreign files
-        raise CheckpointError(f"checkpoint {str(path)!r} is corrupted or not a dmtf checkpoint: "
-                              f"{type(exc).__name__}: {str(exc)[:200]}") from None
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} is corrupted or not a dmtf checkpoint: "
+            f"{type(exc).__name__}: {str(exc)[:200]}"
+        ) from None
     if not isinstance(ck, dict) or any(k not in ck for k in REQUIRED):
         missing = [k for k in REQUIRED if not isinstance(ck, dict) or k not in ck]
         raise CheckpointError(f"checkpoint {str(path)!r} lacks keys {missing}")
@@ -96,5 +115,7 @@ def load_policy_state(policy: torch.nn.Module, ck: dict[str, Any], path: str | P
         policy.load_state_dict(ck["state_dict"], strict=True)
     except RuntimeError as exc:
         model = ck.get("config", {}).get("model", {})
-        raise CheckpointError(f"checkpoint {str(path)!r} (variant {model.get('variant')!r}) does not match "
-                              f"the model: {str(exc).splitlines()[0][:300]}") from None
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} (variant {model.get('variant')!r}) does not match "
+            f"the model: {str(exc).splitlines()[0][:300]}"
+        ) from None

@@ -11,11 +11,12 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
-import tomllib
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+import tomllib
 
 
 class ConfigError(ValueError):
@@ -261,8 +262,9 @@ def _set(cfg: Config, dotted: str, value: Any, from_text: bool) -> None:
     parts = dotted.split(".")
     sections = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg)}
     if len(parts) != 2 or parts[0] not in sections:
-        raise ConfigError(f"unknown config key {dotted!r}; keys look like SECTION.KEY with SECTION in "
-                          f"{', '.join(sections)}")
+        raise ConfigError(
+            f"unknown config key {dotted!r}; keys look like SECTION.KEY with SECTION in {', '.join(sections)}"
+        )
     section = sections[parts[0]]
     hints = _section_hints(section)
     if parts[1] not in hints:
@@ -334,29 +336,51 @@ def validate(cfg: Config) -> Config:
         if value not in choices:
             raise ConfigError(f"config key {dotted!r} must be one of {choices}, got {value!r}")
     if cfg.model.variant not in VARIANTS:
-        raise ConfigError(f"config key 'model.variant': unknown variant {cfg.model.variant!r}; "
-                          f"valid variants: {', '.join(VARIANTS)}")
+        raise ConfigError(
+            f"config key 'model.variant': unknown variant {cfg.model.variant!r}; "
+            f"valid variants: {', '.join(VARIANTS)}"
+        )
     bad = [s for s in cfg.env.sensors if s not in _SENSORS]
     if bad or not cfg.env.sensors:
-        raise ConfigError(f"config key 'env.sensors' must be a non-empty subset of {_SENSORS}, got "
-                          f"{list(cfg.env.sensors)!r}")
-    positive = ["env.num_envs", "env.width", "env.height", "model.hidden_size", "model.feature_size",
-                "model.d_model", "model.num_heads", "model.ff_dim", "model.num_queries", "model.patch_size",
-                "ppo.num_steps", "ppo.epochs", "ppo.num_minibatches", "ppo.lr", "train.total_steps",
-                "train.checkpoint_interval", "train.log_interval"]
+        raise ConfigError(
+            f"config key 'env.sensors' must be a non-empty subset of {_SENSORS}, got "
+            f"{list(cfg.env.sensors)!r}"
+        )
+    positive = [
+        "env.num_envs",
+        "env.width",
+        "env.height",
+        "model.hidden_size",
+        "model.feature_size",
+        "model.d_model",
+        "model.num_heads",
+        "model.ff_dim",
+        "model.num_queries",
+        "model.patch_size",
+        "ppo.num_steps",
+        "ppo.epochs",
+        "ppo.num_minibatches",
+        "ppo.lr",
+        "train.total_steps",
+        "train.checkpoint_interval",
+        "train.log_interval",
+    ]
     for dotted in positive:
         sec, key = dotted.split(".")
         if getattr(getattr(cfg, sec), key) <= 0:
             raise ConfigError(f"config key {dotted!r} must be > 0, got {getattr(getattr(cfg, sec), key)!r}")
     if cfg.model.d_model % cfg.model.num_heads:
-        raise ConfigError(f"config key 'model.d_model' ({cfg.model.d_model}) must be divisible by "
-                          f"model.num_heads ({cfg.model.num_heads})")
+        raise ConfigError(
+            f"config key 'model.d_model' ({cfg.model.d_model}) must be divisible by "
+            f"model.num_heads ({cfg.model.num_heads})"
+        )
     if cfg.env.num_envs % cfg.ppo.num_minibatches:
-        raise ConfigError(f"config key 'ppo.num_minibatches' ({cfg.ppo.num_minibatches}) must divide "
-                          f"env.num_envs ({cfg.env.num_envs}): minibatches are split by environment")
+        raise ConfigError(
+            f"config key 'ppo.num_minibatches' ({cfg.ppo.num_minibatches}) must divide "
+            f"env.num_envs ({cfg.env.num_envs}): minibatches are split by environment"
+        )
     for dotted in ("ppo.gamma", "ppo.gae_lambda"):
         sec, key = dotted.split(".")
         if not 0.0 <= getattr(getattr(cfg, sec), key) <= 1.0:
             raise ConfigError(f"config key {dotted!r} must lie in [0, 1]")
     return cfg
-

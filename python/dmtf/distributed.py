@@ -35,8 +35,10 @@ class DistContext:
 def init_distributed(device_type: str) -> DistContext:
     """Join the process group torchrun described in the environment (RANK, WORLD_SIZE, MASTER_ADDR...)."""
     if "RANK" not in os.environ or "WORLD_SIZE" not in os.environ:
-        raise RuntimeError("--distributed needs the torchrun environment (RANK, WORLD_SIZE); launch with "
-                           "torchrun --nproc_per_node=N -m dmtf.train --distributed ...")
+        raise RuntimeError(
+            "--distributed needs the torchrun environment (RANK, WORLD_SIZE); launch with "
+            "torchrun --nproc_per_node=N -m dmtf.train --distributed ..."
+        )
     backend = "nccl" if device_type == "cuda" else "gloo"
     local_rank = int(os.environ.get("LOCAL_RANK", 0))
     if device_type == "cuda":

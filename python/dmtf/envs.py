@@ -12,8 +12,14 @@ RANK_SEED_STRIDE = 10_000
 """Env seed offset between distributed ranks (rank r uses ``seed + r · RANK_SEED_STRIDE``)."""
 
 
-def env_kwargs(cfg: Config, *, rank: int = 0, split: str | None = None, sounds: str | None = None,
-               oracle_actions: bool | None = None) -> dict[str, Any]:
+def env_kwargs(
+    cfg: Config,
+    *,
+    rank: int = 0,
+    split: str | None = None,
+    sounds: str | None = None,
+    oracle_actions: bool | None = None,
+) -> dict[str, Any]:
     """The keyword arguments passed to the env constructor (DESIGN.md §4, §7)."""
     e = cfg.env
     return {
@@ -30,8 +36,15 @@ def env_kwargs(cfg: Config, *, rank: int = 0, split: str | None = None, sounds: 
     }
 
 
-def make_vector_env(cfg: Config, *, rank: int = 0, num_envs: int | None = None, split: str | None = None,
-                    sounds: str | None = None, oracle_actions: bool | None = None) -> gymnasium.vector.VectorEnv:
+def make_vector_env(
+    cfg: Config,
+    *,
+    rank: int = 0,
+    num_envs: int | None = None,
+    split: str | None = None,
+    sounds: str | None = None,
+    oracle_actions: bool | None = None,
+) -> gymnasium.vector.VectorEnv:
     """``gymnasium.make_vec(cfg.env.id, ...)`` with the config's env kwargs.
 
     ``avsim/...`` ids import :mod:`avsim` first (it registers them); ``module:Id-v0`` ids make
@@ -40,8 +53,9 @@ def make_vector_env(cfg: Config, *, rank: int = 0, num_envs: int | None = None, 
     if cfg.env.id.startswith("avsim/"):
         import avsim  # noqa: F401  (registers avsim/AudioGoal-v0 and avsim/AudioPointGoal-v0)
     kwargs = env_kwargs(cfg, rank=rank, split=split, sounds=sounds, oracle_actions=oracle_actions)
-    return gymnasium.make_vec(cfg.env.id, num_envs=num_envs or cfg.env.num_envs,
-                              vectorization_mode="vector_entry_point", **kwargs)
+    return gymnasium.make_vec(
+        cfg.env.id, num_envs=num_envs or cfg.env.num_envs, vectorization_mode="vector_entry_point", **kwargs
+    )
 
 
 def autoreset_mode_name(env: gymnasium.vector.VectorEnv) -> str:
@@ -55,5 +69,7 @@ def require_same_step(env: gymnasium.vector.VectorEnv) -> None:
     """Raise RuntimeError unless ``env`` autoresets in SAME_STEP mode (what the rollout code assumes)."""
     mode = autoreset_mode_name(env)
     if mode != "same_step":
-        raise RuntimeError(f"the env autoresets in {mode!r} mode; dmtf needs 'same_step' "
-                           "(set env.autoreset_mode=same_step and use an env that honours it)")
+        raise RuntimeError(
+            f"the env autoresets in {mode!r} mode; dmtf needs 'same_step' "
+            "(set env.autoreset_mode=same_step and use an env that honours it)"
+        )

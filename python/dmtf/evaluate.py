@@ -1,4 +1,4 @@
-"""``python -m dmtf.evaluate``: SR / SPL / SNA of a checkpoint or a baseline agent on val/test × heard/unheard.
+"""``python -m dmtf.evaluate``: SR / SPL / SNA of a checkpoint or a baseline agent (val/test × heard/unheard).
 
 Writes ``report.json`` and ``report.md`` (mean ± 95 % confidence half-width, normal approximation
 1.96·s/√n), top-down trajectory PNGs when the env exposes ``positions`` (and ``goal_positions``), and,
@@ -35,8 +35,9 @@ METRICS = ("success", "spl", "sna", "distance_to_goal", "num_actions", "collisio
 SOUND_LABEL = {"heard": "heard", "multiple": "unheard"}
 
 
-def run_episodes(env, agent, episodes: int, seed: int = 0, record: int = 0, max_env_steps: int = 100_000
-                 ) -> tuple[list[dict[str, float]], list[dict[str, Any]]]:
+def run_episodes(
+    env, agent, episodes: int, seed: int = 0, record: int = 0, max_env_steps: int = 100_000
+) -> tuple[list[dict[str, float]], list[dict[str, Any]]]:
     """Run ``agent`` until each env has finished ``ceil(episodes / N)`` episodes (no short-episode bias).
 
     Returns:
@@ -51,7 +52,9 @@ def run_episodes(env, agent, episodes: int, seed: int = 0, record: int = 0, max_
     counts = np.zeros(n, np.int64)
     rows: list[tuple[int, int, dict[str, float]]] = []
     has_pos = hasattr(env, "positions")
-    traces = [{"positions": [], "goal": None, "attn_audio": [], "attn_visual": []} for _ in range(min(record, n))]
+    traces = [
+        {"positions": [], "goal": None, "attn_audio": [], "attn_visual": []} for _ in range(min(record, n))
+    ]
     for _ in range(max_env_steps):
         if (counts >= quota).all():
             break
@@ -72,8 +75,13 @@ def run_episodes(env, agent, episodes: int, seed: int = 0, record: int = 0, max_
             mask = infos.get("_episode", done)
             for i in np.flatnonzero(done & mask):
                 if counts[i] < quota:
-                    rows.append((int(counts[i]), int(i), {k: float(infos["episode"][k][i]) for k in METRICS
-                                                          if k in infos["episode"]}))
+                    rows.append(
+                        (
+                            int(counts[i]),
+                            int(i),
+                            {k: float(infos["episode"][k][i]) for k in METRICS if k in infos["episode"]},
+                        )
+                    )
                 counts[i] += 1
         starts = done
     rows.sort(key=lambda r: (r[0], r[1]))
@@ -94,15 +102,23 @@ def summarize(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
 
 def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]]) -> str:
     """A Markdown table: one row per setting, SR / SPL / SNA / distance to goal as mean ± CI."""
-    lines = [f"### {name}", "", "| setting | episodes | SR | SPL | SNA | distance to goal (m) |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        f"### {name}",
+        "",
+        "| setting | episodes | SR | SPL | SNA | distance to goal (m) |",
+        "|---|---|---|---|---|---|",
+    ]
     for setting, summary in results.items():
+
         def cell(key: str, summary: dict = summary) -> str:
             s = summary.get(key)
             return "n/a" if s is None else f"{s['mean']:.3f} ± {s['ci95']:.3f}"
+
         n = summary.get("success", {}).get("n", 0)
-        lines.append(f"| {setting} | {n} | {cell('success')} | {cell('spl')} | {cell('sna')} | "
-                     f"{cell('distance_to_goal')} |")
+        lines.append(
+            f"| {setting} | {n} | {cell('success')} | {cell('spl')} | {cell('sna')} | "
+            f"{cell('distance_to_goal')} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -148,9 +164,18 @@ def plot_traces(traces: list[dict[str, Any]], path: Path, title: str) -> list[Pa
     return written
 
 
-def evaluate(cfg: Config, make_agent, splits: list[str], sounds: list[str], episodes: int,
-             out_dir: Path | None = None, record: int = 0, seed: int = 0, needs_oracle: bool = False,
-             name: str = "agent") -> dict[str, dict[str, dict[str, float]]]:
+def evaluate(
+    cfg: Config,
+    make_agent,
+    splits: list[str],
+    sounds: list[str],
+    episodes: int,
+    out_dir: Path | None = None,
+    record: int = 0,
+    seed: int = 0,
+    needs_oracle: bool = False,
+    name: str = "agent",
+) -> dict[str, dict[str, dict[str, float]]]:
     """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if given."""
     results: dict[str, dict[str, dict[str, float]]] = {}
     if out_dir is not None:
@@ -165,14 +190,18 @@ def evaluate(cfg: Config, make_agent, splits: list[str], sounds: list[str], epis
                 env.close()
             results[setting] = summarize(rows)
             if out_dir is not None and record:
-                plot_traces(traces, out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}.png", f"{name} {setting}")
+                plot_traces(
+                    traces, out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}.png", f"{name} {setting}"
+                )
     if out_dir is not None:
         (out_dir / "report.json").write_text(json.dumps({"agent": name, "results": results}, indent=2))
         (out_dir / "report.md").write_text(markdown_table(name, results))
     return results
 
 
-def _policy_agent_factory(ck: dict[str, Any], cfg: Config, device: torch.device, path: str, deterministic: bool):
+def _policy_agent_factory(
+    ck: dict[str, Any], cfg: Config, device: torch.device, path: str, deterministic: bool
+):
     env = make_vector_env(cfg, num_envs=1)
     spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), cfg.env.sample_rate)
     env.close()
@@ -182,8 +211,11 @@ def _policy_agent_factory(ck: dict[str, Any], cfg: Config, device: torch.device,
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m dmtf.evaluate", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m dmtf.evaluate",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     who = parser.add_mutually_exclusive_group(required=True)
     who.add_argument("--checkpoint", help="a dmtf checkpoint (its config is used, then --config/--set)")
     who.add_argument("--agent", choices=list(BASELINES), help="a baseline agent")
@@ -191,17 +223,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--config", help="TOML/JSON config file applied on top")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="dotted override")
     parser.add_argument("--splits", default="val,test", help="comma-separated splits")
-    parser.add_argument("--sounds", default="heard,multiple", help="comma-separated: heard, multiple (unheard)")
+    parser.add_argument(
+        "--sounds", default="heard,multiple", help="comma-separated: heard, multiple (unheard)"
+    )
     parser.add_argument("--episodes", type=int, default=20, help="episodes per setting")
-    parser.add_argument("--out", default=None, help="report folder (default: next to the checkpoint or runs/eval-AGENT)")
+    parser.add_argument(
+        "--out", default=None, help="report folder (default: next to the checkpoint or runs/eval-AGENT)"
+    )
     parser.add_argument("--device", default="cpu", choices=["auto", "cpu", "cuda"])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--plots", type=int, default=4, help="episodes drawn per setting (0: none)")
     parser.add_argument("--stochastic", action="store_true", help="sample policy actions instead of argmax")
     args = parser.parse_args(argv)
     try:
-        device = torch.device("cuda" if args.device == "cuda" or (args.device == "auto" and torch.cuda.is_available())
-                              else "cpu")
+        device = torch.device(
+            "cuda"
+            if args.device == "cuda" or (args.device == "auto" and torch.cuda.is_available())
+            else "cpu"
+        )
         if args.checkpoint:
             ck = load_checkpoint(args.checkpoint, map_location=device)
             cfg = config_mod.from_dict(ck["config"])
@@ -223,8 +262,9 @@ def main(argv: list[str] | None = None) -> int:
             out = Path(args.out) if args.out else Path("runs") / f"eval-{agent_name}"
         splits = [s for s in args.splits.split(",") if s]
         sounds = [s for s in args.sounds.split(",") if s]
-        results = evaluate(cfg, factory, splits, sounds, args.episodes, out, args.plots, args.seed,
-                           needs_oracle, name)
+        results = evaluate(
+            cfg, factory, splits, sounds, args.episodes, out, args.plots, args.seed, needs_oracle, name
+        )
     except (ConfigError, CheckpointError, OSError, RuntimeError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

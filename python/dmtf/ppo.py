@@ -17,10 +17,19 @@ from dmtf.models.policy import ActorCritic
 from dmtf.rollout import RolloutStorage
 
 
-def ppo_loss(new_log_probs: torch.Tensor, old_log_probs: torch.Tensor, advantages: torch.Tensor,
-             new_values: torch.Tensor, old_values: torch.Tensor, returns: torch.Tensor, entropy: torch.Tensor,
-             clip_coef: float, clip_value_loss: bool, value_coef: float, entropy_coef: float
-             ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+def ppo_loss(
+    new_log_probs: torch.Tensor,
+    old_log_probs: torch.Tensor,
+    advantages: torch.Tensor,
+    new_values: torch.Tensor,
+    old_values: torch.Tensor,
+    returns: torch.Tensor,
+    entropy: torch.Tensor,
+    clip_coef: float,
+    clip_value_loss: bool,
+    value_coef: float,
+    entropy_coef: float,
+) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """The PPO objective to minimise and its parts.
 
     loss = mean(max(−A·ρ, −A·clip(ρ, 1−ε, 1+ε))) + c_v · ½·mean(max((V−R)², (V_clip−R)²)) − c_e · mean(H),
@@ -32,7 +41,9 @@ def ppo_loss(new_log_probs: torch.Tensor, old_log_probs: torch.Tensor, advantage
     """
     log_ratio = new_log_probs - old_log_probs
     ratio = log_ratio.exp()
-    policy_loss = torch.max(-advantages * ratio, -advantages * ratio.clamp(1 - clip_coef, 1 + clip_coef)).mean()
+    policy_loss = torch.max(
+        -advantages * ratio, -advantages * ratio.clamp(1 - clip_coef, 1 + clip_coef)
+    ).mean()
     if clip_value_loss:
         clipped = old_values + (new_values - old_values).clamp(-clip_coef, clip_coef)
         value_loss = 0.5 * torch.max((new_values - returns) ** 2, (clipped - returns) ** 2).mean()
@@ -64,11 +75,19 @@ def amp_context(device: torch.device, mode: str) -> contextlib.AbstractContextMa
     return torch.autocast("cuda", dtype=torch.bfloat16 if mode == "bf16" else torch.float16)
 
 
-def ppo_update(policy: ActorCritic, optimizer: torch.optim.Optimizer, storage: RolloutStorage,
-               advantages: torch.Tensor, returns: torch.Tensor, cfg: PPOConfig, clip_coef: float,
-               scaler: torch.amp.GradScaler | None = None, amp_mode: str = "off",
-               sync_gradients: Callable[[nn.Module], None] | None = None,
-               generator: torch.Generator | None = None) -> dict[str, float]:
+def ppo_update(
+    policy: ActorCritic,
+    optimizer: torch.optim.Optimizer,
+    storage: RolloutStorage,
+    advantages: torch.Tensor,
+    returns: torch.Tensor,
+    cfg: PPOConfig,
+    clip_coef: float,
+    scaler: torch.amp.GradScaler | None = None,
+    amp_mode: str = "off",
+    sync_gradients: Callable[[nn.Module], None] | None = None,
+    generator: torch.Generator | None = None,
+) -> dict[str, float]:
     """``cfg.epochs`` passes over the rollout in minibatches by environment; returns mean stats."""
     device = storage.actions.device
     totals: dict[str, float] = {}
@@ -81,10 +100,21 @@ def ppo_update(policy: ActorCritic, optimizer: torch.optim.Optimizer, storage: R
             obs = {k[4:]: v for k, v in batch.items() if k.startswith("obs.")}
             with amp_context(device, amp_mode):
                 new_log_probs, new_values, entropy = policy.evaluate_actions(
-                    obs, batch["hidden0"], batch["masks"], batch["actions"])
-            loss, stats = ppo_loss(new_log_probs.float(), batch["log_probs"], adv, new_values.float(),
-                                   batch["values"], batch["returns"], entropy.float(), clip_coef,
-                                   cfg.clip_value_loss, cfg.value_coef, cfg.entropy_coef)
+                    obs, batch["hidden0"], batch["masks"], batch["actions"]
+                )
+            loss, stats = ppo_loss(
+                new_log_probs.float(),
+                batch["log_probs"],
+                adv,
+                new_values.float(),
+                batch["values"],
+                batch["returns"],
+                entropy.float(),
+                clip_coef,
+                cfg.clip_value_loss,
+                cfg.value_coef,
+                cfg.entropy_coef,
+            )
             optimizer.zero_grad(set_to_none=True)
             if scaler is not None:
                 scaler.scale(loss).backward()

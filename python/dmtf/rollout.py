@@ -20,9 +20,16 @@ def obs_to_torch(obs: dict[str, np.ndarray], device: torch.device | str) -> dict
     return {k: torch.as_tensor(np.asarray(v)).to(device, non_blocking=True) for k, v in obs.items()}
 
 
-def compute_gae(rewards: torch.Tensor, values: torch.Tensor, terminated: torch.Tensor, truncated: torch.Tensor,
-                final_values: torch.Tensor, next_value: torch.Tensor, gamma: float, gae_lambda: float
-                ) -> tuple[torch.Tensor, torch.Tensor]:
+def compute_gae(
+    rewards: torch.Tensor,
+    values: torch.Tensor,
+    terminated: torch.Tensor,
+    truncated: torch.Tensor,
+    final_values: torch.Tensor,
+    next_value: torch.Tensor,
+    gamma: float,
+    gae_lambda: float,
+) -> tuple[torch.Tensor, torch.Tensor]:
     """Generalised advantage estimation with separate terminated / truncated handling.
 
     All inputs are (T, N) except ``next_value`` (N,), the value of the observation after the last step.
@@ -56,8 +63,15 @@ class RolloutStorage:
     ``hidden0`` is the GRU state before step 0, so PPO can replay each env's sequence exactly.
     """
 
-    def __init__(self, num_steps: int, num_envs: int, observation_space, sensors: tuple[str, ...],
-                 hidden_size: int, device: torch.device | str) -> None:
+    def __init__(
+        self,
+        num_steps: int,
+        num_envs: int,
+        observation_space,
+        sensors: tuple[str, ...],
+        hidden_size: int,
+        device: torch.device | str,
+    ) -> None:
         self.num_steps, self.num_envs = num_steps, num_envs
         t, n = num_steps, num_envs
         self.obs = {}
@@ -75,9 +89,19 @@ class RolloutStorage:
         self.masks = torch.zeros((t, n), device=device)
         self.hidden0 = torch.zeros((1, n, hidden_size), device=device)
 
-    def insert(self, t: int, obs: dict[str, torch.Tensor], masks: torch.Tensor, actions: torch.Tensor,
-               log_probs: torch.Tensor, values: torch.Tensor, rewards: torch.Tensor, terminated: torch.Tensor,
-               truncated: torch.Tensor, final_values: torch.Tensor) -> None:
+    def insert(
+        self,
+        t: int,
+        obs: dict[str, torch.Tensor],
+        masks: torch.Tensor,
+        actions: torch.Tensor,
+        log_probs: torch.Tensor,
+        values: torch.Tensor,
+        rewards: torch.Tensor,
+        terminated: torch.Tensor,
+        truncated: torch.Tensor,
+        final_values: torch.Tensor,
+    ) -> None:
         """Write step ``t`` for all envs."""
         for key, buf in self.obs.items():
             buf[t].copy_(obs[key])
@@ -90,15 +114,26 @@ class RolloutStorage:
         self.truncated[t] = truncated
         self.final_values[t] = final_values
 
-    def minibatches(self, advantages: torch.Tensor, returns: torch.Tensor, num_minibatches: int,
-                    generator: torch.Generator | None = None) -> Iterator[dict[str, torch.Tensor]]:
+    def minibatches(
+        self,
+        advantages: torch.Tensor,
+        returns: torch.Tensor,
+        num_minibatches: int,
+        generator: torch.Generator | None = None,
+    ) -> Iterator[dict[str, torch.Tensor]]:
         """Shuffle envs and yield ``num_minibatches`` slices by environment (whole sequences)."""
         order = torch.randperm(self.num_envs, generator=generator).to(self.actions.device)
         per = self.num_envs // num_minibatches
         for start in range(0, per * num_minibatches, per):
             idx = order[start : start + per]
             batch = {f"obs.{k}": v[:, idx] for k, v in self.obs.items()}
-            batch.update(masks=self.masks[:, idx], actions=self.actions[:, idx], log_probs=self.log_probs[:, idx],
-                         values=self.values[:, idx], advantages=advantages[:, idx], returns=returns[:, idx],
-                         hidden0=self.hidden0[:, idx])
+            batch.update(
+                masks=self.masks[:, idx],
+                actions=self.actions[:, idx],
+                log_probs=self.log_probs[:, idx],
+                values=self.values[:, idx],
+                advantages=advantages[:, idx],
+                returns=returns[:, idx],
+                hidden0=self.hidden0[:, idx],
+            )
             yield batch

@@ -24,12 +24,18 @@ from dmtf.config import Config, ConfigError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m dmtf.train", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="python -m dmtf.train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--preset", default="cpu-default", help=f"one of {', '.join(config_mod.PRESETS)}")
     p.add_argument("--config", help="a TOML or JSON file with [env] [model] [ppo] [train] tables")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="dotted override, e.g. --set ppo.lr=1e-4 (repeatable)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="dotted override, e.g. --set ppo.lr=1e-4 (repeatable)",
+    )
     p.add_argument("--model", help="policy variant (model.variant)")
     p.add_argument("--total-steps", type=int, help="environment frames to train (train.total_steps)")
     p.add_argument("--seed", type=int, help="train.seed")
@@ -46,8 +52,13 @@ def build_config(args: argparse.Namespace) -> Config:
     if args.config:
         config_mod.load_file(cfg, args.config)
     config_mod.apply_overrides(cfg, args.set)
-    shortcuts = {"model.variant": args.model, "train.total_steps": args.total_steps, "train.seed": args.seed,
-                 "train.device": args.device, "train.out": args.out}
+    shortcuts = {
+        "model.variant": args.model,
+        "train.total_steps": args.total_steps,
+        "train.seed": args.seed,
+        "train.device": args.device,
+        "train.out": args.out,
+    }
     config_mod.apply_mapping(cfg, _nest({k: v for k, v in shortcuts.items() if v is not None}))
     return config_mod.validate(cfg)
 
@@ -82,8 +93,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         summary = trainer.run()
         if trainer.ctx.is_main:
-            print(f"trained {summary['variant']} ({summary['parameters']:,} parameters): step {summary['step']:,}, "
-                  f"{summary['fps']:.0f} frames/s, env time share {summary['env_time_share']:.0%}")
+            print(
+                f"trained {summary['variant']} ({summary['parameters']:,} parameters): "
+                f"step {summary['step']:,}, "
+                f"{summary['fps']:.0f} frames/s, env time share {summary['env_time_share']:.0%}"
+            )
             if cfg.train.eval_episodes > 0:
                 _final_evaluation(trainer)
     except KeyboardInterrupt:
@@ -101,9 +115,17 @@ def _final_evaluation(trainer) -> None:
     from dmtf.evaluate import evaluate, markdown_table
 
     cfg = trainer.cfg
-    results = evaluate(cfg, lambda: PolicyAgent(trainer.policy, trainer.device), list(cfg.train.eval_splits),
-                       [cfg.env.sounds], cfg.train.eval_episodes, Path(cfg.train.out) / "eval", record=2,
-                       seed=cfg.train.seed + 1, name=cfg.model.variant)
+    results = evaluate(
+        cfg,
+        lambda: PolicyAgent(trainer.policy, trainer.device),
+        list(cfg.train.eval_splits),
+        [cfg.env.sounds],
+        cfg.train.eval_episodes,
+        Path(cfg.train.out) / "eval",
+        record=2,
+        seed=cfg.train.seed + 1,
+        name=cfg.model.variant,
+    )
     print(markdown_table(f"{cfg.model.variant} after {trainer.step:,} frames", results))
 
 

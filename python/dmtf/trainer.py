@@ -18,7 +18,13 @@ from typing import Any
 import numpy as np
 import torch
 
-from dmtf.checkpoint import CheckpointError, load_checkpoint, load_policy_state, save_checkpoint, set_rng_state
+from dmtf.checkpoint import (
+    CheckpointError,
+    load_checkpoint,
+    load_policy_state,
+    save_checkpoint,
+    set_rng_state,
+)
 from dmtf.config import Config
 from dmtf.distributed import DistContext, all_reduce_gradients, broadcast_parameters, parameter_digests
 from dmtf.envs import RANK_SEED_STRIDE, make_vector_env, require_same_step
@@ -73,7 +79,7 @@ class Trainer:
             torch.set_num_threads(cfg.train.torch_threads)
         seed = cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE
         random.seed(seed)
-        np.random.seed(seed % 2**32)
+        np.random.seed(seed % 2**32)  # noqa: NPY002 (global RNG)
         torch.manual_seed(seed)
         # --- env and policy
         self.env = make_vector_env(cfg, rank=self.ctx.rank)
@@ -83,10 +89,17 @@ class Trainer:
         self.spec = ObsSpec.from_space(space, tuple(cfg.env.sensors), cfg.env.sample_rate)
         self.policy = build_policy(cfg.model.variant, self.spec, cfg.model).to(self.device)
         self.optimizer = torch.optim.Adam(self.policy.parameters(), lr=cfg.ppo.lr, eps=cfg.ppo.adam_eps)
-        self.scaler = (torch.amp.GradScaler("cuda") if self.device.type == "cuda" and cfg.ppo.amp == "fp16"
-                       else None)
-        self.storage = RolloutStorage(cfg.ppo.num_steps, self.num_envs, space, tuple(cfg.env.sensors),
-                                      cfg.model.hidden_size, self.device)
+        self.scaler = (
+            torch.amp.GradScaler("cuda") if self.device.type == "cuda" and cfg.ppo.amp == "fp16" else None
+        )
+        self.storage = RolloutStorage(
+            cfg.ppo.num_steps,
+            self.num_envs,
+            space,
+            tuple(cfg.env.sensors),
+            cfg.model.hidden_size,
+            self.device,
+        )
         self.frames_per_update = cfg.ppo.num_steps * self.num_envs * self.ctx.world_size
         self.num_updates = max(1, math.ceil(cfg.train.total_steps / self.frames_per_update))
         self.update, self.step = 0, 0
@@ -104,13 +117,17 @@ class Trainer:
         want, have = self.cfg.to_dict()["model"], ck["config"].get("model", {})
         diff = sorted(k for k in set(want) | set(have) if want.get(k) != have.get(k))
         if diff:
-            raise CheckpointError(f"checkpoint {str(path)!r} was trained with a different model: "
-                                  + ", ".join(f"model.{k}={have.get(k)!r} (now {want.get(k)!r})" for k in diff))
+            raise CheckpointError(
+                f"checkpoint {str(path)!r} was trained with a different model: "
+                + ", ".join(f"model.{k}={have.get(k)!r} (now {want.get(k)!r})" for k in diff)
+            )
         load_policy_state(self.policy, ck, path)
         try:
             self.optimizer.load_state_dict(ck["optimizer"])
         except (ValueError, KeyError) as exc:
-            raise CheckpointError(f"checkpoint {str(path)!r}: optimizer state does not match: {exc}") from None
+            raise CheckpointError(
+                f"checkpoint {str(path)!r}: optimizer state does not match: {exc}"
+            ) from None
         self.update, self.step = int(ck["update"]), int(ck["step"])
         set_rng_state(ck["rng"])
         if self.ctx.rank:
@@ -120,13 +137,19 @@ class Trainer:
         """Write the checkpoint atomically (rank 0 only)."""
         if not self.ctx.is_main:
             return None
-        return save_checkpoint(self.out / CHECKPOINT_NAME, state_dict=self.policy.state_dict(),
-                               optimizer=self.optimizer.state_dict(), config=self.cfg.to_dict(),
-                               step=self.step, update=self.update)
+        return save_checkpoint(
+            self.out / CHECKPOINT_NAME,
+            state_dict=self.policy.state_dict(),
+            optimizer=self.optimizer.state_dict(),
+            config=self.cfg.to_dict(),
+            step=self.step,
+            update=self.update,
+        )
 
     # ------------------------------------------------------------------ rollout (algorithm: data collection)
-    def _collect(self, obs: dict[str, np.ndarray], hidden: torch.Tensor, masks: torch.Tensor
-                 ) -> tuple[dict[str, np.ndarray], torch.Tensor, torch.Tensor, float]:
+    def _collect(
+        self, obs: dict[str, np.ndarray], hidden: torch.Tensor, masks: torch.Tensor
+    ) -> tuple[dict[str, np.ndarray], torch.Tensor, torch.Tensor, float]:
         st, dev, amp = self.storage, self.device, self.cfg.ppo.amp
         st.hidden0.copy_(hidden)
         env_time = 0.0
@@ -145,8 +168,18 @@ class Trainer:
                 final = obs_to_torch(_final_obs_batch(infos["final_obs"], next_obs), dev)
                 with amp_context(dev, amp):
                     final_values = self.policy.get_value(final, new_hidden, torch.ones_like(cut)) * cut
-            st.insert(t, obs_t, masks, action, log_prob, value,
-                      torch.as_tensor(np.asarray(reward), dtype=torch.float32, device=dev), term, trunc, final_values)
+            st.insert(
+                t,
+                obs_t,
+                masks,
+                action,
+                log_prob,
+                value,
+                torch.as_tensor(np.asarray(reward), dtype=torch.float32, device=dev),
+                term,
+                trunc,
+                final_values,
+            )
             if "_episode" in infos:
                 ep = infos["episode"]
                 for i in np.flatnonzero(infos["_episode"]):
@@ -169,15 +202,23 @@ class Trainer:
             if cfg.train.progress:
                 from tqdm import tqdm
 
-                bar = tqdm(total=self.num_updates * self.frames_per_update, initial=self.step, unit="frame",
-                           dynamic_ncols=True, desc=cfg.model.variant)
+                bar = tqdm(
+                    total=self.num_updates * self.frames_per_update,
+                    initial=self.step,
+                    unit="frame",
+                    dynamic_ncols=True,
+                    desc=cfg.model.variant,
+                )
         obs, _ = self.env.reset(seed=cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE + self.update)
         hidden = self.policy.initial_hidden(self.num_envs, self.device)
         masks = torch.zeros(self.num_envs, device=self.device)
         start_step, t_start, env_total = self.step, time.perf_counter(), 0.0
         sync = all_reduce_gradients if self.ctx.enabled else None
-        stop_at = self.num_updates if cfg.train.max_updates <= 0 else min(self.num_updates,
-                                                                          self.update + cfg.train.max_updates)
+        stop_at = (
+            self.num_updates
+            if cfg.train.max_updates <= 0
+            else min(self.num_updates, self.update + cfg.train.max_updates)
+        )
         stats: dict[str, float] = {}
         try:
             while self.update < stop_at:
@@ -194,12 +235,30 @@ class Trainer:
                 with amp_context(self.device, cfg.ppo.amp):
                     next_value = self.policy.get_value(obs_to_torch(obs, self.device), hidden, masks)
                 st = self.storage
-                advantages, returns = compute_gae(st.rewards, st.values, st.terminated, st.truncated,
-                                                  st.final_values, next_value, cfg.ppo.gamma, cfg.ppo.gae_lambda)
+                advantages, returns = compute_gae(
+                    st.rewards,
+                    st.values,
+                    st.terminated,
+                    st.truncated,
+                    st.final_values,
+                    next_value,
+                    cfg.ppo.gamma,
+                    cfg.ppo.gae_lambda,
+                )
                 # --- PPO update
                 self.policy.train()
-                stats = ppo_update(self.policy, self.optimizer, st, advantages, returns, cfg.ppo, clip,
-                                   self.scaler, cfg.ppo.amp, sync)
+                stats = ppo_update(
+                    self.policy,
+                    self.optimizer,
+                    st,
+                    advantages,
+                    returns,
+                    cfg.ppo,
+                    clip,
+                    self.scaler,
+                    cfg.ppo.amp,
+                    sync,
+                )
                 stats["explained_variance"] = explained_variance(st.values.flatten(), returns.flatten())
                 hidden = hidden.detach()
                 self.update += 1
@@ -225,11 +284,16 @@ class Trainer:
         self.save()
         elapsed = time.perf_counter() - t_start
         summary: dict[str, Any] = {
-            "variant": cfg.model.variant, "parameters": count_parameters(self.policy), "step": self.step,
-            "update": self.update, "num_updates": self.num_updates, "lr": self.lr,
-            "fps": (self.step - start_step) / max(elapsed, 1e-9), "env_time_share": env_total / max(elapsed, 1e-9),
-            "world_size": self.ctx.world_size, "episodes": {k: float(np.mean(v)) for k, v in self.episodes.items()
-                                                            if v},
+            "variant": cfg.model.variant,
+            "parameters": count_parameters(self.policy),
+            "step": self.step,
+            "update": self.update,
+            "num_updates": self.num_updates,
+            "lr": self.lr,
+            "fps": (self.step - start_step) / max(elapsed, 1e-9),
+            "env_time_share": env_total / max(elapsed, 1e-9),
+            "world_size": self.ctx.world_size,
+            "episodes": {k: float(np.mean(v)) for k, v in self.episodes.items() if v},
             "losses": stats,
         }
         if self.ctx.enabled:
@@ -239,8 +303,16 @@ class Trainer:
         self.env.close()
         return summary
 
-    def _log(self, writer, bar, stats: dict[str, float], metrics: dict[str, float], fps: float,
-             env_share: float, clip: float) -> None:
+    def _log(
+        self,
+        writer,
+        bar,
+        stats: dict[str, float],
+        metrics: dict[str, float],
+        fps: float,
+        env_share: float,
+        clip: float,
+    ) -> None:
         if self.update % self.cfg.train.log_interval == 0:
             for k, v in stats.items():
                 writer.add_scalar(f"losses/{k}", v, self.step)
@@ -253,6 +325,10 @@ class Trainer:
             writer.add_scalar("charts/learner_time_share", 1.0 - env_share, self.step)
         if bar is not None:
             bar.update(self.frames_per_update)
-            bar.set_postfix(fps=f"{fps:.0f}", R=f"{metrics.get('r', float('nan')):.2f}",
-                            SR=f"{metrics.get('success', float('nan')):.2f}",
-                            SPL=f"{metrics.get('spl', float('nan')):.2f}", refresh=False)
+            bar.set_postfix(
+                fps=f"{fps:.0f}",
+                R=f"{metrics.get('r', float('nan')):.2f}",
+                SR=f"{metrics.get('success', float('nan')):.2f}",
+                SPL=f"{metrics.get('spl', float('nan')):.2f}",
+                refresh=False,
+            )

@@ -40,5 +40,13 @@ def count_parameters(module: nn.Module) -> int:
     return sum(p.numel() for p in module.parameters() if p.requires_grad)
 
 
-__all__ = ["NUM_ACTIONS", "VARIANTS", "ActorCritic", "AudioCNN", "ObsSpec", "VisualCNN", "build_policy",
-           "count_parameters"]
+__all__ = [
+    "NUM_ACTIONS",
+    "VARIANTS",
+    "ActorCritic",
+    "AudioCNN",
+    "ObsSpec",
+    "VisualCNN",
+    "build_policy",
+    "count_parameters",
+]

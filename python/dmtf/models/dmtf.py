@@ -66,9 +66,14 @@ class TargetDecoderLayer(nn.Module):
         super().__init__()
         self.self_attn = nn.MultiheadAttention(d_model, num_heads, dropout=dropout, batch_first=True)
         self.cross_attn = nn.MultiheadAttention(d_model, num_heads, dropout=dropout, batch_first=True)
-        self.ff = nn.Sequential(nn.Linear(d_model, ff_dim), nn.ReLU(), nn.Dropout(dropout),
-                                nn.Linear(ff_dim, d_model))
-        self.norm1, self.norm2, self.norm3 = nn.LayerNorm(d_model), nn.LayerNorm(d_model), nn.LayerNorm(d_model)
+        self.ff = nn.Sequential(
+            nn.Linear(d_model, ff_dim), nn.ReLU(), nn.Dropout(dropout), nn.Linear(ff_dim, d_model)
+        )
+        self.norm1, self.norm2, self.norm3 = (
+            nn.LayerNorm(d_model),
+            nn.LayerNorm(d_model),
+            nn.LayerNorm(d_model),
+        )
         self.drop = nn.Dropout(dropout)
 
     def forward(self, queries: torch.Tensor, memory: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -83,16 +88,18 @@ class TargetDecoderLayer(nn.Module):
 class _Modality(nn.Module):
     """One modality's tokenizer (+ modality embedding) and optional ENSA encoder."""
 
-    def __init__(self, key: str, kind: int, tokenizer: nn.Module, num_tokens: int, cfg: ModelConfig,
-                 encode: bool) -> None:
+    def __init__(
+        self, key: str, kind: int, tokenizer: nn.Module, num_tokens: int, cfg: ModelConfig, encode: bool
+    ) -> None:
         super().__init__()
         self.key, self.kind, self.tokenizer, self.num_tokens = key, kind, tokenizer, num_tokens
         self.embedding = nn.Parameter(torch.zeros(1, 1, cfg.d_model))
         nn.init.normal_(self.embedding, std=0.02)
         self.encoder: nn.Module | None = None
         if encode:
-            layer = nn.TransformerEncoderLayer(cfg.d_model, cfg.num_heads, cfg.ff_dim, cfg.dropout,
-                                               batch_first=True)
+            layer = nn.TransformerEncoderLayer(
+                cfg.d_model, cfg.num_heads, cfg.ff_dim, cfg.dropout, batch_first=True
+            )
             self.encoder = nn.TransformerEncoder(layer, cfg.num_encoder_layers, enable_nested_tensor=False)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -123,8 +130,15 @@ class DMTFFusion(nn.Module):
     they sum to 1.
     """
 
-    def __init__(self, spec: ObsSpec, cfg: ModelConfig, *, patch_audio: bool = True,
-                 use_encoders: bool = True, num_queries: int | None = None) -> None:
+    def __init__(
+        self,
+        spec: ObsSpec,
+        cfg: ModelConfig,
+        *,
+        patch_audio: bool = True,
+        use_encoders: bool = True,
+        num_queries: int | None = None,
+    ) -> None:
         super().__init__()
         self.spec = spec
         d, p = cfg.d_model, cfg.patch_size
@@ -150,8 +164,10 @@ class DMTFFusion(nn.Module):
         self.num_queries = num_queries or cfg.num_queries
         self.queries = nn.Parameter(torch.zeros(1, self.num_queries, d))
         nn.init.normal_(self.queries, std=0.02)
-        self.decoder = nn.ModuleList(TargetDecoderLayer(d, cfg.num_heads, cfg.ff_dim, cfg.dropout)
-                                     for _ in range(cfg.num_decoder_layers))
+        self.decoder = nn.ModuleList(
+            TargetDecoderLayer(d, cfg.num_heads, cfg.ff_dim, cfg.dropout)
+            for _ in range(cfg.num_decoder_layers)
+        )
         self.output_size = self.num_queries * d
 
     def _modality_input(self, m: _Modality, obs: dict[str, torch.Tensor]) -> torch.Tensor | dict:

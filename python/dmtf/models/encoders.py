@@ -101,19 +101,31 @@ def _kaiming(module: nn.Module) -> nn.Module:
 class _CNN(nn.Module):
     """Three convolutions (32, 64, 32 channels) → flatten → linear → ReLU, as SoundSpaces."""
 
-    def __init__(self, in_channels: int, size: tuple[int, int], kernels: list[tuple[int, int]],
-                 out_features: int, what: str) -> None:
+    def __init__(
+        self,
+        in_channels: int,
+        size: tuple[int, int],
+        kernels: list[tuple[int, int]],
+        out_features: int,
+        what: str,
+    ) -> None:
         super().__init__()
         h, w = (_conv_out(n, kernels) for n in size)
         if h <= 0 or w <= 0:
             raise ValueError(f"{what} of size {size[0]}x{size[1]} is too small for kernels {kernels}")
         (k1, s1), (k2, s2), (k3, s3) = kernels
-        self.net = _kaiming(nn.Sequential(
-            nn.Conv2d(in_channels, 32, k1, s1), nn.ReLU(inplace=True),
-            nn.Conv2d(32, 64, k2, s2), nn.ReLU(inplace=True),
-            nn.Conv2d(64, 32, k3, s3), nn.Flatten(),
-            nn.Linear(32 * h * w, out_features), nn.ReLU(inplace=True),
-        ))
+        self.net = _kaiming(
+            nn.Sequential(
+                nn.Conv2d(in_channels, 32, k1, s1),
+                nn.ReLU(inplace=True),
+                nn.Conv2d(32, 64, k2, s2),
+                nn.ReLU(inplace=True),
+                nn.Conv2d(64, 32, k3, s3),
+                nn.Flatten(),
+                nn.Linear(32 * h * w, out_features),
+                nn.ReLU(inplace=True),
+            )
+        )
         self.output_size = out_features
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -124,8 +136,9 @@ class VisualCNN(_CNN):
     """AV-Nav visual encoder: conv 8×8/4, 4×4/2, 3×3/1 over depth+RGB channels → ``out_features``."""
 
     def __init__(self, spec: ObsSpec, out_features: int = 512) -> None:
-        super().__init__(spec.visual_channels, (spec.height, spec.width), [(8, 4), (4, 2), (3, 1)],
-                         out_features, "image")
+        super().__init__(
+            spec.visual_channels, (spec.height, spec.width), [(8, 4), (4, 2), (3, 1)], out_features, "image"
+        )
         self.spec = spec
 
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:  # type: ignore[override]
@@ -143,4 +156,3 @@ class AudioCNN(_CNN):
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:  # type: ignore[override]
         """(B, out_features) from the observation dict."""
         return self.net(audio_input(obs))
-

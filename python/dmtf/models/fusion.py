@@ -93,9 +93,12 @@ class SelfAttentionFusion(_ElementwiseFusion):
         self.proj = nn.Linear(cfg.feature_size, cfg.d_model)
         self.modality = nn.Parameter(torch.zeros(n_tokens, cfg.d_model))
         nn.init.normal_(self.modality, std=0.02)
-        layer = nn.TransformerEncoderLayer(cfg.d_model, cfg.num_heads, cfg.ff_dim, cfg.dropout,
-                                           batch_first=True)
-        self.encoder = nn.TransformerEncoder(layer, max(1, cfg.num_encoder_layers), enable_nested_tensor=False)
+        layer = nn.TransformerEncoderLayer(
+            cfg.d_model, cfg.num_heads, cfg.ff_dim, cfg.dropout, batch_first=True
+        )
+        self.encoder = nn.TransformerEncoder(
+            layer, max(1, cfg.num_encoder_layers), enable_nested_tensor=False
+        )
         self.output_size = cfg.d_model
 
     def forward(self, obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:

@@ -43,15 +43,21 @@ class ActorCritic(nn.Module):
         """Zero hidden state (1, num_envs, hidden_size)."""
         return torch.zeros(1, num_envs, self.hidden_size, device=device)
 
-    def _step(self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor
-              ) -> tuple[torch.Tensor, torch.Tensor]:
+    def _step(
+        self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         features, self.last_extras = self.fusion(obs)
         out, hidden = self.gru(features.float().unsqueeze(0), hidden * masks.view(1, -1, 1))
-        return out.squeeze(0), hidden
+        return out.squeeze(0), hidden.float()
 
     @torch.no_grad()
-    def act(self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor,
-            deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    def act(
+        self,
+        obs: dict[str, torch.Tensor],
+        hidden: torch.Tensor,
+        masks: torch.Tensor,
+        deterministic: bool = False,
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
         """One step for N envs → (action (N,), log_prob (N,), value (N,), new hidden (1,N,H))."""
         x, hidden = self._step(obs, hidden, masks)
         dist = Categorical(logits=self.actor(x).float())
@@ -59,13 +65,16 @@ class ActorCritic(nn.Module):
         return action, dist.log_prob(action), self.critic(x).float().squeeze(-1), hidden
 
     @torch.no_grad()
-    def get_value(self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor) -> torch.Tensor:
+    def get_value(
+        self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor
+    ) -> torch.Tensor:
         """V(obs) (N,) given the hidden state before ``obs``."""
         x, _ = self._step(obs, hidden, masks)
         return self.critic(x).float().squeeze(-1)
 
-    def evaluate_actions(self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor,
-                         actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    def evaluate_actions(
+        self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor, actions: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Replay sequences for PPO.
 
         Args:
