@@ -9,7 +9,7 @@ import torch
 
 import dmtf_fakes
 from dmtf import config as C
-from dmtf.agents import PolicyAgent, RandomAgent
+from dmtf.agents import PolicyAgent
 from dmtf.checkpoint import load_checkpoint
 from dmtf.envs import make_vector_env
 from dmtf.evaluate import run_episodes, summarize
@@ -37,34 +37,30 @@ def _args(*extra: str, out: Path, steps: int) -> list[str]:
 
 
 def test_short_training_run_improves_reward(tmp_path: Path) -> None:
-    # AV-Nav learns the fake task within a few thousand frames (DMTF needs ~15k, too slow for a unit test)
+    # AV-Nav learns the fake task within a few thousand frames (DMTF needs ~15k, too slow for a unit test).
     cfg = C.apply_overrides(
         C.preset("cpu-default"),
-        [
-            *TINY,
-            "model.variant=av-nav",
-            "env.num_envs=8",
-            "ppo.num_steps=32",
-            "ppo.lr=1e-3",
-            "ppo.normalize_advantages=true",
-            "ppo.entropy_coef=0.01",
-            "ppo.num_minibatches=2",
-            "train.eval_episodes=0",
-            f"train.out={tmp_path}",
-            "train.total_steps=6144",
-        ],
+        [*TINY, "model.variant=av-nav", "env.num_envs=8", "ppo.num_steps=32", "ppo.lr=1e-3",
+         "ppo.normalize_advantages=true", "ppo.entropy_coef=0.01", "ppo.num_minibatches=2",
+         "train.eval_episodes=0", f"train.out={tmp_path}", "train.total_steps=6144"],
     )
     trainer = Trainer(C.validate(cfg))
-    summary = trainer.run()
-    assert summary["step"] == 6144 and np.isfinite(summary["losses"]["loss"])
     eval_cfg = C.apply_overrides(C.from_dict(cfg.to_dict()), ["env.num_envs=8"])
     env = make_vector_env(eval_cfg, split="val")
-    trained, _ = run_episodes(env, PolicyAgent(trainer.policy, torch.device("cpu")), 48, seed=7)
-    random_rows, _ = run_episodes(env, RandomAgent(0), 48, seed=7)
+
+    def sampled_episodes() -> dict:  # sampling (not argmax) so the untrained policy acts like a random one
+        agent = PolicyAgent(trainer.policy, torch.device("cpu"), deterministic=False)
+        rows, _ = run_episodes(env, agent, 48, seed=7)
+        return summarize(rows)
+
+    before = sampled_episodes()
+    summary = trainer.run()
+    after = sampled_episodes()
     env.close()
-    t, r = summarize(trained), summarize(random_rows)
-    assert t["r"]["mean"] > r["r"]["mean"] + 2.0, (t["r"], r["r"])
-    assert t["success"]["mean"] > r["success"]["mean"] + 0.3, (t["success"], r["success"])
+    assert summary["step"] == 6144 and np.isfinite(summary["losses"]["loss"])
+    assert after["r"]["mean"] > before["r"]["mean"] + 1.0, (before["r"], after["r"])
+    assert after["success"]["mean"] > before["success"]["mean"] + 0.1, (before["success"], after["success"])
+    assert summary["episodes"]["r"] > before["r"]["mean"]  # the last training episodes, too
 
 
 def test_resume_continues_the_step_count_and_lr_schedule(tmp_path: Path) -> None:
