@@ -178,7 +178,9 @@ def _preset_cpu_default() -> Config:
     cfg.env.num_envs, cfg.env.width, cfg.env.height = 8, 64, 64
     _small_dmtf(cfg)
     cfg.ppo.num_steps, cfg.ppo.lr, cfg.ppo.entropy_coef = 64, 2.5e-4, 0.05
-    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 500_000, "runs/cpu-default", 2
+    # One intra-op thread: measured 10x faster than 2 on a loaded 2-core machine, and it leaves the
+    # other core to the env's rayon workers.
+    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 500_000, "runs/cpu-default", 1
     return cfg
 
 
