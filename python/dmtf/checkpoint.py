@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from gymnasium import error as gym_error
 
 FORMAT = "dmtf-checkpoint-v1"
 """Value of the ``format`` key; other values are rejected."""
@@ -23,6 +24,10 @@ REQUIRED = ("format", "state_dict", "optimizer", "config", "step", "update", "rn
 
 class CheckpointError(ValueError):
     """A checkpoint is missing, corrupted, or does not match the requested model."""
+
+
+USER_ERRORS = (ValueError, OSError, RuntimeError, ImportError, gym_error.Error)
+"""What the CLIs report as ``error: ...`` with exit status 2 (bad config, files, env, checkpoint)."""
 
 
 def rng_state() -> dict[str, Any]:

@@ -51,7 +51,11 @@ def make_vector_env(
     gymnasium import ``module``, which is how the tests register their fake env.
     """
     if cfg.env.id.startswith("avsim/"):
-        import avsim  # noqa: F401  (registers avsim/AudioGoal-v0 and avsim/AudioPointGoal-v0)
+        try:
+            import avsim  # noqa: F401  (registers avsim/AudioGoal-v0 and avsim/AudioPointGoal-v0)
+        except ImportError as exc:
+            raise ImportError(f"env.id {cfg.env.id!r} needs the avsim package with its native module "
+                              f"(run `maturin develop --release`): {exc}") from None
     kwargs = env_kwargs(cfg, rank=rank, split=split, sounds=sounds, oracle_actions=oracle_actions)
     return gymnasium.make_vec(
         cfg.env.id, num_envs=num_envs or cfg.env.num_envs, vectorization_mode="vector_entry_point", **kwargs

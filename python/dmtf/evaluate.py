@@ -24,8 +24,8 @@ import torch
 
 from dmtf import config as config_mod
 from dmtf.agents import BASELINES, PolicyAgent, make_baseline
-from dmtf.checkpoint import CheckpointError, load_checkpoint, load_policy_state
-from dmtf.config import Config, ConfigError
+from dmtf.checkpoint import USER_ERRORS, load_checkpoint, load_policy_state
+from dmtf.config import Config
 from dmtf.envs import make_vector_env, require_same_step
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
@@ -265,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
         results = evaluate(
             cfg, factory, splits, sounds, args.episodes, out, args.plots, args.seed, needs_oracle, name
         )
-    except (ConfigError, CheckpointError, OSError, RuntimeError, ValueError) as exc:
+    except USER_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(markdown_table(name, results))

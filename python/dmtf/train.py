@@ -19,8 +19,8 @@ import sys
 from pathlib import Path
 
 from dmtf import config as config_mod
-from dmtf.checkpoint import CheckpointError
-from dmtf.config import Config, ConfigError
+from dmtf.checkpoint import USER_ERRORS, CheckpointError
+from dmtf.config import Config
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
 
             ctx = init_distributed(resolve_device(cfg.train.device).type)
         trainer = Trainer(cfg, resume=args.resume, ctx=ctx)
-    except (ConfigError, CheckpointError, OSError, RuntimeError, ValueError) as exc:
+    except USER_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     try:
