@@ -98,6 +98,23 @@ def test_ppo_loss_matches_hand_computation() -> None:
     assert stats_u["value_loss"].item() == pytest.approx(0.5 * (0.25 + 0.25) / 2)
 
 
+def test_ppo_loss_weights_leave_out_masked_transitions() -> None:
+    t = lambda a: torch.tensor(a, dtype=torch.float64)  # noqa: E731
+    args = (
+        t([-0.3, -1.0, -2.0]),
+        t([-0.5, -1.2, -0.1]),
+        t([1.0, -2.0, 5.0]),
+        t([0.4, 0.1, 9.0]),
+        t([0.5, 0.0, 1.0]),
+        t([1.0, 0.2, -3.0]),
+        t([1.3, 1.1, 0.2]),
+    )
+    weighted, ws = ppo_loss(*args, 0.2, True, 0.5, 0.01, weights=t([1.0, 1.0, 0.0]))
+    first_two, fs = ppo_loss(*(a[:2] for a in args), 0.2, True, 0.5, 0.01)
+    assert weighted.item() == pytest.approx(first_two.item(), abs=1e-12)
+    assert all(ws[k].item() == pytest.approx(fs[k].item(), abs=1e-12) for k in fs)
+
+
 def test_ppo_loss_gradient_is_zero_for_clipped_samples() -> None:
     new = torch.tensor([math.log(0.5)], requires_grad=True)  # ratio 1.25 > 1.1 with positive advantage
     loss, _ = ppo_loss(

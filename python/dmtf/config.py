@@ -48,7 +48,7 @@ class EnvConfig:
     oracle_actions: bool = False
     """Ask the env for ``info["oracle_action"]`` (needed by the oracle agent)."""
     autoreset_mode: str = "same_step"
-    """Autoreset mode requested from the env. Training requires ``same_step`` (see rollout.py)."""
+    """Autoreset mode requested from the env: ``same_step`` (preferred) or ``next_step`` (see rollout.py)."""
 
 
 @dataclass

@@ -54,8 +54,10 @@ def make_vector_env(
         try:
             import avsim  # noqa: F401  (registers avsim/AudioGoal-v0 and avsim/AudioPointGoal-v0)
         except ImportError as exc:
-            raise ImportError(f"env.id {cfg.env.id!r} needs the avsim package with its native module "
-                              f"(run `maturin develop --release`): {exc}") from None
+            raise ImportError(
+                f"env.id {cfg.env.id!r} needs the avsim package with its native module "
+                f"(run `maturin develop --release`): {exc}"
+            ) from None
     kwargs = env_kwargs(cfg, rank=rank, split=split, sounds=sounds, oracle_actions=oracle_actions)
     return gymnasium.make_vec(
         cfg.env.id, num_envs=num_envs or cfg.env.num_envs, vectorization_mode="vector_entry_point", **kwargs
@@ -69,11 +71,11 @@ def autoreset_mode_name(env: gymnasium.vector.VectorEnv) -> str:
     return {"nextstep": "next_step", "samestep": "same_step", "disabled": "disabled"}.get(text, text)
 
 
-def require_same_step(env: gymnasium.vector.VectorEnv) -> None:
-    """Raise RuntimeError unless ``env`` autoresets in SAME_STEP mode (what the rollout code assumes)."""
+def require_autoreset(env: gymnasium.vector.VectorEnv) -> str:
+    """``same_step`` or ``next_step``; RuntimeError for envs that do not autoreset."""
     mode = autoreset_mode_name(env)
-    if mode != "same_step":
+    if mode not in ("same_step", "next_step"):
         raise RuntimeError(
-            f"the env autoresets in {mode!r} mode; dmtf needs 'same_step' "
-            "(set env.autoreset_mode=same_step and use an env that honours it)"
+            f"the env autoresets in {mode!r} mode; dmtf needs 'same_step' (preferred) or 'next_step'"
         )
+    return mode

@@ -29,35 +29,45 @@ def ppo_loss(
     clip_value_loss: bool,
     value_coef: float,
     entropy_coef: float,
+    weights: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """The PPO objective to minimise and its parts.
 
     loss = mean(max(−A·ρ, −A·clip(ρ, 1−ε, 1+ε))) + c_v · ½·mean(max((V−R)², (V_clip−R)²)) − c_e · mean(H),
     with ρ = exp(log π − log π_old) and V_clip = V_old + clip(V − V_old, −ε, ε) (or ½·mean((V−R)²)
-    without value clipping).
+    without value clipping). With ``weights`` (1 = valid, 0 = a NEXT_STEP reset transition) every
+    mean is the weighted mean Σ w·x / Σ w.
 
     Returns:
         (loss, {"policy_loss", "value_loss", "entropy", "approx_kl", "clipfrac"}), stats detached.
     """
+    if weights is None:
+        mean = torch.mean
+    else:
+        total = weights.sum().clamp(min=1.0)
+
+        def mean(x: torch.Tensor) -> torch.Tensor:
+            return (x * weights).sum() / total
+
     log_ratio = new_log_probs - old_log_probs
     ratio = log_ratio.exp()
-    policy_loss = torch.max(
-        -advantages * ratio, -advantages * ratio.clamp(1 - clip_coef, 1 + clip_coef)
-    ).mean()
+    policy_loss = mean(
+        torch.max(-advantages * ratio, -advantages * ratio.clamp(1 - clip_coef, 1 + clip_coef))
+    )
     if clip_value_loss:
         clipped = old_values + (new_values - old_values).clamp(-clip_coef, clip_coef)
-        value_loss = 0.5 * torch.max((new_values - returns) ** 2, (clipped - returns) ** 2).mean()
+        value_loss = 0.5 * mean(torch.max((new_values - returns) ** 2, (clipped - returns) ** 2))
     else:
-        value_loss = 0.5 * ((new_values - returns) ** 2).mean()
-    entropy_mean = entropy.mean()
+        value_loss = 0.5 * mean((new_values - returns) ** 2)
+    entropy_mean = mean(entropy)
     loss = policy_loss + value_coef * value_loss - entropy_coef * entropy_mean
     with torch.no_grad():
         stats = {
             "policy_loss": policy_loss.detach(),
             "value_loss": value_loss.detach(),
             "entropy": entropy_mean.detach(),
-            "approx_kl": ((ratio - 1) - log_ratio).mean(),  # the k3 estimator (Schulman)
-            "clipfrac": ((ratio - 1.0).abs() > clip_coef).float().mean(),
+            "approx_kl": mean((ratio - 1) - log_ratio),  # the k3 estimator (Schulman)
+            "clipfrac": mean(((ratio - 1.0).abs() > clip_coef).float()),
         }
     return loss, stats
 
@@ -94,9 +104,11 @@ def ppo_update(
     count = 0
     for _ in range(cfg.epochs):
         for batch in storage.minibatches(advantages, returns, cfg.num_minibatches, generator):
-            adv = batch["advantages"]
+            adv, valid = batch["advantages"], batch["valid"]
             if cfg.normalize_advantages:
-                adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+                picked = adv[valid > 0]
+                if picked.numel() > 1:
+                    adv = (adv - picked.mean()) / (picked.std() + 1e-8)
             obs = {k[4:]: v for k, v in batch.items() if k.startswith("obs.")}
             with amp_context(device, amp_mode):
                 new_log_probs, new_values, entropy = policy.evaluate_actions(
@@ -114,6 +126,7 @@ def ppo_update(
                 cfg.clip_value_loss,
                 cfg.value_coef,
                 cfg.entropy_coef,
+                valid,
             )
             optimizer.zero_grad(set_to_none=True)
             if scaler is not None:

@@ -1,10 +1,15 @@
 """Rollout storage (preallocated tensors indexed [step, env]) and GAE.
 
-Autoreset: training runs the env in Gymnasium's **SAME_STEP** mode. When env i ends at step t, the
+Autoreset: training asks for Gymnasium's **SAME_STEP** mode (preferred). When env i ends at step t, the
 observation returned by that same ``step`` call is already the next episode's first observation (so no
 transition is wasted and none needs masking), and ``infos["final_obs"]`` holds the episode's last
 observation, whose value V(final_obs) is bootstrapped when the episode was *truncated* (time limit)
 but not when it *terminated* (STOP).
+
+Envs that only do **NEXT_STEP** (Gymnasium's default) also work: the observation returned at the end
+step is the final one (its value, computed when acting on it, is the truncation bootstrap), and the
+next ``step`` only resets that env — its action is ignored, so that transition gets ``valid = 0`` and
+is left out of the PPO loss.
 """
 
 from __future__ import annotations
@@ -87,6 +92,7 @@ class RolloutStorage:
         self.truncated = torch.zeros((t, n), device=device)
         self.final_values = torch.zeros((t, n), device=device)
         self.masks = torch.zeros((t, n), device=device)
+        self.valid = torch.ones((t, n), device=device)
         self.hidden0 = torch.zeros((1, n, hidden_size), device=device)
 
     def insert(
@@ -101,6 +107,7 @@ class RolloutStorage:
         terminated: torch.Tensor,
         truncated: torch.Tensor,
         final_values: torch.Tensor,
+        valid: torch.Tensor | None = None,
     ) -> None:
         """Write step ``t`` for all envs."""
         for key, buf in self.obs.items():
@@ -113,6 +120,7 @@ class RolloutStorage:
         self.terminated[t] = terminated
         self.truncated[t] = truncated
         self.final_values[t] = final_values
+        self.valid[t] = 1.0 if valid is None else valid
 
     def minibatches(
         self,
@@ -134,6 +142,7 @@ class RolloutStorage:
                 values=self.values[:, idx],
                 advantages=advantages[:, idx],
                 returns=returns[:, idx],
+                valid=self.valid[:, idx],
                 hidden0=self.hidden0[:, idx],
             )
             yield batch

@@ -27,7 +27,7 @@ from dmtf.checkpoint import (
 )
 from dmtf.config import Config
 from dmtf.distributed import DistContext, all_reduce_gradients, broadcast_parameters, parameter_digests
-from dmtf.envs import RANK_SEED_STRIDE, make_vector_env, require_same_step
+from dmtf.envs import RANK_SEED_STRIDE, make_vector_env, require_autoreset
 from dmtf.models import build_policy, count_parameters
 from dmtf.models.encoders import ObsSpec
 from dmtf.ppo import amp_context, explained_variance, ppo_update
@@ -83,7 +83,7 @@ class Trainer:
         torch.manual_seed(seed)
         # --- env and policy
         self.env = make_vector_env(cfg, rank=self.ctx.rank)
-        require_same_step(self.env)
+        self.autoreset = require_autoreset(self.env)  # same_step preferred; next_step handled by masking
         self.num_envs = self.env.num_envs
         space = self.env.single_observation_space
         self.spec = ObsSpec.from_space(space, tuple(cfg.env.sensors), cfg.env.sample_rate)
@@ -103,6 +103,9 @@ class Trainer:
         self.frames_per_update = cfg.ppo.num_steps * self.num_envs * self.ctx.world_size
         self.num_updates = max(1, math.ceil(cfg.train.total_steps / self.frames_per_update))
         self.update, self.step = 0, 0
+        self.resetting = torch.zeros(
+            self.num_envs, device=self.device
+        )  # NEXT_STEP: 1 where the next step resets
         if resume:
             self._resume()
         elif self.ctx.enabled:
@@ -164,6 +167,8 @@ class Trainer:
             trunc = torch.as_tensor(np.asarray(truncated), dtype=torch.float32, device=dev)
             final_values = torch.zeros(self.num_envs, device=dev)
             cut = trunc * (1 - term)
+            if self.autoreset == "next_step":
+                cut = cut * 0  # bootstrapped from the next stored value after the rollout
             if cut.any() and "final_obs" in infos:  # bootstrap V(s_T) where the time limit cut the episode
                 final = obs_to_torch(_final_obs_batch(infos["final_obs"], next_obs), dev)
                 with amp_context(dev, amp):
@@ -179,6 +184,7 @@ class Trainer:
                 term,
                 trunc,
                 final_values,
+                1.0 - self.resetting,
             )
             if "_episode" in infos:
                 ep = infos["episode"]
@@ -187,8 +193,19 @@ class Trainer:
                         if k in ep:
                             self.episodes[k].append(float(ep[k][i]))
             obs, hidden = next_obs, new_hidden
-            masks = 1.0 - torch.clamp(term + trunc, max=1.0)
+            done = torch.clamp(term + trunc, max=1.0)
+            if self.autoreset == "same_step":
+                masks = 1.0 - done  # next_obs starts a new episode where done
+            else:
+                masks = 1.0 - self.resetting  # next_obs is a first observation only where this step reset
+                self.resetting = done
         return obs, hidden, masks, env_time
+
+    def _bootstrap_next_step(self, next_value: torch.Tensor) -> None:
+        """NEXT_STEP: V(final obs) of a truncated step is the value stored at the following step."""
+        st = self.storage
+        following = torch.cat([st.values[1:], next_value.unsqueeze(0)], dim=0)
+        st.final_values.copy_(following * st.truncated * (1.0 - st.terminated))
 
     # ------------------------------------------------------------------ the loop
     def run(self) -> dict[str, Any]:
@@ -235,6 +252,8 @@ class Trainer:
                 with amp_context(self.device, cfg.ppo.amp):
                     next_value = self.policy.get_value(obs_to_torch(obs, self.device), hidden, masks)
                 st = self.storage
+                if self.autoreset == "next_step":
+                    self._bootstrap_next_step(next_value)
                 advantages, returns = compute_gae(
                     st.rewards,
                     st.values,
@@ -259,7 +278,10 @@ class Trainer:
                     cfg.ppo.amp,
                     sync,
                 )
-                stats["explained_variance"] = explained_variance(st.values.flatten(), returns.flatten())
+                keep = st.valid.flatten() > 0
+                stats["explained_variance"] = explained_variance(
+                    st.values.flatten()[keep], returns.flatten()[keep]
+                )
                 hidden = hidden.detach()
                 self.update += 1
                 self.step += self.frames_per_update
