@@ -371,6 +371,11 @@ def validate(cfg: Config) -> Config:
         sec, key = dotted.split(".")
         if getattr(getattr(cfg, sec), key) <= 0:
             raise ConfigError(f"config key {dotted!r} must be > 0, got {getattr(getattr(cfg, sec), key)!r}")
+    if cfg.model.variant.startswith("dmtf") and cfg.model.num_decoder_layers < 1:
+        raise ConfigError(
+            f"config key 'model.num_decoder_layers' must be >= 1 for {cfg.model.variant!r}, "
+            f"got {cfg.model.num_decoder_layers}"
+        )
     if cfg.model.d_model % cfg.model.num_heads:
         raise ConfigError(
             f"config key 'model.d_model' ({cfg.model.d_model}) must be divisible by "
