@@ -42,7 +42,8 @@ class GoalFollowerAgent:
     """Turn towards the goal, walk, and STOP when close.
 
     With ``pointgoal`` (AudioPointGoal; polar (distance m, angle rad), angle positive to the left):
-    STOP when distance < ``stop_radius_m``; turn left if angle > 45°, right if < −45°; else forward.
+    STOP when distance < ``stop_radius_m``; turn left if angle > 45°, right if < −45° (ties at exactly
+    45° go forward, so float32 rounding cannot make it spin); else forward.
     Without it, the spectrogram's interaural level difference (left − right log energy, channel 0 the
     left ear) steers: turn towards the louder ear when |ILD| > ``ild_threshold``, else forward; STOP
     when the mean level exceeds ``stop_level`` (0 disables). ILD cannot tell front from back and
@@ -51,7 +52,9 @@ class GoalFollowerAgent:
 
     needs_oracle = False
 
-    def __init__(self, stop_radius_m: float = 0.25, ild_threshold: float = 0.05, stop_level: float = 0.0) -> None:
+    def __init__(
+        self, stop_radius_m: float = 0.25, ild_threshold: float = 0.05, stop_level: float = 0.0
+    ) -> None:
         self.stop_radius_m, self.ild_threshold, self.stop_level = stop_radius_m, ild_threshold, stop_level
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
@@ -59,8 +62,9 @@ class GoalFollowerAgent:
         actions = np.full(n, FORWARD)
         if "pointgoal" in obs:
             dist, angle = np.asarray(obs["pointgoal"], np.float64).T
-            actions[angle > math.pi / 4] = LEFT
-            actions[angle < -math.pi / 4] = RIGHT
+            turn = math.pi / 4 + 1e-2  # a goal exactly on a diagonal (45°, ±float32 rounding) → forward
+            actions[angle > turn] = LEFT
+            actions[angle < -turn] = RIGHT
             actions[dist < self.stop_radius_m] = STOP
             return actions
         if "spectrogram" in obs:
@@ -81,7 +85,9 @@ class OracleAgent:
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
         if "oracle_action" not in infos:
-            raise RuntimeError("the oracle agent needs infos['oracle_action']: make the env with oracle_actions=True")
+            raise RuntimeError(
+                "the oracle agent needs infos['oracle_action']: make the env with oracle_actions=True"
+            )
         return np.asarray(infos["oracle_action"], np.int64).reshape(len(starts))
 
 
@@ -99,8 +105,9 @@ class PolicyAgent:
         if self.hidden is None or self.hidden.shape[1] != n:
             self.hidden = self.policy.initial_hidden(n, self.device)
         masks = torch.as_tensor(~np.asarray(starts, bool), dtype=torch.float32, device=self.device)
-        action, _, _, self.hidden = self.policy.act(obs_to_torch(obs, self.device), self.hidden, masks,
-                                                    self.deterministic)
+        action, _, _, self.hidden = self.policy.act(
+            obs_to_torch(obs, self.device), self.hidden, masks, self.deterministic
+        )
         return action.cpu().numpy()
 
     @property
@@ -109,8 +116,12 @@ class PolicyAgent:
         return {k: v.detach().float().cpu().numpy() for k, v in self.policy.last_extras.items()}
 
 
-BASELINES = {"random": RandomAgent, "forward": ForwardAgent, "goal-follower": GoalFollowerAgent,
-             "oracle": OracleAgent}
+BASELINES = {
+    "random": RandomAgent,
+    "forward": ForwardAgent,
+    "goal-follower": GoalFollowerAgent,
+    "oracle": OracleAgent,
+}
 """Baseline agents by name."""
 
 
