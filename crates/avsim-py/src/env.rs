@@ -1,0 +1,189 @@
+//! `avsim.BatchEnv`: the native batch of AudioGoal environments. Python allocates nothing per step:
+//! the numpy buffers are made once here from the core's buffer specs, and every `step` writes into
+//! them with the GIL released.
+
+use crate::errors::IntoPyResult;
+use avsim::batch::{BatchEnv, BufferMut, Buffers, DType};
+use avsim::task::EnvConfig;
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadwriteArrayDyn};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::collections::HashMap;
+
+/// One numpy buffer, typed.
+enum Buffer {
+    F32(Py<PyArrayDyn<f32>>),
+    U8(Py<PyArrayDyn<u8>>),
+    Bool(Py<PyArrayDyn<bool>>),
+    I64(Py<PyArrayDyn<i64>>),
+}
+
+/// Write borrows of every buffer for one call.
+enum Borrow<'py> {
+    F32(PyReadwriteArrayDyn<'py, f32>),
+    U8(PyReadwriteArrayDyn<'py, u8>),
+    Bool(PyReadwriteArrayDyn<'py, bool>),
+    I64(PyReadwriteArrayDyn<'py, i64>),
+}
+
+/// N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
+///
+/// `config` is a dict of task settings (see `avsim.task` docs: preset, split, sounds, sensors,
+/// width, height, hfov, sample_rate, max_steps, seed, oracle_actions, num_scenes,
+/// sources_per_scene, dataset, acoustic_quality, autoreset_mode, …); unknown keys are errors.
+#[pyclass(name = "BatchEnv", module = "avsim._native")]
+pub struct PyBatchEnv {
+    inner: BatchEnv,
+    buffers: Vec<(String, Buffer)>,
+}
+
+impl PyBatchEnv {
+    fn borrow_all<'py>(&self, py: Python<'py>) -> PyResult<Vec<(String, Borrow<'py>)>> {
+        self.buffers
+            .iter()
+            .map(|(name, buffer)| {
+                let borrow = match buffer {
+                    Buffer::F32(a) => Borrow::F32(a.bind(py).try_readwrite().map_err(busy(name))?),
+                    Buffer::U8(a) => Borrow::U8(a.bind(py).try_readwrite().map_err(busy(name))?),
+                    Buffer::Bool(a) => Borrow::Bool(a.bind(py).try_readwrite().map_err(busy(name))?),
+                    Buffer::I64(a) => Borrow::I64(a.bind(py).try_readwrite().map_err(busy(name))?),
+                };
+                Ok((name.clone(), borrow))
+            })
+            .collect()
+    }
+}
+
+fn busy(name: &str) -> impl Fn(numpy::BorrowError) -> PyErr + '_ {
+    move |e| PyValueError::new_err(format!("buffer '{name}' is borrowed elsewhere: {e}"))
+}
+
+fn named<'a>(borrows: &'a mut [(String, Borrow<'_>)]) -> PyResult<HashMap<String, BufferMut<'a>>> {
+    let contiguous = |name: &str| PyValueError::new_err(format!("buffer '{name}' is not contiguous"));
+    borrows
+        .iter_mut()
+        .map(|(name, borrow)| {
+            let view = match borrow {
+                Borrow::F32(b) => BufferMut::F32(b.as_slice_mut().map_err(|_| contiguous(name))?),
+                Borrow::U8(b) => BufferMut::U8(b.as_slice_mut().map_err(|_| contiguous(name))?),
+                Borrow::Bool(b) => BufferMut::Bool(b.as_slice_mut().map_err(|_| contiguous(name))?),
+                Borrow::I64(b) => BufferMut::I64(b.as_slice_mut().map_err(|_| contiguous(name))?),
+            };
+            Ok((name.clone(), view))
+        })
+        .collect()
+}
+
+#[pymethods]
+impl PyBatchEnv {
+    #[new]
+    fn new(py: Python<'_>, num_envs: usize, config: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let json: String = py.import("json")?.call_method1("dumps", (config,))?.extract()?;
+        let inner = py.detach(|| EnvConfig::from_json(&json).and_then(|c| BatchEnv::new(num_envs, c))).py()?;
+        let n = inner.num_envs();
+        let buffers = inner
+            .buffer_specs()
+            .iter()
+            .map(|spec| {
+                let shape: Vec<usize> = std::iter::once(n).chain(spec.shape.iter().copied()).collect();
+                let buffer = match spec.dtype {
+                    DType::F32 => Buffer::F32(PyArrayDyn::<f32>::zeros(py, shape, false).unbind()),
+                    DType::U8 => Buffer::U8(PyArrayDyn::<u8>::zeros(py, shape, false).unbind()),
+                    DType::Bool => Buffer::Bool(PyArrayDyn::<bool>::zeros(py, shape, false).unbind()),
+                    DType::I64 => Buffer::I64(PyArrayDyn::<i64>::zeros(py, shape, false).unbind()),
+                };
+                (spec.name.clone(), buffer)
+            })
+            .collect();
+        Ok(PyBatchEnv { inner, buffers })
+    }
+
+    /// Number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.num_envs()
+    }
+
+    /// One env's observations: name → (shape, dtype name, low, high).
+    #[getter]
+    fn observation_spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let spec = PyDict::new(py);
+        for s in self.inner.buffer_specs().iter().filter(|s| s.observation) {
+            spec.set_item(&s.name, (s.shape.clone(), s.dtype.numpy_name(), s.low, s.high))?;
+        }
+        Ok(spec)
+    }
+
+    /// Every buffer (observations, rewards, flags, infos) by name; the same arrays on every call,
+    /// overwritten by each `reset` and `step`.
+    #[getter]
+    fn buffers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for (name, buffer) in &self.buffers {
+            match buffer {
+                Buffer::F32(a) => dict.set_item(name, a.bind(py))?,
+                Buffer::U8(a) => dict.set_item(name, a.bind(py))?,
+                Buffer::Bool(a) => dict.set_item(name, a.bind(py))?,
+                Buffer::I64(a) => dict.set_item(name, a.bind(py))?,
+            }
+        }
+        Ok(dict)
+    }
+
+    /// Resets the envs in `mask` (all when None), reseeding env i's episode stream with `seeds[i]`.
+    #[pyo3(signature = (seeds=None, mask=None))]
+    fn reset(&mut self, py: Python<'_>, seeds: Option<Vec<u64>>, mask: Option<Vec<bool>>) -> PyResult<()> {
+        let mut borrows = self.borrow_all(py)?;
+        let buffers = Buffers::from_named(named(&mut borrows)?).py()?;
+        let inner = &mut self.inner;
+        py.detach(|| inner.reset(seeds.as_deref(), mask.as_deref(), buffers)).py()
+    }
+
+    /// Steps every env with `actions` (int64, shape (num_envs,)): 0 STOP, 1 MOVE_FORWARD,
+    /// 2 TURN_LEFT, 3 TURN_RIGHT. Invalid actions raise ValueError before any env moves.
+    fn step(&mut self, py: Python<'_>, actions: PyReadonlyArray1<'_, i64>) -> PyResult<()> {
+        let actions = actions.as_slice().map_err(|_| PyValueError::new_err("actions must be contiguous"))?.to_vec();
+        let mut borrows = self.borrow_all(py)?;
+        let buffers = Buffers::from_named(named(&mut borrows)?).py()?;
+        let inner = &mut self.inner;
+        py.detach(|| inner.step(&actions, buffers)).py()
+    }
+
+    /// Closes the batch; later calls raise RuntimeError.
+    fn close(&mut self) {
+        self.inner.close();
+    }
+
+    /// The current episode of each env as dicts (scene, start_node, start_heading, goal_node, sound,
+    /// geodesic_distance_m, oracle_action_count, episode_id).
+    fn current_episodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let episodes: Vec<_> = (0..self.inner.num_envs()).filter_map(|i| self.inner.env(i).ok()?.episode().cloned()).collect();
+        let json = serde_json::to_string(&episodes).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        py.import("json")?.call_method1("loads", (json,))?.cast_into::<PyList>().map_err(Into::into)
+    }
+
+    /// Env `i`'s navigation-node positions (N, 3) metres, its trajectory [(node, heading)], and
+    /// the goal node: what a top-down map needs.
+    fn map_data(&self, i: usize) -> PyResult<(Vec<[f32; 3]>, Vec<(u32, u8)>, u32)> {
+        let env = self.inner.env(i).py()?;
+        let (Some(assets), Some(episode)) = (env.assets(), env.episode()) else {
+            return Err(PyValueError::new_err(format!("env {i} has not been reset")));
+        };
+        let positions = (0..assets.nav.num_nodes() as u32).map(|n| assets.nav.position(n).to_array()).collect();
+        Ok((positions, env.trajectory().to_vec(), episode.goal_node))
+    }
+
+    /// First-person RGB (H, W, 3) of env `i` at its current pose, whatever the sensors.
+    #[pyo3(signature = (i, width=256, height=256))]
+    fn render_rgb<'py>(&self, py: Python<'py>, i: usize, width: u32, height: u32) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        let env = self.inner.env(i).py()?;
+        let rgb = py.detach(|| avsim::task::view::first_person_rgb(env, width, height)).py()?;
+        numpy::PyArray1::from_vec(py, rgb).reshape([height as usize, width as usize, 3])
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyBatchEnv>()?;
+    Ok(())
+}

@@ -1,0 +1,241 @@
+//! What an environment simulates: task, scenes, sounds, sensors. Parsed from JSON (the Python
+//! layer sends its keyword arguments as JSON), validated once, before anything is built.
+
+use crate::error::{Error, Result};
+use crate::scene::Preset;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// The two SoundSpaces 1.0 tasks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskKind {
+    /// Find the sound source from what the agent sees and hears.
+    AudioGoal,
+    /// AudioGoal plus the goal's polar coordinates as an observation.
+    AudioPointGoal,
+}
+
+/// Disjoint sets of procedural scene seeds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Split {
+    /// Training scenes.
+    Train,
+    /// Validation scenes.
+    Val,
+    /// Test scenes.
+    Test,
+}
+
+impl Split {
+    /// The `k`-th procedural scene seed of this split. Splits use disjoint seed ranges.
+    pub fn scene_seed(self, k: u64) -> u64 {
+        let base = match self {
+            Split::Train => 1_000_000,
+            Split::Val => 2_000_000,
+            Split::Test => 3_000_000,
+        };
+        base + k
+    }
+
+    /// The split's name as written in configs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Split::Train => "train",
+            Split::Val => "val",
+            Split::Test => "test",
+        }
+    }
+}
+
+/// Which sounds episodes use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SoundSetting {
+    /// One telephone sound, the same in every split (SoundSpaces' `train_telephone`).
+    Heard,
+    /// The sound bank's split matching the scene split: val/test sounds are unheard in training.
+    Multiple,
+}
+
+/// Gymnasium's autoreset modes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AutoresetMode {
+    /// The step after an episode ends resets that env and ignores its action.
+    NextStep,
+    /// The step that ends an episode resets at once; the last observation goes to `final_*`.
+    SameStep,
+    /// No autoreset: the caller resets with a mask.
+    Disabled,
+}
+
+/// One observation the agent can receive.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sensor {
+    /// (H, W, 1) float32 in [0, 1]: z-depth in metres clipped to [0, 10], divided by 10.
+    Depth,
+    /// (H, W, 3) uint8.
+    Rgb,
+    /// (65, T, 2) float32 log-magnitude binaural spectrogram.
+    Spectrogram,
+    /// (2, sample_rate) float32: the binaural second the agent hears.
+    Waveform,
+    /// (2,) float32: distance (m) and angle (rad, positive to the left) to the goal.
+    Pointgoal,
+}
+
+/// The full environment configuration. Every field has a default (SoundSpaces' AudioGoal agent:
+/// depth + spectrogram, 128×128, 16 kHz, `replica` preset).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// AudioGoal or AudioPointGoal.
+    pub task: TaskKind,
+    /// Procedural scene family.
+    pub preset: Preset,
+    /// Scene split.
+    pub split: Split,
+    /// Sound setting.
+    pub sounds: SoundSetting,
+    /// Observations returned. `pointgoal` is added automatically for AudioPointGoal.
+    pub sensors: Vec<Sensor>,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Horizontal field of view in degrees.
+    pub hfov: f32,
+    /// Audio sample rate in Hz.
+    pub sample_rate: u32,
+    /// Steps before truncation.
+    pub max_steps: u32,
+    /// Base seed: env `i` draws its episode stream from `seed + i`.
+    pub seed: u64,
+    /// Report the oracle's next action in the info.
+    pub oracle_actions: bool,
+    /// Number of procedural scenes of the split that episodes are drawn from.
+    pub num_scenes: u32,
+    /// Candidate sound-source nodes per scene: acoustic fields are traced once per source and
+    /// reused across episodes, as SoundSpaces' precomputed goals are.
+    pub sources_per_scene: u32,
+    /// Episodes read from this JSON-lines file instead of generated (see [`super::episode`]).
+    pub dataset: Option<PathBuf>,
+    /// Acoustic simulation quality: `"fast"` (training) or `"accurate"` (validation).
+    pub acoustic_quality: String,
+    /// Autoreset behaviour of the batch.
+    pub autoreset_mode: AutoresetMode,
+    /// Rendered frames kept in the shared LRU cache.
+    pub frame_cache_frames: usize,
+    /// Binaural RIR spectra kept in the shared LRU cache.
+    pub rir_cache_entries: usize,
+    /// Acoustic fields (one per source) kept in memory.
+    pub field_cache_entries: usize,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        EnvConfig {
+            task: TaskKind::AudioGoal,
+            preset: Preset::Replica,
+            split: Split::Train,
+            sounds: SoundSetting::Heard,
+            sensors: vec![Sensor::Depth, Sensor::Spectrogram],
+            width: 128,
+            height: 128,
+            hfov: 90.0,
+            sample_rate: 16_000,
+            max_steps: 500,
+            seed: 0,
+            oracle_actions: false,
+            num_scenes: 8,
+            sources_per_scene: 16,
+            dataset: None,
+            acoustic_quality: "fast".into(),
+            autoreset_mode: AutoresetMode::NextStep,
+            frame_cache_frames: 20_000,
+            rir_cache_entries: 4_096,
+            field_cache_entries: 256,
+        }
+    }
+}
+
+impl EnvConfig {
+    /// Parses a JSON object; unknown keys and wrong types are errors that name the key.
+    pub fn from_json(json: &str) -> Result<EnvConfig> {
+        let config: EnvConfig =
+            serde_json::from_str(json).map_err(|e| Error::invalid("config", json, e.to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks ranges that types alone do not.
+    pub fn validate(&self) -> Result<()> {
+        if self.max_steps == 0 {
+            return Err(Error::invalid("max_steps", self.max_steps, "must be ≥ 1"));
+        }
+        if self.num_scenes == 0 && self.dataset.is_none() {
+            return Err(Error::invalid("num_scenes", self.num_scenes, "must be ≥ 1"));
+        }
+        if self.sources_per_scene == 0 {
+            return Err(Error::invalid("sources_per_scene", self.sources_per_scene, "must be ≥ 1"));
+        }
+        if !(8_000..=96_000).contains(&self.sample_rate) {
+            return Err(Error::invalid("sample_rate", self.sample_rate, "must lie in 8000..=96000 Hz"));
+        }
+        if !matches!(self.acoustic_quality.as_str(), "fast" | "accurate") {
+            return Err(Error::invalid("acoustic_quality", &self.acoustic_quality, "expected 'fast' or 'accurate'"));
+        }
+        if self.sensors.is_empty() && self.task == TaskKind::AudioGoal {
+            return Err(Error::invalid("sensors", "[]", "at least one sensor is needed"));
+        }
+        crate::render::CameraSpec::new(self.width, self.height, self.hfov)?;
+        Ok(())
+    }
+
+    /// The sensors actually produced, in a fixed order (depth, rgb, spectrogram, waveform, pointgoal),
+    /// without duplicates; AudioPointGoal always includes `pointgoal`.
+    pub fn active_sensors(&self) -> Vec<Sensor> {
+        let mut wanted = self.sensors.clone();
+        if self.task == TaskKind::AudioPointGoal {
+            wanted.push(Sensor::Pointgoal);
+        }
+        [Sensor::Depth, Sensor::Rgb, Sensor::Spectrogram, Sensor::Waveform, Sensor::Pointgoal]
+            .into_iter()
+            .filter(|s| wanted.contains(s))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_keys_and_wrong_types_name_the_key() {
+        let e = EnvConfig::from_json(r#"{"presett": "replica"}"#).unwrap_err().to_string();
+        assert!(e.contains("presett"), "{e}");
+        let e = EnvConfig::from_json(r#"{"width": "wide"}"#).unwrap_err().to_string();
+        assert!(e.contains("wide") || e.contains("width"), "{e}");
+        let e = EnvConfig::from_json(r#"{"sensors": ["depth", "smell"]}"#).unwrap_err().to_string();
+        assert!(e.contains("smell"), "{e}");
+        let e = EnvConfig::from_json(r#"{"split": "holdout"}"#).unwrap_err().to_string();
+        assert!(e.contains("holdout"), "{e}");
+    }
+
+    #[test]
+    fn pointgoal_task_adds_its_sensor_once_in_canonical_order() {
+        let c = EnvConfig::from_json(r#"{"task": "audiopointgoal", "sensors": ["spectrogram", "depth", "depth"]}"#)
+            .unwrap();
+        assert_eq!(c.active_sensors(), vec![Sensor::Depth, Sensor::Spectrogram, Sensor::Pointgoal]);
+    }
+
+    #[test]
+    fn split_seed_ranges_are_disjoint() {
+        let seeds = |s: Split| (0..1000).map(move |k| s.scene_seed(k));
+        let train: std::collections::HashSet<u64> = seeds(Split::Train).collect();
+        assert!(seeds(Split::Val).chain(seeds(Split::Test)).all(|s| !train.contains(&s)));
+    }
+}

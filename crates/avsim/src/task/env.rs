@@ -1,0 +1,302 @@
+//! One AudioGoal environment: episode state, transitions, reward, metrics, and observation writing.
+//! It owns no shared data: scenes and caches come from the [`World`].
+
+use super::episode::{sample_episode, Episode};
+use super::metrics::{sna, spl, EpisodeMetrics};
+use super::world::{GoalData, SceneAssets, World};
+use crate::audio::{Spectrogram, StepConvolver};
+use crate::error::{Error, Result};
+use crate::nav::{Action, Heading};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+
+/// Per-step reward for time (SoundSpaces' slack reward).
+pub const SLACK_REWARD: f32 = -0.01;
+/// Reward for calling STOP on the goal.
+pub const SUCCESS_REWARD: f32 = 10.0;
+
+/// The observation slots of one env in the batch buffers (each `None` if the sensor is off).
+#[derive(Default)]
+pub struct ObsSlots<'a> {
+    /// (H·W) depth values.
+    pub depth: Option<&'a mut [f32]>,
+    /// (H·W·3) RGB bytes.
+    pub rgb: Option<&'a mut [u8]>,
+    /// (65·T·2) spectrogram values.
+    pub spectrogram: Option<&'a mut [f32]>,
+    /// (2·sample_rate) waveform values, left ear first.
+    pub waveform: Option<&'a mut [f32]>,
+    /// (2,) distance and angle to the goal.
+    pub pointgoal: Option<&'a mut [f32]>,
+}
+
+/// What a step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepOutcome {
+    /// Reward of the step.
+    pub reward: f32,
+    /// STOP was called.
+    pub terminated: bool,
+    /// The step limit was reached without STOP.
+    pub truncated: bool,
+    /// The forward move was blocked.
+    pub collided: bool,
+    /// Set when the episode ended with this step.
+    pub metrics: Option<EpisodeMetrics>,
+}
+
+/// One environment.
+pub struct Env {
+    stream_seed: u64,
+    episodes_started: u64,
+    /// Index of this env in its batch (dataset episodes are dealt round robin).
+    env_index: u64,
+    num_envs: u64,
+    episode: Option<Episode>,
+    assets: Option<Arc<SceneAssets>>,
+    goal: Option<Arc<GoalData>>,
+    sound: u32,
+    node: u32,
+    heading: Heading,
+    steps: u32,
+    walked_m: f32,
+    collisions: u32,
+    episode_return: f32,
+    done: bool,
+    convolver: StepConvolver,
+    spectrogram: Spectrogram,
+    left: Vec<f32>,
+    right: Vec<f32>,
+    trajectory: Vec<(u32, u8)>,
+}
+
+impl Env {
+    /// A fresh env drawing episodes from the stream of `stream_seed`.
+    pub fn new(world: &World, env_index: u64, num_envs: u64, stream_seed: u64) -> Result<Env> {
+        let sr = world.config.sample_rate;
+        let convolver = StepConvolver::new(sr, world.acoustic.max_rir_samples(sr))?;
+        let spectrogram = Spectrogram::new(sr, sr as usize)?;
+        Ok(Env {
+            stream_seed,
+            episodes_started: 0,
+            env_index,
+            num_envs,
+            episode: None,
+            assets: None,
+            goal: None,
+            sound: 0,
+            node: 0,
+            heading: Heading::new(0),
+            steps: 0,
+            walked_m: 0.0,
+            collisions: 0,
+            episode_return: 0.0,
+            done: true,
+            convolver,
+            spectrogram,
+            left: vec![0.0; sr as usize],
+            right: vec![0.0; sr as usize],
+            trajectory: Vec::new(),
+        })
+    }
+
+    /// Restarts the episode stream from `seed`.
+    pub fn seed(&mut self, seed: u64) {
+        self.stream_seed = seed;
+        self.episodes_started = 0;
+    }
+
+    /// Whether the current episode has ended (or none has started).
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// The current episode.
+    pub fn episode(&self) -> Option<&Episode> {
+        self.episode.as_ref()
+    }
+
+    /// The scene of the current episode.
+    pub fn assets(&self) -> Option<&Arc<SceneAssets>> {
+        self.assets.as_ref()
+    }
+
+    /// (node, heading) visited so far this episode, the start first.
+    pub fn trajectory(&self) -> &[(u32, u8)] {
+        &self.trajectory
+    }
+
+    /// Current node and heading.
+    pub fn pose(&self) -> (u32, Heading) {
+        (self.node, self.heading)
+    }
+
+    /// Starts the next episode of the stream.
+    pub fn reset(&mut self, world: &World) -> Result<()> {
+        let k = self.episodes_started;
+        self.episodes_started += 1;
+        let mut rng = ChaCha8Rng::seed_from_u64(mix(self.stream_seed, k));
+        let episode = match &world.dataset {
+            Some(episodes) => {
+                let i = ((self.env_index + k * self.num_envs) % episodes.len() as u64) as usize;
+                episodes[i].clone()
+            }
+            None => {
+                let scene = world.scene(rng.random_range(0..world.num_scenes() as u32))?;
+                let goal = scene.source_nodes[rng.random_range(0..scene.source_nodes.len())];
+                let goal_data = world.goal(&scene, goal)?;
+                let sound = &world.sound_names[rng.random_range(0..world.sound_names.len())];
+                sample_episode(&mut rng, k, &scene.name, &scene.nav, goal, &goal_data.distances, sound)?
+            }
+        };
+        let assets = world.scene(world.scene_index(&episode.scene)?)?;
+        let n = assets.nav.num_nodes() as u32;
+        for (name, node) in [("start_node", episode.start_node), ("goal_node", episode.goal_node)] {
+            if node >= n {
+                return Err(Error::invalid(name, node, format!("scene '{}' has {n} nodes", episode.scene)));
+            }
+        }
+        let goal = world.goal(&assets, episode.goal_node)?;
+        if !goal.distances[episode.start_node as usize].is_finite() {
+            return Err(Error::invalid(
+                "goal_node",
+                episode.goal_node,
+                format!("unreachable from start node {} in '{}'", episode.start_node, episode.scene),
+            ));
+        }
+        self.sound = world.sound_index(&episode.sound)?;
+        self.node = episode.start_node;
+        self.heading = Heading::new(episode.start_heading);
+        self.steps = 0;
+        self.walked_m = 0.0;
+        self.collisions = 0;
+        self.episode_return = 0.0;
+        self.done = false;
+        self.trajectory.clear();
+        self.trajectory.push((self.node, self.heading.index()));
+        self.episode = Some(episode);
+        self.assets = Some(assets);
+        self.goal = Some(goal);
+        Ok(())
+    }
+
+    /// Applies `action`. The episode must be running.
+    pub fn step(&mut self, world: &World, action: Action) -> Result<StepOutcome> {
+        let (Some(assets), Some(goal), Some(episode)) = (&self.assets, &self.goal, &self.episode) else {
+            return Err(Error::State("step before reset".into()));
+        };
+        if self.done {
+            return Err(Error::State("step after the episode ended; reset first".into()));
+        }
+        let before = goal.distances[self.node as usize];
+        let mut collided = false;
+        match action {
+            Action::Stop => {}
+            Action::MoveForward => match assets.nav.neighbor(self.node, self.heading) {
+                Some(next) => {
+                    self.node = next;
+                    self.walked_m += assets.nav.spacing_m();
+                }
+                None => {
+                    collided = true;
+                    self.collisions += 1;
+                }
+            },
+            Action::TurnLeft => self.heading = self.heading.turn_left(),
+            Action::TurnRight => self.heading = self.heading.turn_right(),
+        }
+        self.steps += 1;
+        self.trajectory.push((self.node, self.heading.index()));
+        let after = goal.distances[self.node as usize];
+        let terminated = action == Action::Stop;
+        let success = terminated && self.node == episode.goal_node;
+        let mut reward = SLACK_REWARD + (before - after);
+        if success {
+            reward += SUCCESS_REWARD;
+        }
+        self.episode_return += reward;
+        let truncated = !terminated && self.steps >= world.config.max_steps;
+        let mut metrics = None;
+        if terminated || truncated {
+            self.done = true;
+            metrics = Some(EpisodeMetrics {
+                success,
+                spl: spl(success, episode.geodesic_distance_m, self.walked_m),
+                sna: sna(success, episode.oracle_action_count, self.steps),
+                distance_to_goal: after,
+                num_actions: self.steps,
+                collisions: self.collisions,
+                episode_return: self.episode_return,
+                episode_length: self.steps,
+            });
+        }
+        Ok(StepOutcome { reward, terminated, truncated, collided, metrics })
+    }
+
+    /// Geodesic distance from the current node to the goal, metres.
+    pub fn distance_to_goal(&self) -> f32 {
+        match &self.goal {
+            Some(goal) => goal.distances[self.node as usize],
+            None => f32::NAN,
+        }
+    }
+
+    /// The oracle's next action from the current state.
+    pub fn oracle_action(&self) -> Action {
+        match &self.goal {
+            Some(goal) => goal.oracle.next_action(self.node, self.heading),
+            None => Action::Stop,
+        }
+    }
+
+    /// Writes the observation of the current state into `slots`.
+    pub fn observe(&mut self, world: &World, slots: &mut ObsSlots<'_>) -> Result<()> {
+        let (Some(assets), Some(goal), Some(episode)) = (&self.assets, &self.goal, &self.episode) else {
+            return Err(Error::State("observe before reset".into()));
+        };
+        if slots.depth.is_some() || slots.rgb.is_some() {
+            let frame = world.frame(assets, self.node, self.heading)?;
+            if let Some(depth) = slots.depth.as_deref_mut() {
+                depth.copy_from_slice(&frame.depth);
+            }
+            if let Some(rgb) = slots.rgb.as_deref_mut() {
+                rgb.copy_from_slice(&frame.rgb);
+            }
+        }
+        if slots.spectrogram.is_some() || slots.waveform.is_some() {
+            let rir = world.rir(assets, episode.goal_node, goal, self.node, self.heading, &mut self.convolver)?;
+            let source = world.source(self.sound, self.steps as u64, &mut self.convolver)?;
+            let sr = world.config.sample_rate as usize;
+            let (left, right) = match slots.waveform.as_deref_mut() {
+                Some(waveform) => waveform.split_at_mut(sr),
+                None => (self.left.as_mut_slice(), self.right.as_mut_slice()),
+            };
+            self.convolver.render(&source, &rir, left, right);
+            if let Some(spectrogram) = slots.spectrogram.as_deref_mut() {
+                self.spectrogram.compute(left, right, spectrogram)?;
+            }
+        }
+        if let Some(pointgoal) = slots.pointgoal.as_deref_mut() {
+            let here = assets.nav.position(self.node);
+            let there = assets.nav.position(episode.goal_node);
+            let delta = there - here;
+            let distance = (delta.x * delta.x + delta.z * delta.z).sqrt();
+            let forward = self.heading.forward();
+            // Left of the facing direction (y up, right-handed): forward × up … rotated +90° about y.
+            let left_dir = crate::math::Vec3::new(forward.z, 0.0, -forward.x);
+            let angle = (delta.dot(left_dir)).atan2(delta.dot(forward));
+            pointgoal[0] = distance;
+            pointgoal[1] = if distance > 0.0 { angle } else { 0.0 };
+        }
+        Ok(())
+    }
+}
+
+/// Combines a stream seed and an episode index into one RNG seed (SplitMix64 finaliser).
+pub(crate) fn mix(seed: u64, index: u64) -> u64 {
+    let mut z = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(0x6A09_E667_F3BC_C909);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}

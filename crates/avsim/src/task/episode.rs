@@ -1,0 +1,132 @@
+//! Episodes: where the agent starts, where the sound is, which sound. Generated deterministically
+//! with SoundSpaces' filters, or read from / written to JSON-lines dataset files.
+
+use crate::error::{Error, Result};
+use crate::nav::{Heading, NavGraph};
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+/// One navigation episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Episode {
+    /// Index in its stream or dataset.
+    pub episode_id: u64,
+    /// Scene name: `replica-<seed>` / `mp3d-<seed>` for procedural scenes.
+    pub scene: String,
+    /// Navigation node the agent starts on.
+    pub start_node: u32,
+    /// Starting heading index: yaw = 90° × heading.
+    pub start_heading: u8,
+    /// Node under the sound source (the source sits at ear height above it).
+    pub goal_node: u32,
+    /// Sound-bank name of the source sound.
+    pub sound: String,
+    /// Geodesic start–goal distance in metres.
+    pub geodesic_distance_m: f32,
+    /// Actions of the oracle from the start, including turns and the STOP.
+    pub oracle_action_count: u32,
+}
+
+/// Shortest geodesic start–goal distance SoundSpaces asks for, metres.
+pub const MIN_GEODESIC_M: f32 = 4.0;
+/// Episodes whose geodesic/euclidean ratio is below this are mostly rejected (too straight).
+pub const MIN_DISTANCE_RATIO: f32 = 1.1;
+/// Share of too-straight episodes that are kept anyway (Habitat's ratio sample rate).
+pub const STRAIGHT_EPISODE_KEEP_RATE: f32 = 0.2;
+
+/// Draws an episode with goal `goal_node`, `goal_distances` its geodesic distance field.
+///
+/// Filters as SoundSpaces did: geodesic distance above [`MIN_GEODESIC_M`] (scaled down to half the
+/// farthest reachable node in scenes too small for it), and geodesic/euclidean ratio above
+/// [`MIN_DISTANCE_RATIO`] except for a share [`STRAIGHT_EPISODE_KEEP_RATE`] of episodes.
+#[allow(clippy::too_many_arguments)]
+pub fn sample_episode(
+    rng: &mut impl Rng,
+    episode_id: u64,
+    scene: &str,
+    nav: &NavGraph,
+    goal_node: u32,
+    goal_distances: &[f32],
+    sound: &str,
+) -> Result<Episode> {
+    let farthest = goal_distances.iter().copied().filter(|d| d.is_finite()).fold(0.0f32, f32::max);
+    if farthest <= 0.0 {
+        return Err(Error::invalid("goal_node", goal_node, format!("no other node of scene '{scene}' reaches it")));
+    }
+    let min_distance = MIN_GEODESIC_M.min(0.5 * farthest);
+    let goal = nav.position(goal_node);
+    let n = nav.num_nodes() as u32;
+    let mut best: Option<(u32, f32)> = None;
+    for _ in 0..256 {
+        let start = rng.random_range(0..n);
+        let d = goal_distances[start as usize];
+        if !d.is_finite() || d < min_distance {
+            continue;
+        }
+        if best.is_none_or(|(_, bd)| d > bd) {
+            best = Some((start, d));
+        }
+        let p = nav.position(start);
+        let euclidean = ((p.x - goal.x).powi(2) + (p.z - goal.z).powi(2)).sqrt().max(1e-6);
+        if d / euclidean < MIN_DISTANCE_RATIO && rng.random::<f32>() > STRAIGHT_EPISODE_KEEP_RATE {
+            continue;
+        }
+        best = Some((start, d));
+        break;
+    }
+    let (start_node, geodesic_distance_m) = best.ok_or_else(|| {
+        Error::invalid("goal_node", goal_node, format!("no start node at ≥ {min_distance} m in scene '{scene}'"))
+    })?;
+    let start_heading = rng.random_range(0..4u8);
+    let oracle_action_count = nav.oracle_action_count(start_node, Heading::new(start_heading), goal_node);
+    Ok(Episode {
+        episode_id,
+        scene: scene.to_string(),
+        start_node,
+        start_heading,
+        goal_node,
+        sound: sound.to_string(),
+        geodesic_distance_m,
+        oracle_action_count,
+    })
+}
+
+/// Writes episodes as JSON lines, one record per episode.
+pub fn save_dataset(path: &Path, episodes: &[Episode]) -> Result<()> {
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let mut out = std::io::BufWriter::new(file);
+    for episode in episodes {
+        let line = serde_json::to_string(episode).map_err(|e| Error::format("dataset", path, e.to_string()))?;
+        writeln!(out, "{line}").map_err(|e| Error::io(path, e))?;
+    }
+    out.flush().map_err(|e| Error::io(path, e))
+}
+
+/// Reads a JSON-lines episode file; blank lines are skipped, malformed ones name their line.
+pub fn load_dataset(path: &Path) -> Result<Vec<Episode>> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut episodes = Vec::new();
+    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
+        let line = line.map_err(|e| Error::io(path, e))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let episode: Episode = serde_json::from_str(&line)
+            .map_err(|e| Error::format("episode dataset", path, format!("line {}: {e}", i + 1)))?;
+        if episode.start_heading > 3 {
+            return Err(Error::format(
+                "episode dataset",
+                path,
+                format!("line {}: start_heading {} is not in 0..=3", i + 1, episode.start_heading),
+            ));
+        }
+        episodes.push(episode);
+    }
+    if episodes.is_empty() {
+        return Err(Error::format("episode dataset", path, "no episodes"));
+    }
+    Ok(episodes)
+}

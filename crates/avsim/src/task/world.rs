@@ -1,0 +1,277 @@
+//! What the envs of a batch share: scenes with their navigation graphs, per-goal data (distance
+//! fields, oracle tables, acoustic fields), and caches of rendered frames and RIR spectra.
+//! Every cached value is a pure function of its key, so sharing never changes what an env sees.
+
+use super::config::{EnvConfig, Sensor, SoundSetting, Split};
+use super::episode::Episode;
+use super::shared_cache::SharedCache;
+use crate::acoustics::{AcousticConfig, AcousticField};
+use crate::audio::{RirSpectrum, SoundBank, SourceSpectrum, StepConvolver};
+use crate::error::{Error, Result};
+use crate::math::Vec3;
+use crate::nav::{Heading, NavConfig, NavGraph, OracleTable};
+use crate::render::CameraSpec;
+use crate::scene::{Preset, Scene};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+
+/// Height of the camera and ears above the floor, metres (DESIGN §3).
+pub const SENSOR_HEIGHT_M: f32 = 1.25;
+
+/// A scene ready for episodes: mesh, navigation graph, candidate source nodes.
+pub struct SceneAssets {
+    /// Index of the scene in the world's scene list (a compact cache key).
+    pub index: u32,
+    /// Name, e.g. `replica-1000003`.
+    pub name: String,
+    /// The scene.
+    pub scene: Scene,
+    /// Its navigation graph.
+    pub nav: NavGraph,
+    /// Ear positions (node position + [`SENSOR_HEIGHT_M`]) of every node: the acoustic receivers.
+    pub ears: Vec<Vec3>,
+    /// Nodes that may hold the sound source.
+    pub source_nodes: Vec<u32>,
+}
+
+/// What every episode with the same goal shares.
+pub struct GoalData {
+    /// Geodesic distance of every node to the goal, metres.
+    pub distances: Vec<f32>,
+    /// Optimal next action from every (node, heading).
+    pub oracle: OracleTable,
+    /// Acoustic field of a source at ear height above the goal node, at every node
+    /// (`None` when no audio sensor is on).
+    pub field: Option<AcousticField>,
+}
+
+/// Key of a rendered frame: (scene index, node, heading).
+pub type FrameKey = (u32, u32, u8);
+
+/// Depth and/or RGB of one pose, as the sensors want them.
+pub struct Frame {
+    /// z-depth metres clipped to [0, 10] then /10, (H·W) values.
+    pub depth: Vec<f32>,
+    /// RGB bytes, (H·W·3) values.
+    pub rgb: Vec<u8>,
+}
+
+/// Key of a binaural RIR spectrum: (scene index, goal node, receiver node, heading).
+pub type RirKey = (u32, u32, u32, u8);
+
+/// Resources shared by the envs of a batch.
+pub struct World {
+    /// The configuration every env runs.
+    pub config: EnvConfig,
+    /// Sensors produced, in canonical order.
+    pub sensors: Vec<Sensor>,
+    /// The camera.
+    pub camera: CameraSpec,
+    /// Acoustic simulation settings.
+    pub acoustic: AcousticConfig,
+    /// The sounds episodes draw from.
+    pub sound_names: Vec<String>,
+    /// Episodes from a dataset file, if one was given.
+    pub dataset: Option<Vec<Episode>>,
+    scene_names: Vec<String>,
+    sound_bank: SoundBank,
+    scenes: SharedCache<u32, SceneAssets>,
+    goals: SharedCache<(u32, u32), GoalData>,
+    frames: SharedCache<FrameKey, Frame>,
+    rirs: SharedCache<RirKey, RirSpectrum>,
+    sources: SharedCache<(u32, u64), SourceSpectrum>,
+    sounds: SharedCache<u32, Arc<[f32]>>,
+}
+
+impl World {
+    /// Validates the configuration, loads the dataset if any, and prepares empty caches.
+    pub fn new(config: EnvConfig) -> Result<World> {
+        config.validate()?;
+        let camera = CameraSpec::new(config.width, config.height, config.hfov)?;
+        let acoustic = match config.acoustic_quality.as_str() {
+            "accurate" => AcousticConfig::accurate(),
+            _ => AcousticConfig::fast(),
+        };
+        let sound_bank = SoundBank::new();
+        let sound_names: Vec<String> = match config.sounds {
+            SoundSetting::Heard => vec!["telephone".to_string()],
+            SoundSetting::Multiple => sound_bank.split(config.split.into()).into_iter().map(str::to_string).collect(),
+        };
+        let dataset = match &config.dataset {
+            Some(path) => Some(super::episode::load_dataset(path)?),
+            None => None,
+        };
+        let scene_names: Vec<String> = match &dataset {
+            Some(episodes) => {
+                let mut names: Vec<String> = episodes.iter().map(|e| e.scene.clone()).collect();
+                names.sort();
+                names.dedup();
+                names
+            }
+            None => (0..config.num_scenes as u64)
+                .map(|k| format!("{}-{}", config.preset.name(), config.split.scene_seed(k)))
+                .collect(),
+        };
+        if let Some(episodes) = &dataset {
+            for e in episodes {
+                if sound_bank.get(&e.sound).is_none() {
+                    return Err(Error::invalid("dataset", &e.sound, "names a sound that is not in the sound bank"));
+                }
+                parse_scene_name(&e.scene)?;
+            }
+        }
+        let world = World {
+            sensors: config.active_sensors(),
+            camera,
+            acoustic,
+            sound_names,
+            dataset,
+            scene_names,
+            sound_bank,
+            scenes: SharedCache::new(64),
+            goals: SharedCache::new(config.field_cache_entries),
+            frames: SharedCache::new(config.frame_cache_frames),
+            rirs: SharedCache::new(config.rir_cache_entries),
+            sources: SharedCache::new(4096),
+            sounds: SharedCache::new(256),
+            config,
+        };
+        Ok(world)
+    }
+
+    /// Number of scenes episodes are drawn from.
+    pub fn num_scenes(&self) -> usize {
+        self.scene_names.len()
+    }
+
+    /// Index of a scene name in this world.
+    pub fn scene_index(&self, name: &str) -> Result<u32> {
+        self.scene_names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| i as u32)
+            .ok_or_else(|| Error::invalid("scene", name, "is not a scene of this environment"))
+    }
+
+    /// The scene with this index, built on first use.
+    pub fn scene(&self, index: u32) -> Result<Arc<SceneAssets>> {
+        self.scenes.get_or_try_insert(&index, || {
+            let name = self.scene_names.get(index as usize).ok_or_else(|| Error::invalid("scene index", index, "out of range"))?;
+            build_scene_assets(index, name, self.config.sources_per_scene)
+        })
+    }
+
+    /// Per-goal data for `goal` in `assets`, computed on first use.
+    pub fn goal(&self, assets: &SceneAssets, goal: u32) -> Result<Arc<GoalData>> {
+        self.goals.get_or_try_insert(&(assets.index, goal), || {
+            let distances = assets.nav.geodesic_distances(goal);
+            let oracle = OracleTable::new(&assets.nav, goal);
+            let source = assets.ears[goal as usize];
+            let hears = self.sensors.iter().any(|s| matches!(s, Sensor::Spectrogram | Sensor::Waveform));
+            let field = match hears {
+                true => Some(AcousticField::trace(&assets.scene, source, &assets.ears, &self.acoustic)?),
+                false => None,
+            };
+            Ok(GoalData { distances, oracle, field })
+        })
+    }
+
+    /// Samples of sound `sound` (index into [`World::sound_names`]) at the configured rate.
+    pub fn sound(&self, sound: u32) -> Result<Arc<Arc<[f32]>>> {
+        self.sounds.get_or_try_insert(&sound, || {
+            let name = self.sound_names.get(sound as usize).ok_or_else(|| Error::invalid("sound index", sound, "out of range"))?;
+            self.sound_bank.samples(name, self.config.sample_rate)
+        })
+    }
+
+    /// Index of a sound name among [`World::sound_names`].
+    pub fn sound_index(&self, name: &str) -> Result<u32> {
+        self.sound_names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| i as u32)
+            .ok_or_else(|| Error::invalid("sound", name, "is not a sound of this environment's setting"))
+    }
+
+    /// The frame seen from `node` facing `heading`, rendered on first use.
+    pub fn frame(&self, assets: &SceneAssets, node: u32, heading: Heading) -> Result<Arc<Frame>> {
+        self.frames.get_or_try_insert(&(assets.index, node, heading.index()), || {
+            let pixels = (self.camera.width * self.camera.height) as usize;
+            let want_depth = self.sensors.contains(&Sensor::Depth);
+            let want_rgb = self.sensors.contains(&Sensor::Rgb);
+            let mut depth = if want_depth { vec![0.0; pixels] } else { Vec::new() };
+            let mut rgb = if want_rgb { vec![0u8; pixels * 3] } else { Vec::new() };
+            let eye = assets.ears[node as usize];
+            crate::render::render_into(
+                &assets.scene,
+                eye,
+                heading.yaw_deg(),
+                &self.camera,
+                want_depth.then_some(depth.as_mut_slice()),
+                want_rgb.then_some(rgb.as_mut_slice()),
+            )?;
+            for d in &mut depth {
+                *d = d.clamp(0.0, 10.0) / 10.0;
+            }
+            Ok(Frame { depth, rgb })
+        })
+    }
+
+    /// Spectrum of the binaural RIR from the goal's source to `node` facing `heading`.
+    pub fn rir(
+        &self,
+        assets: &SceneAssets,
+        goal: u32,
+        goal_data: &GoalData,
+        node: u32,
+        heading: Heading,
+        convolver: &mut StepConvolver,
+    ) -> Result<Arc<RirSpectrum>> {
+        self.rirs.get_or_try_insert(&(assets.index, goal, node, heading.index()), || {
+            let field = goal_data.field.as_ref().ok_or_else(|| Error::State("no audio sensor is on".into()))?;
+            let rir = field.binaural_rir(node as usize, heading.yaw_deg(), self.config.sample_rate)?;
+            Ok(convolver.rir_spectrum(&rir.left, &rir.right))
+        })
+    }
+
+    /// Spectrum of the source segment heard at second `t` of sound `sound`.
+    pub fn source(&self, sound: u32, t: u64, convolver: &mut StepConvolver) -> Result<Arc<SourceSpectrum>> {
+        let samples = self.sound(sound)?;
+        let phase = convolver.source_phase(samples.len(), t);
+        self.sources.get_or_try_insert(&(sound, phase), || Ok(convolver.source_spectrum(&samples, t)))
+    }
+}
+
+/// Parses `replica-<seed>` / `mp3d-<seed>`.
+pub fn parse_scene_name(name: &str) -> Result<(Preset, u64)> {
+    let (preset, seed) = name
+        .rsplit_once('-')
+        .ok_or_else(|| Error::invalid("scene", name, "expected '<preset>-<seed>', e.g. 'replica-1000003'"))?;
+    let preset: Preset = preset.parse()?;
+    let seed: u64 = seed.parse().map_err(|_| Error::invalid("scene", name, "the seed after '-' must be an integer"))?;
+    Ok((preset, seed))
+}
+
+fn build_scene_assets(index: u32, name: &str, sources_per_scene: u32) -> Result<SceneAssets> {
+    let (preset, seed) = parse_scene_name(name)?;
+    let scene = Scene::procedural(seed, preset)?;
+    let nav = NavGraph::build(&scene, &NavConfig { spacing_m: preset.grid_spacing_m(), ..NavConfig::default() })?;
+    let ears: Vec<Vec3> = (0..nav.num_nodes() as u32).map(|n| nav.position(n) + Vec3::Y * SENSOR_HEIGHT_M).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_5011_4ce5);
+    let n = nav.num_nodes() as u32;
+    let mut source_nodes: Vec<u32> = (0..sources_per_scene.min(n)).map(|_| rng.random_range(0..n)).collect();
+    source_nodes.sort_unstable();
+    source_nodes.dedup();
+    Ok(SceneAssets { index, name: name.to_string(), scene, nav, ears, source_nodes })
+}
+
+impl From<Split> for crate::audio::SoundSplit {
+    fn from(split: Split) -> Self {
+        match split {
+            Split::Train => crate::audio::SoundSplit::Train,
+            Split::Val => crate::audio::SoundSplit::Val,
+            Split::Test => crate::audio::SoundSplit::Test,
+        }
+    }
+}

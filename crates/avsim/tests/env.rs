@@ -1,0 +1,203 @@
+//! The AudioGoal task through `BatchEnv`: metric definitions, reward identity, autoreset, determinism,
+//! and bad input.
+
+use avsim::batch::{BatchEnv, OwnedBuffers};
+use avsim::task::EnvConfig;
+use rand::{RngExt, SeedableRng};
+
+fn batch(num_envs: usize, json: &str) -> (BatchEnv, OwnedBuffers) {
+    let config = EnvConfig::from_json(json).expect("valid config");
+    let env = BatchEnv::new(num_envs, config).expect("batch builds");
+    let buffers = OwnedBuffers::new(&env);
+    (env, buffers)
+}
+
+/// Runs `episodes` episodes choosing actions with `policy(env index, buffers)`; returns the
+/// per-episode (success, spl, sna, return, length, distance_to_goal) of every finished episode,
+/// and checks the reward identity of each.
+fn run_episodes(
+    env: &mut BatchEnv,
+    buffers: &mut OwnedBuffers,
+    episodes: usize,
+    mut policy: impl FnMut(usize, &OwnedBuffers) -> i64,
+) -> Vec<(bool, f32, f32, f32, i64)> {
+    env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    let n = env.num_envs();
+    let mut start_distance: Vec<f32> = (0..n).map(|i| env.env(i).unwrap().episode().unwrap().geodesic_distance_m).collect();
+    let mut returns = vec![0.0f32; n];
+    let mut finished = Vec::new();
+    let mut guard = 0;
+    while finished.len() < episodes {
+        guard += 1;
+        assert!(guard < 200_000, "episodes do not end");
+        let actions: Vec<i64> = (0..n).map(|i| policy(i, buffers)).collect();
+        env.step(&actions, buffers.buffers().unwrap()).unwrap();
+        let done = &buffers.bools["episode_done"];
+        for i in 0..n {
+            returns[i] += buffers.f32s["reward"][i];
+            if done[i] {
+                let success = buffers.bools["episode_success"][i];
+                let length = buffers.i64s["episode_l"][i];
+                let end_distance = buffers.f32s["episode_distance_to_goal"][i];
+                let expected = start_distance[i] - end_distance - 0.01 * length as f32 + if success { 10.0 } else { 0.0 };
+                assert!((returns[i] - expected).abs() < 1e-3, "return {} vs identity {expected}", returns[i]);
+                assert!((buffers.f32s["episode_r"][i] - returns[i]).abs() < 1e-3);
+                finished.push((success, buffers.f32s["episode_spl"][i], buffers.f32s["episode_sna"][i], returns[i], length));
+                returns[i] = 0.0;
+            }
+        }
+        // NEXT_STEP: the env that finished resets on the next step; learn its new start distance then.
+        for (i, d) in start_distance.iter_mut().enumerate() {
+            if done[i] {
+                *d = f32::NAN;
+            } else if d.is_nan() {
+                *d = env.env(i).unwrap().episode().unwrap().geodesic_distance_m;
+            }
+        }
+    }
+    finished
+}
+
+fn oracle_policy(i: usize, b: &OwnedBuffers) -> i64 {
+    b.i64s["oracle_action"][i]
+}
+
+#[test]
+fn oracle_agent_scores_one_on_every_metric_on_both_presets() {
+    for preset in ["replica", "mp3d"] {
+        let json = format!(
+            r#"{{"task": "audiopointgoal", "sensors": [], "preset": "{preset}", "oracle_actions": true, "num_scenes": 4}}"#
+        );
+        let (mut env, mut buffers) = batch(8, &json);
+        let results = run_episodes(&mut env, &mut buffers, 200, oracle_policy);
+        for (success, spl, sna, _, _) in &results {
+            assert!(success, "{preset}: the oracle failed an episode");
+            assert!((spl - 1.0).abs() < 1e-6 && (sna - 1.0).abs() < 1e-6, "{preset}: spl {spl}, sna {sna}");
+        }
+    }
+}
+
+#[test]
+fn random_agent_rarely_succeeds_and_rewards_add_up() {
+    let (mut env, mut buffers) = batch(8, r#"{"task": "audiopointgoal", "sensors": [], "max_steps": 100}"#);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let results = run_episodes(&mut env, &mut buffers, 100, |_, _| rng.random_range(0..4));
+    let successes = results.iter().filter(|r| r.0).count();
+    assert!(successes < 15, "random agent succeeded {successes}/100");
+    assert!(results.iter().all(|r| r.4 >= 1 && r.4 <= 100));
+}
+
+#[test]
+fn truncation_at_max_steps_without_stop() {
+    let (mut env, mut buffers) = batch(2, r#"{"task": "audiopointgoal", "sensors": [], "max_steps": 7}"#);
+    env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    for step in 1..=7 {
+        env.step(&[2, 3], buffers.buffers().unwrap()).unwrap();
+        let truncated = buffers.bools["truncated"].clone();
+        assert_eq!(truncated, vec![step == 7; 2], "step {step}");
+        assert!(!buffers.bools["terminated"][0]);
+    }
+    assert_eq!(buffers.i64s["episode_l"], vec![7, 7]);
+    // NEXT_STEP: the following step resets and ignores the action.
+    env.step(&[1, 1], buffers.buffers().unwrap()).unwrap();
+    assert_eq!(buffers.f32s["reward"], vec![0.0, 0.0]);
+    assert_eq!(buffers.bools["truncated"], vec![false, false]);
+}
+
+fn observation_bytes(threads: usize) -> Vec<u8> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let (mut env, mut buffers) = batch(
+            3,
+            r#"{"sensors": ["depth", "rgb", "spectrogram"], "width": 24, "height": 24, "num_scenes": 2, "sources_per_scene": 2, "max_steps": 6}"#,
+        );
+        env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+        let mut bytes = Vec::new();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..10 {
+            let actions: Vec<i64> = (0..3).map(|_| rng.random_range(1..4)).collect();
+            env.step(&actions, buffers.buffers().unwrap()).unwrap();
+            for name in ["depth", "spectrogram", "reward"] {
+                bytes.extend(buffers.f32s[name].iter().flat_map(|v| v.to_le_bytes()));
+            }
+            bytes.extend(&buffers.u8s["rgb"]);
+        }
+        bytes
+    })
+}
+
+#[test]
+fn same_seed_gives_identical_observation_bytes_with_one_and_two_threads() {
+    let one = observation_bytes(1);
+    let two = observation_bytes(2);
+    assert!(one.iter().any(|&b| b != 0));
+    assert!(one == two, "observations depend on the thread count");
+}
+
+#[test]
+fn invalid_actions_are_rejected_before_anything_moves() {
+    let (mut env, mut buffers) = batch(2, r#"{"task": "audiopointgoal", "sensors": [], "oracle_actions": true}"#);
+    env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    let before = buffers.i64s["node"].clone();
+    let e = env.step(&[1, 4], buffers.buffers().unwrap()).unwrap_err().to_string();
+    assert!(e.contains("[1] = 4"), "{e}");
+    let e = env.step(&[1], buffers.buffers().unwrap()).unwrap_err().to_string();
+    assert!(e.contains("1 actions"), "{e}");
+    let e = env.step(&[-1, 0], buffers.buffers().unwrap()).unwrap_err().to_string();
+    assert!(e.contains("[0] = -1"), "{e}");
+    assert_eq!(buffers.i64s["node"], before);
+    env.step(&[1, 1], buffers.buffers().unwrap()).expect("the batch stays usable");
+    env.close();
+    let e = env.step(&[1, 1], buffers.buffers().unwrap()).unwrap_err().to_string();
+    assert!(e.contains("closed"), "{e}");
+}
+
+#[test]
+fn datasets_round_trip_and_bad_datasets_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let (env, _) = batch(3, r#"{"task": "audiopointgoal", "sensors": []}"#);
+    let mut episodes = Vec::new();
+    let mut env = env;
+    let mut buffers = OwnedBuffers::new(&env);
+    env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    for i in 0..3 {
+        episodes.push(env.env(i).unwrap().episode().unwrap().clone());
+    }
+    let path = dir.path().join("episodes.jsonl");
+    avsim::task::save_dataset(&path, &episodes).unwrap();
+    assert_eq!(avsim::task::load_dataset(&path).unwrap(), episodes);
+
+    let json = format!(r#"{{"task": "audiopointgoal", "sensors": [], "dataset": "{}"}}"#, path.display());
+    let (mut replay, mut buffers) = batch(3, &json);
+    replay.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    for (i, episode) in episodes.iter().enumerate() {
+        assert_eq!(replay.env(i).unwrap().episode().unwrap(), episode);
+    }
+
+    let bad = dir.path().join("bad.jsonl");
+    std::fs::write(&bad, "{\"episode_id\": 0}\n").unwrap();
+    let e = EnvConfig::from_json(&format!(r#"{{"dataset": "{}"}}"#, bad.display()))
+        .and_then(|c| BatchEnv::new(1, c))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("line 1"), "{e}");
+
+    let mut wrong = episodes[0].clone();
+    wrong.sound = "kazoo".into();
+    avsim::task::save_dataset(&bad, &[wrong]).unwrap();
+    let e = EnvConfig::from_json(&format!(r#"{{"dataset": "{}"}}"#, bad.display()))
+        .and_then(|c| BatchEnv::new(1, c))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("kazoo"), "{e}");
+
+    let mut unreachable = episodes[0].clone();
+    unreachable.goal_node = 1_000_000;
+    avsim::task::save_dataset(&bad, &[unreachable]).unwrap();
+    let json = format!(r#"{{"task": "audiopointgoal", "sensors": [], "dataset": "{}"}}"#, bad.display());
+    let (mut env, mut buffers) = batch(1, &json);
+    let e = env.reset(None, None, buffers.buffers().unwrap()).unwrap_err().to_string();
+    assert!(e.contains("goal_node"), "{e}");
+}

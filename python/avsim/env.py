@@ -1,0 +1,81 @@
+"""``AudioGoalEnv``: one AudioGoal environment as a ``gymnasium.Env``.
+
+A batch of one native environment with autoreset disabled; observations are copied, so what
+``step`` returns stays valid after the next step.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium.vector import AutoresetMode
+
+from avsim.spaces import action_space
+from avsim.vector_env import EPISODE_FIELDS, AudioGoalVectorEnv
+
+
+class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
+    """SoundSpaces-1.0 AudioGoal: walk to the sound source and call STOP.
+
+    Keyword arguments configure the task as for :class:`avsim.AudioGoalVectorEnv`
+    (``preset``, ``split``, ``sounds``, ``sensors``, ``sample_rate``, ``seed``, …).
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, *, task: str = "audiogoal", render_mode: str | None = None, **config: Any) -> None:
+        self._batch = AudioGoalVectorEnv(
+            1, task=task, autoreset_mode=AutoresetMode.DISABLED, copy=True, render_mode=render_mode, **config
+        )
+        self.render_mode = render_mode
+        self.observation_space = self._batch.single_observation_space
+        self.action_space = action_space()
+        self._needs_reset = True
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Starts the next episode (the first of the stream of ``seed`` when given)."""
+        super().reset(seed=seed)
+        obs, infos = self._batch.reset(seed=seed)
+        self._needs_reset = False
+        return _first(obs), _single_info(infos)
+
+    def step(self, action: int) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+        """Takes one action: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT."""
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step() (the episode has ended or never started)")
+        if not self.action_space.contains(action) and not (isinstance(action, np.ndarray) and action.shape == ()):
+            raise ValueError(f"invalid action {action!r}: expected an int in 0..3")
+        obs, reward, terminated, truncated, infos = self._batch.step(np.array([action], dtype=np.int64))
+        done = bool(terminated[0] or truncated[0])
+        self._needs_reset = done
+        info = _single_info(infos)
+        if done:
+            info["episode"] = {name: kind(infos["episode"][name][0]) for name, kind in EPISODE_FIELDS.items()}
+        return _first(obs), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        """The first-person RGB view beside a top-down map with the path so far."""
+        frames = self._batch.render()
+        return None if frames is None else frames[0]
+
+    def close(self) -> None:
+        self._batch.close()
+
+    def episode(self) -> dict[str, Any]:
+        """The current episode (scene, start node and heading, goal node, sound, …)."""
+        return self._batch.episodes()[0]
+
+
+def _first(obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    return {k: v[0] for k, v in obs.items()}
+
+
+def _single_info(infos: dict[str, Any]) -> dict[str, Any]:
+    info: dict[str, Any] = {"distance_to_goal": float(infos["distance_to_goal"][0])}
+    if "oracle_action" in infos:
+        info["oracle_action"] = int(infos["oracle_action"][0])
+    return info

@@ -1,0 +1,218 @@
+"""``AudioGoalVectorEnv``: a Gymnasium ``VectorEnv`` over the native ``BatchEnv``.
+
+The native side owns the simulation and writes every step into preallocated numpy buffers; this
+class only turns those buffers into Gymnasium's return values (observations, rewards, batched infos
+with ``_key`` masks) without copying the observations unless asked to (``copy=True``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from avsim import _native
+from avsim.spaces import action_space, observation_space
+
+#: Episode statistics reported in ``infos["episode"]`` when an episode ends, with their dtypes.
+EPISODE_FIELDS: dict[str, type] = {
+    "r": float,
+    "l": int,
+    "success": bool,
+    "spl": float,
+    "sna": float,
+    "distance_to_goal": float,
+    "num_actions": int,
+    "collisions": int,
+}
+
+
+def _mode(value: str | AutoresetMode) -> AutoresetMode:
+    if isinstance(value, AutoresetMode):
+        return value
+    try:
+        return AutoresetMode(value)
+    except ValueError:
+        valid = ", ".join(m.value for m in AutoresetMode)
+        raise ValueError(f"unknown autoreset_mode {value!r}: expected one of {valid}") from None
+
+
+class AudioGoalVectorEnv(VectorEnv):
+    """``num_envs`` AudioGoal (or AudioPointGoal) environments stepped in parallel in Rust.
+
+    Keyword arguments other than those below configure the task and go to the native ``BatchEnv``
+    (``preset``, ``split``, ``sounds``, ``sensors``, ``width``, ``height``, ``hfov``, ``sample_rate``,
+    ``max_steps``, ``seed``, ``oracle_actions``, ``num_scenes``, ``dataset``, …; see ``avsim.BatchEnv``).
+
+    Args:
+        num_envs: number of parallel environments.
+        task: ``"audiogoal"`` or ``"audiopointgoal"`` (adds the ``pointgoal`` observation).
+        autoreset_mode: Gymnasium's ``next_step`` (default), ``same_step`` or ``disabled``.
+        copy: return copies of the observation buffers instead of views that the next step overwrites.
+        render_mode: ``"rgb_array"`` to enable :meth:`render`.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        task: str = "audiogoal",
+        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+        copy: bool = False,
+        render_mode: str | None = None,
+        **config: Any,
+    ) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"unknown render_mode {render_mode!r}: expected None or 'rgb_array'")
+        mode = _mode(autoreset_mode)
+        self._native = _native.BatchEnv(num_envs, {**config, "task": task, "autoreset_mode": mode.value})
+        self.num_envs = num_envs
+        self.autoreset_mode = mode
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}
+        self.render_mode = render_mode
+        self.copy = copy
+        self.single_observation_space = observation_space(self._native.observation_spec)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.single_action_space = action_space()
+        self.action_space = spaces.MultiDiscrete(np.full(num_envs, 4))
+        self._buffers: dict[str, np.ndarray] = self._native.buffers
+        self._obs_keys = list(self.single_observation_space.spaces)
+        self._oracle = "oracle_action" in self._buffers
+        self._closed = False
+
+    # ------------------------------------------------------------------ Gymnasium API
+
+    def reset(
+        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Resets every env (or those in ``options["reset_mask"]``, DISABLED mode only).
+
+        ``seed`` may be one int (env ``i`` gets ``seed + i``, as Gymnasium's vector envs do) or a list.
+        """
+        self._check_open()
+        mask = None if options is None else options.get("reset_mask")
+        if mask is not None:
+            mask = np.asarray(mask)
+            if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
+                raise ValueError(f"reset_mask must be a bool array of shape ({self.num_envs},), got {mask!r}")
+        if isinstance(seed, (list, tuple)):
+            seeds = [int(s) for s in seed]
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"got {len(seeds)} seeds for {self.num_envs} envs")
+        elif seed is None:
+            seeds = None
+        else:
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        self._native.reset(seeds, mask)
+        return self._observations(), self._step_infos(reset=True)
+
+    def step(
+        self, actions: npt.ArrayLike
+    ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Steps every env with ``actions`` (ints in 0..4, shape ``(num_envs,)``)."""
+        self._check_open()
+        actions = np.asarray(actions)
+        if actions.dtype.kind not in "iu":
+            raise ValueError(f"actions must be integers, got dtype {actions.dtype} ({actions!r})")
+        self._native.step(actions.astype(np.int64, copy=False))
+        b = self._buffers
+        infos = self._step_infos(reset=False)
+        return (
+            self._observations(),
+            b["reward"].astype(np.float64),
+            b["terminated"].copy(),
+            b["truncated"].copy(),
+            infos,
+        )
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One RGB frame per env: the first-person view beside a top-down map with the path so far."""
+        if self.render_mode is None:
+            return None
+        self._check_open()
+        from avsim.viz.frames import env_frame
+
+        return tuple(env_frame(self._native, i) for i in range(self.num_envs))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Releases the native environments; any later call raises ``RuntimeError``."""
+        if not self._closed:
+            self._native.close()
+            self._closed = True
+
+    # ------------------------------------------------------------------ extras
+
+    def episodes(self) -> list[dict[str, Any]]:
+        """The current episode of each env (scene, start, goal, sound, geodesic distance, …)."""
+        self._check_open()
+        return self._native.current_episodes()
+
+    # ------------------------------------------------------------------ plumbing
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("AudioGoalVectorEnv is closed")
+
+    def _observations(self, prefix: str = "") -> dict[str, np.ndarray]:
+        b = self._buffers
+        if self.copy or prefix:
+            return {k: b[prefix + k].copy() for k in self._obs_keys}
+        return {k: b[k] for k in self._obs_keys}
+
+    def _step_infos(self, *, reset: bool) -> dict[str, Any]:
+        """Batched infos with the same layout as ``SyncVectorEnv`` over :class:`AudioGoalEnv`."""
+        b = self._buffers
+        n = self.num_envs
+        everyone = np.ones(n, dtype=bool)
+        infos: dict[str, Any] = {
+            "distance_to_goal": b["distance_to_goal"].astype(np.float64),
+            "_distance_to_goal": everyone,
+        }
+        if self._oracle:
+            infos["oracle_action"] = b["oracle_action"].astype(np.int64)
+            infos["_oracle_action"] = everyone.copy()
+        if reset:
+            return infos
+        done = b["episode_done"].copy()
+        if not done.any():
+            return infos
+        episode = _episode_infos(b, done)
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+            # As SyncVectorEnv: the finished episode's last observation and info move to final_*,
+            # while the top-level entries describe the first step of the new episode.
+            final_obs = np.full(n, None, dtype=object)
+            final_info: dict[str, Any] = {
+                "distance_to_goal": np.where(done, b["final_distance_to_goal"], 0.0),
+                "_distance_to_goal": done.copy(),
+            }
+            if self._oracle:
+                final_info["oracle_action"] = np.where(done, b["final_oracle_action"], 0).astype(np.int64)
+                final_info["_oracle_action"] = done.copy()
+            final_info["episode"] = episode
+            final_info["_episode"] = done.copy()
+            final = self._observations(prefix="final_")
+            for i in np.flatnonzero(done):
+                final_obs[i] = {k: v[i] for k, v in final.items()}
+            infos["final_obs"] = final_obs
+            infos["_final_obs"] = done.copy()
+            infos["final_info"] = final_info
+            infos["_final_info"] = done.copy()
+        else:
+            infos["episode"] = episode
+            infos["_episode"] = done
+        return infos
+
+
+def _episode_infos(b: dict[str, np.ndarray], done: np.ndarray) -> dict[str, np.ndarray]:
+    episode: dict[str, np.ndarray] = {}
+    for name, kind in EPISODE_FIELDS.items():
+        values = b["episode_" + name]
+        episode[name] = np.where(done, values, 0).astype(kind)
+        episode["_" + name] = done.copy()
+    return episode
