@@ -117,16 +117,18 @@ def test_observations_are_zero_copy_views_of_the_native_buffers() -> None:
 
 
 def test_episode_statistics_arrive_with_a_mask_when_episodes_end() -> None:
-    envs = avsim.AudioGoalVectorEnv(2, **SMALL)
+    envs = avsim.AudioGoalVectorEnv(2, **{**SMALL, "max_steps": 500})
     _, infos = envs.reset(seed=3)
     seen = 0
-    for _ in range(30):
+    for _ in range(120):
         _, _, terminated, truncated, infos = envs.step(infos["oracle_action"])
         if "episode" in infos:
             mask = infos["_episode"]
             assert np.array_equal(mask, terminated | truncated)
+            assert not truncated.any(), "the oracle stops before the step limit"
             assert np.all(infos["episode"]["success"][mask])
             assert np.allclose(infos["episode"]["spl"][mask], 1.0)
+            assert np.allclose(infos["episode"]["sna"][mask], 1.0)
             seen += int(mask.sum())
     assert seen > 0
     envs.close()

@@ -31,14 +31,22 @@ EPISODE_FIELDS: dict[str, type] = {
 }
 
 
+#: Names of the autoreset modes as the native side spells them.
+NATIVE_MODE_NAMES = {
+    AutoresetMode.NEXT_STEP: "next_step",
+    AutoresetMode.SAME_STEP: "same_step",
+    AutoresetMode.DISABLED: "disabled",
+}
+
+
 def _mode(value: str | AutoresetMode) -> AutoresetMode:
     if isinstance(value, AutoresetMode):
         return value
-    try:
-        return AutoresetMode(value)
-    except ValueError:
-        valid = ", ".join(m.value for m in AutoresetMode)
-        raise ValueError(f"unknown autoreset_mode {value!r}: expected one of {valid}") from None
+    for mode, name in NATIVE_MODE_NAMES.items():
+        if value in (name, mode.value, mode.name):
+            return mode
+    valid = ", ".join(NATIVE_MODE_NAMES.values())
+    raise ValueError(f"unknown autoreset_mode {value!r}: expected one of {valid}")
 
 
 class AudioGoalVectorEnv(VectorEnv):
@@ -71,7 +79,7 @@ class AudioGoalVectorEnv(VectorEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"unknown render_mode {render_mode!r}: expected None or 'rgb_array'")
         mode = _mode(autoreset_mode)
-        self._native = _native.BatchEnv(num_envs, {**config, "task": task, "autoreset_mode": mode.value})
+        self._native = _native.BatchEnv(num_envs, {**config, "task": task, "autoreset_mode": NATIVE_MODE_NAMES[mode]})
         self.num_envs = num_envs
         self.autoreset_mode = mode
         self.metadata = {**type(self).metadata, "autoreset_mode": mode}
@@ -109,8 +117,14 @@ class AudioGoalVectorEnv(VectorEnv):
             seeds = None
         else:
             seeds = [int(seed) + i for i in range(self.num_envs)]
-        self._native.reset(seeds, mask)
-        return self._observations(), self._step_infos(reset=True)
+        self._native.reset(seeds, None if mask is None else [bool(m) for m in mask])
+        infos = self._step_infos(reset=True)
+        if mask is not None:
+            # As SyncVectorEnv: only the envs that were reset report an info.
+            for key in [k for k in infos if not k.startswith("_")]:
+                infos[key] = np.where(mask, infos[key], 0).astype(infos[key].dtype)
+                infos["_" + key] = mask.copy()
+        return self._observations(), infos
 
     def step(
         self, actions: npt.ArrayLike
@@ -188,7 +202,7 @@ class AudioGoalVectorEnv(VectorEnv):
             # while the top-level entries describe the first step of the new episode.
             final_obs = np.full(n, None, dtype=object)
             final_info: dict[str, Any] = {
-                "distance_to_goal": np.where(done, b["final_distance_to_goal"], 0.0),
+                "distance_to_goal": np.where(done, b["final_distance_to_goal"], 0.0).astype(np.float64),
                 "_distance_to_goal": done.copy(),
             }
             if self._oracle:

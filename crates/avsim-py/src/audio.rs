@@ -48,7 +48,8 @@ fn mono(array: &Floats1<'_>) -> Vec<f32> {
 }
 
 fn rate_u32(name: &'static str, value: i64) -> PyResult<u32> {
-    u32::try_from(value).map_err(|_| PyValueError::new_err(format!("invalid {name} = {value}: must be a positive rate in Hz")))
+    u32::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("invalid {name} = {value}: must be a positive rate in Hz")))
 }
 
 /// The SoundSpaces spectrogram of a binaural waveform: `waveform` (2, N) float32 (or float64) at

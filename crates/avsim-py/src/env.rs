@@ -158,7 +158,8 @@ impl PyBatchEnv {
     /// The current episode of each env as dicts (scene, start_node, start_heading, goal_node, sound,
     /// geodesic_distance_m, oracle_action_count, episode_id).
     fn current_episodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let episodes: Vec<_> = (0..self.inner.num_envs()).filter_map(|i| self.inner.env(i).ok()?.episode().cloned()).collect();
+        let episodes: Vec<_> =
+            (0..self.inner.num_envs()).filter_map(|i| self.inner.env(i).ok()?.episode().cloned()).collect();
         let json = serde_json::to_string(&episodes).map_err(|e| PyValueError::new_err(e.to_string()))?;
         py.import("json")?.call_method1("loads", (json,))?.cast_into::<PyList>().map_err(Into::into)
     }
@@ -170,13 +171,19 @@ impl PyBatchEnv {
         let (Some(assets), Some(episode)) = (env.assets(), env.episode()) else {
             return Err(PyValueError::new_err(format!("env {i} has not been reset")));
         };
-        let positions = (0..assets.nav.num_nodes() as u32).map(|n| assets.nav.position(n).to_array()).collect();
+        let positions = assets.nav.positions().iter().map(|p| p.to_array()).collect();
         Ok((positions, env.trajectory().to_vec(), episode.goal_node))
     }
 
     /// First-person RGB (H, W, 3) of env `i` at its current pose, whatever the sensors.
     #[pyo3(signature = (i, width=256, height=256))]
-    fn render_rgb<'py>(&self, py: Python<'py>, i: usize, width: u32, height: u32) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+    fn render_rgb<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
         let env = self.inner.env(i).py()?;
         let rgb = py.detach(|| avsim::task::view::first_person_rgb(env, width, height)).py()?;
         numpy::PyArray1::from_vec(py, rgb).reshape([height as usize, width as usize, 3])

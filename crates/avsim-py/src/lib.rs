@@ -4,6 +4,7 @@
 
 mod acoustics;
 mod audio;
+mod env;
 mod errors;
 mod nav;
 mod render;
@@ -20,5 +21,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     render::register(m)?;
     audio::register(m)?;
     acoustics::register(m)?;
+    env::register(m)?;
     Ok(())
 }

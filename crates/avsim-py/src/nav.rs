@@ -18,10 +18,7 @@ pub struct PyNavGraph {
 fn node_arg(graph: &NavGraph, name: &'static str, node: i64) -> PyResult<u32> {
     match u32::try_from(node) {
         Ok(n) if (n as usize) < graph.num_nodes() => Ok(n),
-        _ => Err(PyValueError::new_err(format!(
-            "invalid {name} = {node}: the graph has {} nodes",
-            graph.num_nodes()
-        ))),
+        _ => Err(PyValueError::new_err(format!("invalid {name} = {node}: the graph has {} nodes", graph.num_nodes()))),
     }
 }
 

@@ -43,8 +43,9 @@ fn rows3<T: numpy::Element + Copy>(name: &'static str, a: &PyReadonlyArray2<'_, 
     let flat = a.as_slice().ok();
     match (shape, flat) {
         ([_, 3], Some(flat)) => Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()),
-        _ => Err(Error::invalid(name, format!("array of shape {shape:?}"), "expected a C-contiguous (N, 3) array"))
-            .py(),
+        _ => {
+            Err(Error::invalid(name, format!("array of shape {shape:?}"), "expected a C-contiguous (N, 3) array")).py()
+        }
     }
 }
 

@@ -231,23 +231,32 @@ fn env_slots(b: Buffers<'_>, n: usize) -> Vec<EnvSlots<'_>> {
     let mut oracle = chunks(b.oracle_action, n).into_iter();
     let mut final_oracle = chunks(b.final_oracle_action, n).into_iter();
     let e = b.episode;
-    let mut floats = e.r.iter_mut().zip(e.spl.iter_mut()).zip(e.sna.iter_mut()).zip(e.distance_to_goal.iter_mut());
-    let mut ints = e.l.iter_mut().zip(e.num_actions.iter_mut()).zip(e.collisions.iter_mut());
-    let mut rest = b
-        .reward
-        .iter_mut()
-        .zip(b.terminated.iter_mut())
-        .zip(b.truncated.iter_mut())
-        .zip(b.distance_to_goal.iter_mut())
-        .zip(b.node.iter_mut())
-        .zip(b.heading.iter_mut())
-        .zip(e.done.iter_mut())
-        .zip(e.success.iter_mut());
+    let mut reward = b.reward.iter_mut();
+    let mut terminated = b.terminated.iter_mut();
+    let mut truncated = b.truncated.iter_mut();
+    let mut distance = b.distance_to_goal.iter_mut();
+    let mut node = b.node.iter_mut();
+    let mut heading = b.heading.iter_mut();
+    let mut done = e.done.iter_mut();
+    let mut success = e.success.iter_mut();
+    let mut r = e.r.iter_mut();
+    let mut spl = e.spl.iter_mut();
+    let mut sna = e.sna.iter_mut();
+    let mut end_distance = e.distance_to_goal.iter_mut();
+    let mut length = e.l.iter_mut();
+    let mut actions = e.num_actions.iter_mut();
+    let mut collisions = e.collisions.iter_mut();
     let mut slots = Vec::with_capacity(n);
-    for _ in 0..n {
-        let (Some(((((((reward, terminated), truncated), distance), node), heading), done), success)), Some((((r, spl), sna), dist)), Some(((l, actions), collisions))) =
-            (rest.next(), floats.next(), ints.next())
+    // Lengths were checked against the specs, so every iterator yields `n` items.
+    while let (Some(reward), Some(terminated), Some(truncated), Some(distance), Some(node), Some(heading)) =
+        (reward.next(), terminated.next(), truncated.next(), distance.next(), node.next(), heading.next())
+    {
+        let (Some(done), Some(success), Some(r), Some(spl), Some(sna), Some(end_distance)) =
+            (done.next(), success.next(), r.next(), spl.next(), sna.next(), end_distance.next())
         else {
+            break;
+        };
+        let (Some(length), Some(actions), Some(collisions)) = (length.next(), actions.next(), collisions.next()) else {
             break;
         };
         slots.push(EnvSlots {
@@ -263,8 +272,8 @@ fn env_slots(b: Buffers<'_>, n: usize) -> Vec<EnvSlots<'_>> {
             node,
             heading,
             episode_done: done,
-            episode: [r, spl, sna, dist],
-            episode_ints: [l, actions, collisions],
+            episode: [r, spl, sna, end_distance],
+            episode_ints: [length, actions, collisions],
             episode_success: success,
         });
     }
@@ -306,7 +315,9 @@ impl BatchEnv {
 
     /// Env `i`.
     pub fn env(&self, i: usize) -> Result<&Env> {
-        self.envs.get(i).ok_or_else(|| Error::invalid("env index", i, format!("the batch has {} envs", self.envs.len())))
+        self.envs
+            .get(i)
+            .ok_or_else(|| Error::invalid("env index", i, format!("the batch has {} envs", self.envs.len())))
     }
 
     /// The buffers a caller must allocate, each `num_envs × shape`.
@@ -409,14 +420,22 @@ impl BatchEnv {
         self.check_lengths(&buffers)?;
         let n = self.envs.len();
         if actions.len() != n {
-            return Err(Error::invalid("actions", format!("{} actions", actions.len()), format!("expected {n}, one per env")));
+            return Err(Error::invalid(
+                "actions",
+                format!("{} actions", actions.len()),
+                format!("expected {n}, one per env"),
+            ));
         }
         let actions: Vec<Action> = actions
             .iter()
             .enumerate()
             .map(|(i, &a)| {
                 Action::try_from(a).map_err(|_| {
-                    Error::invalid("actions", format!("[{i}] = {a}"), "expected 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT")
+                    Error::invalid(
+                        "actions",
+                        format!("[{i}] = {a}"),
+                        "expected 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT",
+                    )
                 })
             })
             .collect::<Result<_>>()?;
@@ -476,7 +495,8 @@ fn write_outcome(outcome: &StepOutcome, slot: &mut EnvSlots<'_>) {
     *slot.truncated = outcome.truncated;
     *slot.episode_done = outcome.metrics.is_some();
     let m = outcome.metrics.unwrap_or_default();
-    let EpisodeMetrics { success, spl, sna, distance_to_goal, num_actions, collisions, episode_return, episode_length } = m;
+    let EpisodeMetrics { success, spl, sna, distance_to_goal, num_actions, collisions, episode_return, episode_length } =
+        m;
     let [r, s, a, d] = &mut slot.episode;
     (**r, **s, **a, **d) = (episode_return, spl, sna, distance_to_goal);
     let [l, actions, c] = &mut slot.episode_ints;
@@ -508,14 +528,22 @@ fn buffer_specs(world: &World) -> Vec<BufferSpec> {
             Sensor::Spectrogram => {
                 BufferSpec::observation("spectrogram", &[65, spectrogram_t, 2], DType::F32, 0.0, f32::MAX as f64)
             }
-            Sensor::Waveform => BufferSpec::observation("waveform", &[2, sr], DType::F32, -f32::MAX as f64, f32::MAX as f64),
-            Sensor::Pointgoal => BufferSpec::observation("pointgoal", &[2], DType::F32, -f32::MAX as f64, f32::MAX as f64),
+            Sensor::Waveform => {
+                BufferSpec::observation("waveform", &[2, sr], DType::F32, -f32::MAX as f64, f32::MAX as f64)
+            }
+            Sensor::Pointgoal => {
+                BufferSpec::observation("pointgoal", &[2], DType::F32, -f32::MAX as f64, f32::MAX as f64)
+            }
         });
     }
     let mut specs = observations.clone();
     let same_step = c.autoreset_mode == AutoresetMode::SameStep;
     if same_step {
-        specs.extend(observations.iter().map(|o| BufferSpec { name: format!("final_{}", o.name), observation: false, ..o.clone() }));
+        specs.extend(observations.iter().map(|o| BufferSpec {
+            name: format!("final_{}", o.name),
+            observation: false,
+            ..o.clone()
+        }));
         specs.push(BufferSpec::new("final_distance_to_goal", &[], DType::F32));
     }
     specs.extend([
@@ -560,7 +588,8 @@ impl OwnedBuffers {
     /// Allocates every buffer of `batch`.
     pub fn new(batch: &BatchEnv) -> OwnedBuffers {
         let n = batch.num_envs();
-        let mut owned = OwnedBuffers { f32s: HashMap::new(), u8s: HashMap::new(), bools: HashMap::new(), i64s: HashMap::new() };
+        let mut owned =
+            OwnedBuffers { f32s: HashMap::new(), u8s: HashMap::new(), bools: HashMap::new(), i64s: HashMap::new() };
         for spec in batch.buffer_specs() {
             let len = spec.len_per_env() * n;
             match spec.dtype {

@@ -127,7 +127,8 @@ fn overlap_save_equals_direct_convolution_of_the_looped_source() {
     let sound = noise(5_000, 10); // shorter than a second: it wraps within a step
     for rir_len in [700usize, 12_345] {
         let left = noise(rir_len, 11);
-        let right: Vec<f32> = noise(rir_len, 12).iter().enumerate().map(|(i, v)| v * (-(i as f32) / 2_000.0).exp()).collect();
+        let right: Vec<f32> =
+            noise(rir_len, 12).iter().enumerate().map(|(i, v)| v * (-(i as f32) / 2_000.0).exp()).collect();
         let mut conv = StepConvolver::new(sr, rir_len).unwrap();
         let rir = conv.rir_spectrum(&left, &right).unwrap();
         let (mut out_l, mut out_r) = (vec![0.0; sr as usize], vec![0.0; sr as usize]);
@@ -210,7 +211,13 @@ fn wav_round_trip_all_formats_and_stereo_mixdown() {
     let n = 1_000;
     let left: Vec<f64> = (0..n).map(|i| 0.5 * (i as f64 * 0.05).sin()).collect();
     let right: Vec<f64> = (0..n).map(|i| -0.25 * (i as f64 * 0.011).cos()).collect();
-    let cases = [(hound::SampleFormat::Int, 8u16, 1e-2), (hound::SampleFormat::Int, 16, 1e-4), (hound::SampleFormat::Int, 24, 1e-6), (hound::SampleFormat::Int, 32, 1e-6), (hound::SampleFormat::Float, 32, 1e-7)];
+    let cases = [
+        (hound::SampleFormat::Int, 8u16, 1e-2),
+        (hound::SampleFormat::Int, 16, 1e-4),
+        (hound::SampleFormat::Int, 24, 1e-6),
+        (hound::SampleFormat::Int, 32, 1e-6),
+        (hound::SampleFormat::Float, 32, 1e-7),
+    ];
     for (format, bits, tol) in cases {
         for channels in [1u16, 2] {
             let spec = hound::WavSpec { channels, sample_rate: 22_050, bits_per_sample: bits, sample_format: format };
@@ -223,7 +230,10 @@ fn wav_round_trip_all_formats_and_stereo_mixdown() {
             assert_eq!(mono.len(), n);
             for (i, &v) in mono.iter().enumerate() {
                 let expected = if channels == 1 { left[i] } else { 0.5 * (left[i] + right[i]) };
-                assert!((v as f64 - expected).abs() < tol, "{format:?} {bits} bit, {channels} ch, sample {i}: {v} vs {expected}");
+                assert!(
+                    (v as f64 - expected).abs() < tol,
+                    "{format:?} {bits} bit, {channels} ch, sample {i}: {v} vs {expected}"
+                );
             }
         }
     }
@@ -246,7 +256,12 @@ fn bad_wavs_are_reported() {
         other => panic!("expected a format error, got {other:?}"),
     }
 
-    let spec = hound::WavSpec { channels: 1, sample_rate: 16_000, bits_per_sample: 16, sample_format: hound::SampleFormat::Int };
+    let spec = hound::WavSpec {
+        channels: 1,
+        sample_rate: 16_000,
+        bits_per_sample: 16,
+        sample_format: hound::SampleFormat::Int,
+    };
     let good = dir.path().join("good.wav");
     write_wav(&good, spec, &vec![vec![0.1]; 1_000]);
     let bytes = std::fs::read(&good).unwrap();
@@ -322,8 +337,7 @@ fn sound_bank_size_split_and_categories() {
         *categories.entry(bank.info(name).unwrap().category).or_default() += 1;
     }
     assert!(categories.len() >= 18, "{} categories", categories.len());
-    let held_out: HashSet<String> =
-        bank.split(Split::Test).iter().map(|n| bank.info(n).unwrap().category).collect();
+    let held_out: HashSet<String> = bank.split(Split::Test).iter().map(|n| bank.info(n).unwrap().category).collect();
     assert!(held_out.len() >= 10, "test sounds come from only {} categories", held_out.len());
     assert!(bank.info("no_such_sound").is_err());
     assert!(bank.samples(TELEPHONE, 7_999).unwrap_err().to_string().contains("7999"));
@@ -353,7 +367,10 @@ fn sound_synthesis_is_deterministic_and_resampled_on_request() {
     for name in ["telephone", "speech_2", "guitar_4", "rain_1"] {
         let x = a.samples(name, 16_000).unwrap();
         let y = b.samples(name, 16_000).unwrap();
-        assert_eq!(x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), y.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        assert_eq!(
+            x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
         let native = a.get(name).unwrap();
         assert_eq!(x.len(), (native.samples.len() * 16_000).div_ceil(44_100));
     }
@@ -364,7 +381,12 @@ fn sound_synthesis_is_deterministic_and_resampled_on_request() {
 fn user_wavs_join_the_bank() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("mine.wav");
-    let spec = hound::WavSpec { channels: 2, sample_rate: 22_050, bits_per_sample: 16, sample_format: hound::SampleFormat::Int };
+    let spec = hound::WavSpec {
+        channels: 2,
+        sample_rate: 22_050,
+        bits_per_sample: 16,
+        sample_format: hound::SampleFormat::Int,
+    };
     write_wav(&path, spec, &(0..22_050).map(|i| vec![0.3 * (i as f64 * 0.1).sin(), 0.0]).collect::<Vec<_>>());
     let mut bank = SoundBank::new();
     bank.add_wav("mine", &path, Split::Test).unwrap();

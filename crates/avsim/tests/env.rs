@@ -23,7 +23,8 @@ fn run_episodes(
 ) -> Vec<(bool, f32, f32, f32, i64)> {
     env.reset(None, None, buffers.buffers().unwrap()).unwrap();
     let n = env.num_envs();
-    let mut start_distance: Vec<f32> = (0..n).map(|i| env.env(i).unwrap().episode().unwrap().geodesic_distance_m).collect();
+    let mut start_distance: Vec<f32> =
+        (0..n).map(|i| env.env(i).unwrap().episode().unwrap().geodesic_distance_m).collect();
     let mut returns = vec![0.0f32; n];
     let mut finished = Vec::new();
     let mut guard = 0;
@@ -39,10 +40,17 @@ fn run_episodes(
                 let success = buffers.bools["episode_success"][i];
                 let length = buffers.i64s["episode_l"][i];
                 let end_distance = buffers.f32s["episode_distance_to_goal"][i];
-                let expected = start_distance[i] - end_distance - 0.01 * length as f32 + if success { 10.0 } else { 0.0 };
+                let expected =
+                    start_distance[i] - end_distance - 0.01 * length as f32 + if success { 10.0 } else { 0.0 };
                 assert!((returns[i] - expected).abs() < 1e-3, "return {} vs identity {expected}", returns[i]);
                 assert!((buffers.f32s["episode_r"][i] - returns[i]).abs() < 1e-3);
-                finished.push((success, buffers.f32s["episode_spl"][i], buffers.f32s["episode_sna"][i], returns[i], length));
+                finished.push((
+                    success,
+                    buffers.f32s["episode_spl"][i],
+                    buffers.f32s["episode_sna"][i],
+                    returns[i],
+                    length,
+                ));
                 returns[i] = 0.0;
             }
         }

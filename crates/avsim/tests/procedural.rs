@@ -100,9 +100,9 @@ fn check_preset(preset: Preset, rooms: [usize; 2], area: [f32; 2]) {
         assert!(dist.iter().all(|d| d.is_finite()), "{what}: graph not connected");
         // Every room holds a node, and every door has a node in its opening.
         for (i, r) in scene.rooms.iter().enumerate() {
-            let inside = positions.iter().any(|p| {
-                p.x > r.min_xz[0] && p.x < r.max_xz[0] && p.z > r.min_xz[1] && p.z < r.max_xz[1]
-            });
+            let inside = positions
+                .iter()
+                .any(|p| p.x > r.min_xz[0] && p.x < r.max_xz[0] && p.z > r.min_xz[1] && p.z < r.max_xz[1]);
             assert!(inside, "{what}: no node in room {i} ({:?})", r.kind);
         }
         for d in &doors {

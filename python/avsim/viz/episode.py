@@ -33,7 +33,7 @@ def spectrogram_image(spectrogram: np.ndarray, height: int) -> np.ndarray:
     return np.asarray(image)
 
 
-def main(args: argparse.Namespace) -> None:
+def run(args: argparse.Namespace) -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     env = avsim.AudioGoalEnv(
         preset=args.preset,

@@ -42,7 +42,9 @@ impl NoiseBank {
                 let mut s: Vec<Complex<f32>> = spectrum
                     .iter()
                     .enumerate()
-                    .map(|(k, &x)| x * (bands::band_weight(b, k as f32 * sample_rate_hz as f32 / len as f32) / len as f32))
+                    .map(|(k, &x)| {
+                        x * (bands::band_weight(b, k as f32 * sample_rate_hz as f32 / len as f32) / len as f32)
+                    })
                     .collect();
                 s[0].im = 0.0;
                 if let Some(last) = s.last_mut() {

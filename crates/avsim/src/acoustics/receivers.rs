@@ -43,7 +43,8 @@ impl ReceiverGrid {
             lo = [0.0; 2];
             hi = [0.0; 2];
         }
-        let dims = [((hi[0] - lo[0]) / cell).ceil().max(1.0) as usize, ((hi[1] - lo[1]) / cell).ceil().max(1.0) as usize];
+        let dims =
+            [((hi[0] - lo[0]) / cell).ceil().max(1.0) as usize, ((hi[1] - lo[1]) / cell).ceil().max(1.0) as usize];
         let num_cells = dims[0] * dims[1];
         let mut counts = vec![0u32; num_cells + 1];
         let cells_of = |p: &Vec3| {
@@ -188,9 +189,10 @@ mod tests {
         let grid = ReceiverGrid::new(&positions, 0.3);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         for _ in 0..2000 {
-            let o = Vec3::new(rng.random::<f32>() * 8.0 - 1.0, rng.random::<f32>() * 3.0, rng.random::<f32>() * 7.0 - 1.0);
-            let d = Vec3::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5)
-                .normalize();
+            let o =
+                Vec3::new(rng.random::<f32>() * 8.0 - 1.0, rng.random::<f32>() * 3.0, rng.random::<f32>() * 7.0 - 1.0);
+            let d =
+                Vec3::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5).normalize();
             let len = rng.random::<f32>() * 6.0;
             let mut found = Vec::new();
             grid.for_each_crossing(o, d, len, |c| found.push(c.receiver));

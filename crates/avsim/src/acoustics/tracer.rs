@@ -198,7 +198,11 @@ pub fn trace(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticC
         .sum();
 
     let to_f32 = |v: &AtomicU64| (v.load(Ordering::Relaxed) as f64 / FIXED_SCALE) as f32;
-    TracedEnergy { early: acc.early.iter().map(to_f32).collect(), late: acc.late.iter().map(to_f32).collect(), reflections }
+    TracedEnergy {
+        early: acc.early.iter().map(to_f32).collect(),
+        late: acc.late.iter().map(to_f32).collect(),
+        reflections,
+    }
 }
 
 #[cfg(test)]

@@ -193,7 +193,11 @@ impl Spectrogram {
 /// Convenience: the `(65, T, 2)` spectrogram of (`left`, `right`) at `sample_rate_hz`, with its shape.
 pub fn spectrogram(left: &[f32], right: &[f32], sample_rate_hz: u32) -> Result<(Vec<f32>, (usize, usize, usize))> {
     if left.len() != right.len() {
-        return Err(Error::invalid("right", right.len(), format!("channels differ in length (left has {})", left.len())));
+        return Err(Error::invalid(
+            "right",
+            right.len(),
+            format!("channels differ in length (left has {})", left.len()),
+        ));
     }
     let mut spec = Spectrogram::new(sample_rate_hz, left.len())?;
     let mut out = vec![0.0; spec.len()];

@@ -425,21 +425,29 @@ impl Bvh {
         let mut stack = vec![(0usize, 0.0f32)];
         let (mut nv, mut tv) = (0, 0);
         while let Some((idx, te)) = stack.pop() {
-            if te > best_t { continue; }
+            if te > best_t {
+                continue;
+            }
             let node = &self.nodes[idx];
             nv += 1;
             if node.count > 0 {
                 for k in node.first as usize..(node.first + node.count) as usize {
                     tv += 1;
-                    if let Some((t, _, _)) = self.tris[k].intersect(o, d, best_t) { best_t = t; }
+                    if let Some((t, _, _)) = self.tris[k].intersect(o, d, best_t) {
+                        best_t = t;
+                    }
                 }
             } else {
                 let l = node.first as usize;
                 let a = ray.enter(&self.nodes[l], best_t);
                 let b = ray.enter(&self.nodes[l + 1], best_t);
                 let mut v = vec![];
-                if let Some(a) = a { v.push((l, a)); }
-                if let Some(b) = b { v.push((l + 1, b)); }
+                if let Some(a) = a {
+                    v.push((l, a));
+                }
+                if let Some(b) = b {
+                    v.push((l + 1, b));
+                }
                 v.sort_by(|x, y| y.1.total_cmp(&x.1));
                 stack.extend(v);
             }
@@ -486,22 +494,56 @@ mod tests {
         let n = 20000;
         let t0 = std::time::Instant::now();
         for _ in 0..n {
-            let o = Vec3::new(rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z));
-            let d = Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32)).normalize();
+            let o = Vec3::new(
+                rng.random_range(b.min.x..b.max.x),
+                rng.random_range(b.min.y..b.max.y),
+                rng.random_range(b.min.z..b.max.z),
+            );
+            let d = Vec3::new(
+                rng.random_range(-1.0..1.0f32),
+                rng.random_range(-1.0..1.0f32),
+                rng.random_range(-1.0..1.0f32),
+            )
+            .normalize();
             let (nv, tv) = bvh.count(o, d, f32::INFINITY);
-            nodes_v += nv; tris_v += tv;
+            nodes_v += nv;
+            tris_v += tv;
         }
-        eprintln!("per ray: nodes {} tris {} time {:?}", nodes_v as f32 / n as f32, tris_v as f32 / n as f32, t0.elapsed() / n);
+        eprintln!(
+            "per ray: nodes {} tris {} time {:?}",
+            nodes_v as f32 / n as f32,
+            tris_v as f32 / n as f32,
+            t0.elapsed() / n
+        );
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let rays: Vec<(Vec3, Vec3)> = (0..n).map(|_| {
-            let o = Vec3::new(rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z));
-            let d = Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32)).normalize();
-            (o, d)
-        }).collect();
+        let rays: Vec<(Vec3, Vec3)> = (0..n)
+            .map(|_| {
+                let o = Vec3::new(
+                    rng.random_range(b.min.x..b.max.x),
+                    rng.random_range(b.min.y..b.max.y),
+                    rng.random_range(b.min.z..b.max.z),
+                );
+                let d = Vec3::new(
+                    rng.random_range(-1.0..1.0f32),
+                    rng.random_range(-1.0..1.0f32),
+                    rng.random_range(-1.0..1.0f32),
+                )
+                .normalize();
+                (o, d)
+            })
+            .collect();
         let t0 = std::time::Instant::now();
         let mut hits = 0;
-        for _ in 0..10 { for &(o, d) in &rays { hits += bvh.closest(o, d, f32::INFINITY).is_some() as usize; } }
+        for _ in 0..10 {
+            for &(o, d) in &rays {
+                hits += bvh.closest(o, d, f32::INFINITY).is_some() as usize;
+            }
+        }
         eprintln!("closest: {:?} per ray, hits {hits}", t0.elapsed() / (10 * n));
-        eprintln!("build {dt:?} nodes {} leaves {} max_leaf {max_leaf} mean_leaf {mean_leaf} depth {maxd}", bvh.nodes.len(), leaves.len());
+        eprintln!(
+            "build {dt:?} nodes {} leaves {} max_leaf {max_leaf} mean_leaf {mean_leaf} depth {maxd}",
+            bvh.nodes.len(),
+            leaves.len()
+        );
     }
 }

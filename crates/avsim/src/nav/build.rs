@@ -66,15 +66,8 @@ impl Body<'_> {
         }
         let pose = Pose::from_translation(a + Vec3::Y * self.center_y);
         let options = ShapeCastOptions { max_time_of_impact: 1.0, ..ShapeCastOptions::default() };
-        let cast = query::cast_shapes(
-            &pose,
-            b - a,
-            &self.capsule,
-            &Pose::IDENTITY,
-            Vec3::ZERO,
-            rays.trimesh(),
-            options,
-        );
+        let cast =
+            query::cast_shapes(&pose, b - a, &self.capsule, &Pose::IDENTITY, Vec3::ZERO, rays.trimesh(), options);
         matches!(cast, Ok(None))
     }
 }

@@ -1,8 +1,10 @@
 //! The oracle: the exact minimal number of actions to reach a goal, and an optimal next action.
 //!
-//! States are `(node, heading)`, `4·N` of them. Moves: MOVE_FORWARD along an edge, TURN_LEFT and
-//! TURN_RIGHT in place, all of cost one. One breadth-first search per goal, run backwards from the
-//! four goal states, gives every state's distance; a query is then O(1).
+//! The oracle walks a geodesic shortest path (as SoundSpaces' shortest-path follower does, so its
+//! SPL is 1) and, among those paths, takes the fewest turns. States are `(node, heading)`, `4·N` of
+//! them. Moves: MOVE_FORWARD along an edge that brings the agent one hop closer to the goal,
+//! TURN_LEFT and TURN_RIGHT in place, all of cost one. One breadth-first search per goal, run
+//! backwards from the four goal states, gives every state's distance; a query is then O(1).
 
 use super::graph::{NavGraph, NO_NEIGHBOR};
 use super::heading::{Action, Heading};
@@ -16,6 +18,8 @@ pub struct OracleTable {
     goal: u32,
     /// `moves[4·node + heading]`, `u32::MAX` where the goal is unreachable.
     moves: Vec<u32>,
+    /// Geodesic hop count of every node to the goal, `u32::MAX` where unreachable.
+    hops: Vec<u32>,
 }
 
 impl OracleTable {
@@ -31,6 +35,7 @@ impl OracleTable {
             queue.push_back(s);
         }
         let neighbors = graph.neighbors();
+        let hops = graph.hop_distances(goal)?;
         while let Some(s) = queue.pop_front() {
             let (node, h) = (s / 4, s % 4);
             let next = moves[s] + 1;
@@ -40,7 +45,7 @@ impl OracleTable {
             let preds = [
                 Some(4 * node + (h + 3) % 4),
                 Some(4 * node + (h + 1) % 4),
-                (m != NO_NEIGHBOR).then(|| 4 * m as usize + h),
+                (m != NO_NEIGHBOR && hops[m as usize] == hops[node].saturating_add(1)).then(|| 4 * m as usize + h),
             ];
             for p in preds.into_iter().flatten() {
                 if moves[p] == u32::MAX {
@@ -49,7 +54,7 @@ impl OracleTable {
                 }
             }
         }
-        Ok(OracleTable { goal, moves })
+        Ok(OracleTable { goal, moves, hops })
     }
 
     /// The goal node.
@@ -79,7 +84,9 @@ impl OracleTable {
         }
         let closer = |m: Option<u32>| m.is_some_and(|m| m + 1 == here);
         if let Some(next) = graph.neighbor(node, heading) {
-            if closer(self.moves(next, heading)) {
+            let geodesic =
+                self.hops.get(next as usize).is_some_and(|&h| h.saturating_add(1) == self.hops[node as usize]);
+            if geodesic && closer(self.moves(next, heading)) {
                 return Some(Action::MoveForward);
             }
         }

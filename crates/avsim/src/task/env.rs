@@ -15,6 +15,8 @@ use std::sync::Arc;
 pub const SLACK_REWARD: f32 = -0.01;
 /// Reward for calling STOP on the goal.
 pub const SUCCESS_REWARD: f32 = 10.0;
+/// Depth beyond this many metres reads as 1.0.
+pub const MAX_DEPTH_M: f32 = 10.0;
 
 /// The observation slots of one env in the batch buffers (each `None` if the sensor is off).
 #[derive(Default)]
@@ -75,7 +77,7 @@ impl Env {
     /// A fresh env drawing episodes from the stream of `stream_seed`.
     pub fn new(world: &World, env_index: u64, num_envs: u64, stream_seed: u64) -> Result<Env> {
         let sr = world.config.sample_rate;
-        let convolver = StepConvolver::new(sr, world.acoustic.max_rir_samples(sr))?;
+        let convolver = StepConvolver::new(sr, (world.acoustic.max_duration_s * sr as f32).ceil() as usize)?;
         let spectrogram = Spectrogram::new(sr, sr as usize)?;
         Ok(Env {
             stream_seed,
@@ -87,7 +89,7 @@ impl Env {
             goal: None,
             sound: 0,
             node: 0,
-            heading: Heading::new(0),
+            heading: Heading::new(0)?,
             steps: 0,
             walked_m: 0.0,
             collisions: 0,
@@ -167,14 +169,14 @@ impl Env {
         }
         self.sound = world.sound_index(&episode.sound)?;
         self.node = episode.start_node;
-        self.heading = Heading::new(episode.start_heading);
+        self.heading = Heading::new(episode.start_heading)?;
         self.steps = 0;
         self.walked_m = 0.0;
         self.collisions = 0;
         self.episode_return = 0.0;
         self.done = false;
         self.trajectory.clear();
-        self.trajectory.push((self.node, self.heading.index()));
+        self.trajectory.push((self.node, self.heading.index() as u8));
         self.episode = Some(episode);
         self.assets = Some(assets);
         self.goal = Some(goal);
@@ -207,7 +209,7 @@ impl Env {
             Action::TurnRight => self.heading = self.heading.turn_right(),
         }
         self.steps += 1;
-        self.trajectory.push((self.node, self.heading.index()));
+        self.trajectory.push((self.node, self.heading.index() as u8));
         let after = goal.distances[self.node as usize];
         let terminated = action == Action::Stop;
         let success = terminated && self.node == episode.goal_node;
@@ -245,7 +247,10 @@ impl Env {
     /// The oracle's next action from the current state.
     pub fn oracle_action(&self) -> Action {
         match &self.goal {
-            Some(goal) => goal.oracle.next_action(self.node, self.heading),
+            Some(goal) => match &self.assets {
+                Some(assets) => goal.oracle.next_action(&assets.nav, self.node, self.heading).unwrap_or(Action::Stop),
+                None => Action::Stop,
+            },
             None => Action::Stop,
         }
     }
@@ -257,11 +262,14 @@ impl Env {
         };
         if slots.depth.is_some() || slots.rgb.is_some() {
             let frame = world.frame(assets, self.node, self.heading)?;
-            if let Some(depth) = slots.depth.as_deref_mut() {
-                depth.copy_from_slice(&frame.depth);
+            if let (Some(out), Some(depth)) = (slots.depth.as_deref_mut(), &frame.depth) {
+                // Metres clipped to [0, 10] then scaled to [0, 1] (SoundSpaces' normalised depth).
+                for (o, d) in out.iter_mut().zip(depth) {
+                    *o = d.clamp(0.0, MAX_DEPTH_M) / MAX_DEPTH_M;
+                }
             }
-            if let Some(rgb) = slots.rgb.as_deref_mut() {
-                rgb.copy_from_slice(&frame.rgb);
+            if let (Some(out), Some(rgb)) = (slots.rgb.as_deref_mut(), &frame.rgb) {
+                out.copy_from_slice(rgb);
             }
         }
         if slots.spectrogram.is_some() || slots.waveform.is_some() {
@@ -272,14 +280,14 @@ impl Env {
                 Some(waveform) => waveform.split_at_mut(sr),
                 None => (self.left.as_mut_slice(), self.right.as_mut_slice()),
             };
-            self.convolver.render(&source, &rir, left, right);
+            self.convolver.render(&source, &rir, left, right)?;
             if let Some(spectrogram) = slots.spectrogram.as_deref_mut() {
                 self.spectrogram.compute(left, right, spectrogram)?;
             }
         }
         if let Some(pointgoal) = slots.pointgoal.as_deref_mut() {
-            let here = assets.nav.position(self.node);
-            let there = assets.nav.position(episode.goal_node);
+            let here = assets.nav.position(self.node)?;
+            let there = assets.nav.position(episode.goal_node)?;
             let delta = there - here;
             let distance = (delta.x * delta.x + delta.z * delta.z).sqrt();
             let forward = self.heading.forward();

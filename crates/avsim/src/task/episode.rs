@@ -57,7 +57,7 @@ pub fn sample_episode(
         return Err(Error::invalid("goal_node", goal_node, format!("no other node of scene '{scene}' reaches it")));
     }
     let min_distance = MIN_GEODESIC_M.min(0.5 * farthest);
-    let goal = nav.position(goal_node);
+    let goal = nav.position(goal_node)?;
     let n = nav.num_nodes() as u32;
     let mut best: Option<(u32, f32)> = None;
     for _ in 0..256 {
@@ -69,7 +69,7 @@ pub fn sample_episode(
         if best.is_none_or(|(_, bd)| d > bd) {
             best = Some((start, d));
         }
-        let p = nav.position(start);
+        let p = nav.position(start)?;
         let euclidean = ((p.x - goal.x).powi(2) + (p.z - goal.z).powi(2)).sqrt().max(1e-6);
         if d / euclidean < MIN_DISTANCE_RATIO && rng.random::<f32>() > STRAIGHT_EPISODE_KEEP_RATE {
             continue;
@@ -81,7 +81,9 @@ pub fn sample_episode(
         Error::invalid("goal_node", goal_node, format!("no start node at ≥ {min_distance} m in scene '{scene}'"))
     })?;
     let start_heading = rng.random_range(0..4u8);
-    let oracle_action_count = nav.oracle_action_count(start_node, Heading::new(start_heading), goal_node);
+    let oracle_action_count = nav
+        .oracle_action_count(start_node, Heading::new(start_heading)?, goal_node)?
+        .ok_or_else(|| Error::invalid("goal_node", goal_node, format!("unreachable from node {start_node}")))?;
     Ok(Episode {
         episode_id,
         scene: scene.to_string(),

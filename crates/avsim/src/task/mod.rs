@@ -6,6 +6,7 @@ pub mod env;
 pub mod episode;
 pub mod metrics;
 pub mod shared_cache;
+pub mod view;
 pub mod world;
 
 pub use config::{AutoresetMode, EnvConfig, Sensor, SoundSetting, Split, TaskKind};

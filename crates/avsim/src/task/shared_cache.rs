@@ -12,7 +12,7 @@ use std::sync::{Arc, OnceLock};
 
 /// LRU of `Arc<V>` keyed by `K`, with at most `capacity` entries.
 pub struct SharedCache<K: Hash + Eq, V> {
-    entries: Mutex<LruCache<K, Arc<OnceLock<Arc<V>>>>>,
+    entries: Mutex<LruCache<K, Arc<OnceLock<Option<Arc<V>>>>>>,
     hits: std::sync::atomic::AtomicU64,
     misses: std::sync::atomic::AtomicU64,
 }
@@ -57,7 +57,7 @@ impl<K: Hash + Eq + Clone, V> SharedCache<K, V> {
             self.entries.lock().pop(key);
             return Err(e);
         }
-        match (value, compute) {
+        match (value.as_ref(), compute) {
             (Some(v), None) => {
                 self.misses.fetch_add(1, Relaxed);
                 Ok(v.clone())

@@ -6,11 +6,11 @@ use super::config::{EnvConfig, Sensor, SoundSetting, Split};
 use super::episode::Episode;
 use super::shared_cache::SharedCache;
 use crate::acoustics::{AcousticConfig, AcousticField};
-use crate::audio::{RirSpectrum, SoundBank, SourceSpectrum, StepConvolver};
+use crate::audio::{RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver};
 use crate::error::{Error, Result};
 use crate::math::Vec3;
 use crate::nav::{Heading, NavConfig, NavGraph, OracleTable};
-use crate::render::CameraSpec;
+use crate::render::{CameraSpec, Frame, FrameCache};
 use crate::scene::{Preset, Scene};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -49,14 +49,6 @@ pub struct GoalData {
 /// Key of a rendered frame: (scene index, node, heading).
 pub type FrameKey = (u32, u32, u8);
 
-/// Depth and/or RGB of one pose, as the sensors want them.
-pub struct Frame {
-    /// z-depth metres clipped to [0, 10] then /10, (H·W) values.
-    pub depth: Vec<f32>,
-    /// RGB bytes, (H·W·3) values.
-    pub rgb: Vec<u8>,
-}
-
 /// Key of a binaural RIR spectrum: (scene index, goal node, receiver node, heading).
 pub type RirKey = (u32, u32, u32, u8);
 
@@ -78,9 +70,9 @@ pub struct World {
     sound_bank: SoundBank,
     scenes: SharedCache<u32, SceneAssets>,
     goals: SharedCache<(u32, u32), GoalData>,
-    frames: SharedCache<FrameKey, Frame>,
+    frames: FrameCache<FrameKey>,
     rirs: SharedCache<RirKey, RirSpectrum>,
-    sources: SharedCache<(u32, u64), SourceSpectrum>,
+    sources: SharedCache<(u32, SegmentKey), SourceSpectrum>,
     sounds: SharedCache<u32, Arc<[f32]>>,
 }
 
@@ -115,8 +107,8 @@ impl World {
         };
         if let Some(episodes) = &dataset {
             for e in episodes {
-                if sound_bank.get(&e.sound).is_none() {
-                    return Err(Error::invalid("dataset", &e.sound, "names a sound that is not in the sound bank"));
+                if sound_bank.info(&e.sound).is_err() {
+                    return Err(Error::invalid("dataset sound", &e.sound, "is not in the sound bank"));
                 }
                 parse_scene_name(&e.scene)?;
             }
@@ -131,7 +123,7 @@ impl World {
             sound_bank,
             scenes: SharedCache::new(64),
             goals: SharedCache::new(config.field_cache_entries),
-            frames: SharedCache::new(config.frame_cache_frames),
+            frames: FrameCache::new(config.frame_cache_frames.max(1), usize::MAX)?,
             rirs: SharedCache::new(config.rir_cache_entries),
             sources: SharedCache::new(4096),
             sounds: SharedCache::new(256),
@@ -157,7 +149,10 @@ impl World {
     /// The scene with this index, built on first use.
     pub fn scene(&self, index: u32) -> Result<Arc<SceneAssets>> {
         self.scenes.get_or_try_insert(&index, || {
-            let name = self.scene_names.get(index as usize).ok_or_else(|| Error::invalid("scene index", index, "out of range"))?;
+            let name = self
+                .scene_names
+                .get(index as usize)
+                .ok_or_else(|| Error::invalid("scene index", index, "out of range"))?;
             build_scene_assets(index, name, self.config.sources_per_scene)
         })
     }
@@ -165,9 +160,10 @@ impl World {
     /// Per-goal data for `goal` in `assets`, computed on first use.
     pub fn goal(&self, assets: &SceneAssets, goal: u32) -> Result<Arc<GoalData>> {
         self.goals.get_or_try_insert(&(assets.index, goal), || {
-            let distances = assets.nav.geodesic_distances(goal);
-            let oracle = OracleTable::new(&assets.nav, goal);
-            let source = assets.ears[goal as usize];
+            let distances = assets.nav.geodesic_distances(goal)?;
+            let oracle = OracleTable::new(&assets.nav, goal)?;
+            let source =
+                *assets.ears.get(goal as usize).ok_or_else(|| Error::invalid("goal_node", goal, "out of range"))?;
             let hears = self.sensors.iter().any(|s| matches!(s, Sensor::Spectrogram | Sensor::Waveform));
             let field = match hears {
                 true => Some(AcousticField::trace(&assets.scene, source, &assets.ears, &self.acoustic)?),
@@ -180,7 +176,10 @@ impl World {
     /// Samples of sound `sound` (index into [`World::sound_names`]) at the configured rate.
     pub fn sound(&self, sound: u32) -> Result<Arc<Arc<[f32]>>> {
         self.sounds.get_or_try_insert(&sound, || {
-            let name = self.sound_names.get(sound as usize).ok_or_else(|| Error::invalid("sound index", sound, "out of range"))?;
+            let name = self
+                .sound_names
+                .get(sound as usize)
+                .ok_or_else(|| Error::invalid("sound index", sound, "out of range"))?;
             self.sound_bank.samples(name, self.config.sample_rate)
         })
     }
@@ -194,27 +193,14 @@ impl World {
             .ok_or_else(|| Error::invalid("sound", name, "is not a sound of this environment's setting"))
     }
 
-    /// The frame seen from `node` facing `heading`, rendered on first use.
+    /// The frame seen from `node` facing `heading` (depth in metres), rendered on first use.
     pub fn frame(&self, assets: &SceneAssets, node: u32, heading: Heading) -> Result<Arc<Frame>> {
-        self.frames.get_or_try_insert(&(assets.index, node, heading.index()), || {
-            let pixels = (self.camera.width * self.camera.height) as usize;
-            let want_depth = self.sensors.contains(&Sensor::Depth);
-            let want_rgb = self.sensors.contains(&Sensor::Rgb);
-            let mut depth = if want_depth { vec![0.0; pixels] } else { Vec::new() };
-            let mut rgb = if want_rgb { vec![0u8; pixels * 3] } else { Vec::new() };
-            let eye = assets.ears[node as usize];
-            crate::render::render_into(
-                &assets.scene,
-                eye,
-                heading.yaw_deg(),
-                &self.camera,
-                want_depth.then_some(depth.as_mut_slice()),
-                want_rgb.then_some(rgb.as_mut_slice()),
-            )?;
-            for d in &mut depth {
-                *d = d.clamp(0.0, 10.0) / 10.0;
-            }
-            Ok(Frame { depth, rgb })
+        self.frames.get_or_render((assets.index, node, heading.index() as u8), || {
+            let sensors = crate::render::Sensors {
+                depth: self.sensors.contains(&Sensor::Depth),
+                rgb: self.sensors.contains(&Sensor::Rgb),
+            };
+            crate::render::render(&assets.scene, assets.ear(node)?, heading.yaw_deg(), &self.camera, sensors)
         })
     }
 
@@ -228,18 +214,18 @@ impl World {
         heading: Heading,
         convolver: &mut StepConvolver,
     ) -> Result<Arc<RirSpectrum>> {
-        self.rirs.get_or_try_insert(&(assets.index, goal, node, heading.index()), || {
+        self.rirs.get_or_try_insert(&(assets.index, goal, node, heading.index() as u8), || {
             let field = goal_data.field.as_ref().ok_or_else(|| Error::State("no audio sensor is on".into()))?;
             let rir = field.binaural_rir(node as usize, heading.yaw_deg(), self.config.sample_rate)?;
-            Ok(convolver.rir_spectrum(&rir.left, &rir.right))
+            convolver.rir_spectrum(&rir.left, &rir.right)
         })
     }
 
     /// Spectrum of the source segment heard at second `t` of sound `sound`.
     pub fn source(&self, sound: u32, t: u64, convolver: &mut StepConvolver) -> Result<Arc<SourceSpectrum>> {
         let samples = self.sound(sound)?;
-        let phase = convolver.source_phase(samples.len(), t);
-        self.sources.get_or_try_insert(&(sound, phase), || Ok(convolver.source_spectrum(&samples, t)))
+        let segment = convolver.segment_key(samples.len(), t);
+        self.sources.get_or_try_insert(&(sound, segment), || convolver.source_spectrum(&samples, t))
     }
 }
 
@@ -256,8 +242,8 @@ pub fn parse_scene_name(name: &str) -> Result<(Preset, u64)> {
 fn build_scene_assets(index: u32, name: &str, sources_per_scene: u32) -> Result<SceneAssets> {
     let (preset, seed) = parse_scene_name(name)?;
     let scene = Scene::procedural(seed, preset)?;
-    let nav = NavGraph::build(&scene, &NavConfig { spacing_m: preset.grid_spacing_m(), ..NavConfig::default() })?;
-    let ears: Vec<Vec3> = (0..nav.num_nodes() as u32).map(|n| nav.position(n) + Vec3::Y * SENSOR_HEIGHT_M).collect();
+    let nav = NavGraph::build(&scene, &NavConfig::with_spacing(preset.grid_spacing_m()))?;
+    let ears: Vec<Vec3> = nav.positions().iter().map(|&p| p + Vec3::Y * SENSOR_HEIGHT_M).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_5011_4ce5);
     let n = nav.num_nodes() as u32;
     let mut source_nodes: Vec<u32> = (0..sources_per_scene.min(n)).map(|_| rng.random_range(0..n)).collect();
@@ -266,12 +252,22 @@ fn build_scene_assets(index: u32, name: &str, sources_per_scene: u32) -> Result<
     Ok(SceneAssets { index, name: name.to_string(), scene, nav, ears, source_nodes })
 }
 
-impl From<Split> for crate::audio::SoundSplit {
+impl SceneAssets {
+    /// Ear (and camera) position above `node`, metres.
+    pub fn ear(&self, node: u32) -> Result<Vec3> {
+        self.ears
+            .get(node as usize)
+            .copied()
+            .ok_or_else(|| Error::invalid("node", node, format!("scene '{}' has {} nodes", self.name, self.ears.len())))
+    }
+}
+
+impl From<Split> for crate::audio::Split {
     fn from(split: Split) -> Self {
         match split {
-            Split::Train => crate::audio::SoundSplit::Train,
-            Split::Val => crate::audio::SoundSplit::Val,
-            Split::Test => crate::audio::SoundSplit::Test,
+            Split::Train => crate::audio::Split::Train,
+            Split::Val => crate::audio::Split::Val,
+            Split::Test => crate::audio::Split::Test,
         }
     }
 }

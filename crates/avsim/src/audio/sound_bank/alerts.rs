@@ -101,9 +101,15 @@ pub fn alarm(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         3 => {
             let (f0, f1) = (uniform(rng, 500.0, 800.0), uniform(rng, 1500.0, 2500.0));
             let period = uniform(rng, 0.4, 0.8);
-            add_sweep(&mut out, 0, samples(len), &harmonics(5, 1.2), 0.4, move |t| f0 + (f1 - f0) * (t / period).fract(), |u| {
-                gate(u, len, 0.02)
-            });
+            add_sweep(
+                &mut out,
+                0,
+                samples(len),
+                &harmonics(5, 1.2),
+                0.4,
+                move |t| f0 + (f1 - f0) * (t / period).fract(),
+                |u| gate(u, len, 0.02),
+            );
         }
         _ => {
             // Fire bell: a hammer at ~15 Hz on a bell.
@@ -149,7 +155,15 @@ pub fn siren(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         }
         3 => {
             let f = uniform(rng, 420.0, 470.0);
-            add_sweep(&mut out, 0, samples(len), &partials, 0.4, move |t| if (t / 1.2).fract() < 0.5 { f } else { f * 1.333 }, |_| 1.0);
+            add_sweep(
+                &mut out,
+                0,
+                samples(len),
+                &partials,
+                0.4,
+                move |t| if (t / 1.2).fract() < 0.5 { f } else { f * 1.333 },
+                |_| 1.0,
+            );
         }
         _ => {
             add_sweep(&mut out, 0, samples(len), &partials, 0.4, move |t| 200.0 + (hi - 200.0) * tri(t / len), |_| 1.0);
@@ -169,7 +183,9 @@ pub fn doorbell(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         3 => {
             let len = uniform(rng, 1.0, 2.0);
             let mut out = vec![0.0; samples(len + 0.5)];
-            add_tone(&mut out, 0, samples(len), uniform(rng, 100.0, 150.0), &odd_harmonics(30), 0.3, |t| gate(t, len, 0.01));
+            add_tone(&mut out, 0, samples(len), uniform(rng, 100.0, 150.0), &odd_harmonics(30), 0.3, |t| {
+                gate(t, len, 0.01)
+            });
             return out;
         }
         _ => vec![(0.0, 1.0)],

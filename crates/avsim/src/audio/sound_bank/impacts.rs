@@ -7,7 +7,9 @@ use rand_chacha::ChaCha8Rng;
 fn hit(out: &mut [f32], rng: &mut ChaCha8Rng, at_s: f32, freq_hz: f32, click_hz: f32, decay_s: f32, gain: f32) {
     let start = samples(at_s);
     let len = samples(decay_s * 8.0);
-    add_noise_burst(out, rng, start, samples(0.01), Biquad::bandpass(click_hz, 1.5), gain, |t| attack_decay(t, 0.0005, 0.003));
+    add_noise_burst(out, rng, start, samples(0.01), Biquad::bandpass(click_hz, 1.5), gain, |t| {
+        attack_decay(t, 0.0005, 0.003)
+    });
     let partials = [(1.0, 1.0), (1.58, 0.5), (2.31, 0.25)];
     add_tone(out, start, len, freq_hz, &partials, 0.6 * gain, |t| attack_decay(t, 0.0008, decay_s));
 }
@@ -62,7 +64,8 @@ pub fn typing(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     let mut t = 0.05;
     while t < len - 0.1 {
         let space = uniform(rng, 0.0, 1.0) < 0.12;
-        let (f, c) = if space { (uniform(rng, 300.0, 450.0), click * 0.5) } else { (uniform(rng, 900.0, 1600.0), click) };
+        let (f, c) =
+            if space { (uniform(rng, 300.0, 450.0), click * 0.5) } else { (uniform(rng, 900.0, 1600.0), click) };
         let gain = uniform(rng, 0.5, 1.0);
         let c = c * uniform(rng, 0.8, 1.2);
         hit(&mut out, rng, t, f, c, 0.006, gain);

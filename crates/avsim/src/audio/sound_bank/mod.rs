@@ -201,7 +201,8 @@ impl SoundBank {
         for (c, &(category, variants, synth)) in CATEGORIES.iter().enumerate() {
             for variant in 0..variants {
                 let name = sound_name(category, variant);
-                let info = SoundInfo { name: name.clone(), category: category.to_string(), split: split_of(c, variant) };
+                let info =
+                    SoundInfo { name: name.clone(), category: category.to_string(), split: split_of(c, variant) };
                 let seed = fnv1a(&name);
                 bank.push(info, Source::Builtin { synth, variant, seed });
             }

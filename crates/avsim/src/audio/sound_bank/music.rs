@@ -33,7 +33,9 @@ fn piano_note(out: &mut [f32], rng: &mut ChaCha8Rng, at_s: f32, freq_hz: f32, du
             attack_decay(t, 0.003, d) * if t > dur_s { (-(t - dur_s) / 0.1).exp() } else { 1.0 }
         });
     }
-    add_noise_burst(out, rng, start, samples(0.02), Biquad::bandpass(freq_hz * 2.0, 1.0), 0.2 * gain, |t| attack_decay(t, 0.001, 0.005));
+    add_noise_burst(out, rng, start, samples(0.02), Biquad::bandpass(freq_hz * 2.0, 1.0), 0.2 * gain, |t| {
+        attack_decay(t, 0.001, 0.005)
+    });
 }
 
 /// Music: a four-chord progression (sawtooth-like pads) under a stepwise melody, 80–140 bpm.
@@ -52,9 +54,15 @@ pub fn music(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     for (i, &degree) in prog.iter().enumerate() {
         let minor = degree == 9 || degree == 2;
         for semis in [0, if minor { 3 } else { 4 }, 7] {
-            add_tone(&mut out, samples(i as f32 * chord_len), samples(chord_len), note(root, degree + semis), &pad, 0.08, move |t| {
-                gate(t, chord_len, 0.05)
-            });
+            add_tone(
+                &mut out,
+                samples(i as f32 * chord_len),
+                samples(chord_len),
+                note(root, degree + semis),
+                &pad,
+                0.08,
+                move |t| gate(t, chord_len, 0.05),
+            );
         }
     }
     let mut t = 0.0;
@@ -64,7 +72,9 @@ pub fn music(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         degree = (degree as i32 + step).clamp(0, 7) as usize;
         let f = note(root * 2.0, MAJOR[degree]);
         let d = beat / 2.0;
-        add_tone(&mut out, samples(t), samples(d), f, &harmonics(4, 2.0), 0.3, move |u| gate(u, d, 0.01) * attack_decay(u, 0.005, 0.4));
+        add_tone(&mut out, samples(t), samples(d), f, &harmonics(4, 2.0), 0.3, move |u| {
+            gate(u, d, 0.01) * attack_decay(u, 0.005, 0.4)
+        });
         t += d;
     }
     out
@@ -130,7 +140,9 @@ pub fn bells(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
     while t < len - 0.5 {
         let f = note(root, PENTATONIC[(uniform(rng, 0.0, 6.0) as usize).min(5)]);
         let decay = uniform(rng, 0.6, 1.5);
-        add_tone(&mut out, samples(t), samples(3.0), f, &partials, uniform(rng, 0.2, 0.4), move |u| attack_decay(u, 0.001, decay));
+        add_tone(&mut out, samples(t), samples(3.0), f, &partials, uniform(rng, 0.2, 0.4), move |u| {
+            attack_decay(u, 0.001, decay)
+        });
         t += uniform(rng, 0.15, 0.7);
     }
     out

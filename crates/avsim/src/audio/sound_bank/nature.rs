@@ -5,9 +5,15 @@ use rand_chacha::ChaCha8Rng;
 
 /// A bubble or drop: a sine at `freq_hz` gliding up by `rise` (fraction) while decaying.
 fn bubble(out: &mut [f32], at_s: f32, freq_hz: f32, rise: f32, decay_s: f32, gain: f32) {
-    add_sweep(out, samples(at_s), samples(decay_s * 6.0), &[(1.0, 1.0)], gain, move |t| freq_hz * (1.0 + rise * t / decay_s), move |t| {
-        attack_decay(t, 0.0005, decay_s)
-    });
+    add_sweep(
+        out,
+        samples(at_s),
+        samples(decay_s * 6.0),
+        &[(1.0, 1.0)],
+        gain,
+        move |t| freq_hz * (1.0 + rise * t / decay_s),
+        move |t| attack_decay(t, 0.0005, decay_s),
+    );
 }
 
 /// Band-passed noise bed at `centre_hz`, slowly amplitude-modulated.
@@ -59,7 +65,9 @@ pub fn rain(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         let at = samples(uniform(rng, 0.0, len - 0.05));
         let gain = uniform(rng, 0.1, 0.6);
         let f = click_hz * uniform(rng, 0.7, 1.4);
-        add_noise_burst(&mut out, rng, at, samples(0.01), Biquad::bandpass(f, 2.0), gain, |t| attack_decay(t, 0.0003, 0.002));
+        add_noise_burst(&mut out, rng, at, samples(0.01), Biquad::bandpass(f, 2.0), gain, |t| {
+            attack_decay(t, 0.0003, 0.002)
+        });
     }
     out
 }

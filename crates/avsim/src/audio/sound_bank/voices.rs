@@ -5,8 +5,13 @@ use super::synth::*;
 use rand_chacha::ChaCha8Rng;
 
 /// Formant targets (F1, F2, F3 in Hz) of the vowels /a/, /e/, /i/, /o/, /u/.
-const VOWELS: [[f32; 3]; 5] =
-    [[730.0, 1090.0, 2440.0], [530.0, 1840.0, 2480.0], [270.0, 2290.0, 3010.0], [570.0, 840.0, 2410.0], [300.0, 870.0, 2240.0]];
+const VOWELS: [[f32; 3]; 5] = [
+    [730.0, 1090.0, 2440.0],
+    [530.0, 1840.0, 2480.0],
+    [270.0, 2290.0, 3010.0],
+    [570.0, 840.0, 2410.0],
+    [300.0, 870.0, 2240.0],
+];
 
 /// Adds a voiced segment: a glottal pulse train with fundamental `f0(t)` through three formant
 /// band-passes at `formants(t)` (Hz, retuned every 64 samples), amplitude `env(t)`, plus
@@ -58,10 +63,13 @@ pub fn speech(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             if t + syl > len - 0.05 {
                 break;
             }
-            let (a, b) = (VOWELS[(uniform(rng, 0.0, 5.0) as usize).min(4)], VOWELS[(uniform(rng, 0.0, 5.0) as usize).min(4)]);
+            let (a, b) =
+                (VOWELS[(uniform(rng, 0.0, 5.0) as usize).min(4)], VOWELS[(uniform(rng, 0.0, 5.0) as usize).min(4)]);
             if uniform(rng, 0.0, 1.0) < 0.5 {
                 let hiss = uniform(rng, 3000.0, 6000.0);
-                add_noise_burst(&mut out, rng, samples(t), samples(0.06), Biquad::bandpass(hiss, 2.0), 0.3, |u| gate(u, 0.06, 0.01));
+                add_noise_burst(&mut out, rng, samples(t), samples(0.06), Biquad::bandpass(hiss, 2.0), 0.3, |u| {
+                    gate(u, 0.06, 0.01)
+                });
             }
             let start_f0 = pitch * uniform(rng, 0.9, 1.2);
             let slope = uniform(rng, -0.4, 0.2);
@@ -102,12 +110,18 @@ pub fn baby_cry(variant: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
             samples(cry),
             1.0,
             0.1,
-            move |u| pitch * (1.0 + 0.25 * (u / cry) * (1.0 - u / cry) * 4.0) * (1.0 + 0.03 * (std::f32::consts::TAU * vib * u).sin()),
+            move |u| {
+                pitch
+                    * (1.0 + 0.25 * (u / cry) * (1.0 - u / cry) * 4.0)
+                    * (1.0 + 0.03 * (std::f32::consts::TAU * vib * u).sin())
+            },
             |_| [1000.0, 2200.0, 3500.0],
             move |u| gate(u, cry, 0.08),
         );
         t += cry + uniform(rng, 0.2, 0.5);
-        add_noise_burst(&mut out, rng, samples(t - 0.15), samples(0.1), Biquad::bandpass(1500.0, 1.0), 0.15, |u| gate(u, 0.1, 0.03));
+        add_noise_burst(&mut out, rng, samples(t - 0.15), samples(0.1), Biquad::bandpass(1500.0, 1.0), 0.15, |u| {
+            gate(u, 0.1, 0.03)
+        });
     }
     out
 }

@@ -101,8 +101,12 @@ mod catalogue {
         placement: AgainstWall,
         build: |w, d, c| solid(w, d, (c - 0.2).min(2.0), WoodFurniture),
     };
-    pub const NIGHTSTAND: Item =
-        Item { width: [0.4, 0.5], depth: [0.35, 0.45], placement: AgainstWall, build: |w, d, _| solid(w, d, 0.55, WoodFurniture) };
+    pub const NIGHTSTAND: Item = Item {
+        width: [0.4, 0.5],
+        depth: [0.35, 0.45],
+        placement: AgainstWall,
+        build: |w, d, _| solid(w, d, 0.55, WoodFurniture),
+    };
     pub const DESK: Item = Item {
         width: [1.1, 1.6],
         depth: [0.6, 0.7],
@@ -146,10 +150,18 @@ mod catalogue {
         placement: AgainstWall,
         build: |w, d, c| solid(w, d, (c - 0.3).min(1.9), WoodFurniture),
     };
-    pub const TV_STAND: Item =
-        Item { width: [1.2, 1.8], depth: [0.4, 0.5], placement: AgainstWall, build: |w, d, _| solid(w, d, 0.5, WoodFurniture) };
-    pub const CURTAIN: Item =
-        Item { width: [1.2, 2.4], depth: [0.06, 0.1], placement: AgainstWall, build: |w, d, c| solid(w, d, c - 0.15, Curtain) };
+    pub const TV_STAND: Item = Item {
+        width: [1.2, 1.8],
+        depth: [0.4, 0.5],
+        placement: AgainstWall,
+        build: |w, d, _| solid(w, d, 0.5, WoodFurniture),
+    };
+    pub const CURTAIN: Item = Item {
+        width: [1.2, 2.4],
+        depth: [0.06, 0.1],
+        placement: AgainstWall,
+        build: |w, d, c| solid(w, d, c - 0.15, Curtain),
+    };
     pub const COUNTER: Item = Item {
         width: [1.8, 3.2],
         depth: [0.6, 0.65],
@@ -161,8 +173,12 @@ mod catalogue {
             ]
         },
     };
-    pub const FRIDGE: Item =
-        Item { width: [0.6, 0.75], depth: [0.65, 0.7], placement: AgainstWall, build: |w, d, _| solid(w, d, 1.8, Concrete) };
+    pub const FRIDGE: Item = Item {
+        width: [0.6, 0.75],
+        depth: [0.65, 0.7],
+        placement: AgainstWall,
+        build: |w, d, _| solid(w, d, 1.8, Concrete),
+    };
     pub const DINING_TABLE: Item = Item {
         width: [1.2, 1.8],
         depth: [0.8, 1.0],
@@ -174,8 +190,12 @@ mod catalogue {
             ]
         },
     };
-    pub const COFFEE_TABLE: Item =
-        Item { width: [0.9, 1.2], depth: [0.5, 0.7], placement: FreeStanding, build: |w, d, _| solid(w, d, 0.45, WoodFurniture) };
+    pub const COFFEE_TABLE: Item = Item {
+        width: [0.9, 1.2],
+        depth: [0.5, 0.7],
+        placement: FreeStanding,
+        build: |w, d, _| solid(w, d, 0.45, WoodFurniture),
+    };
     pub const BATHTUB: Item =
         Item { width: [1.5, 1.7], depth: [0.7, 0.8], placement: AgainstWall, build: |w, d, _| solid(w, d, 0.55, Tile) };
     pub const TOILET: Item = Item {
@@ -200,12 +220,24 @@ mod catalogue {
             ]
         },
     };
-    pub const SIDEBOARD: Item =
-        Item { width: [1.4, 1.8], depth: [0.45, 0.5], placement: AgainstWall, build: |w, d, _| solid(w, d, 0.85, WoodFurniture) };
-    pub const CABINET: Item =
-        Item { width: [0.45, 0.55], depth: [0.55, 0.65], placement: AgainstWall, build: |w, d, _| solid(w, d, 1.3, WoodFurniture) };
-    pub const CONSOLE: Item =
-        Item { width: [0.9, 1.2], depth: [0.3, 0.35], placement: AgainstWall, build: |w, d, _| solid(w, d, 0.85, WoodFurniture) };
+    pub const SIDEBOARD: Item = Item {
+        width: [1.4, 1.8],
+        depth: [0.45, 0.5],
+        placement: AgainstWall,
+        build: |w, d, _| solid(w, d, 0.85, WoodFurniture),
+    };
+    pub const CABINET: Item = Item {
+        width: [0.45, 0.55],
+        depth: [0.55, 0.65],
+        placement: AgainstWall,
+        build: |w, d, _| solid(w, d, 1.3, WoodFurniture),
+    };
+    pub const CONSOLE: Item = Item {
+        width: [0.9, 1.2],
+        depth: [0.3, 0.35],
+        placement: AgainstWall,
+        build: |w, d, _| solid(w, d, 0.85, WoodFurniture),
+    };
 }
 
 /// The items a room of `kind` tries to hold, in placement order.
@@ -367,7 +399,14 @@ impl Frame {
 
 /// A random pose for a `w × d` item in room `r`: against one of the four walls, or free-standing
 /// at least 0.7 m from every wall. Returns the frame and the footprint.
-fn propose(rng: &mut ChaCha8Rng, placement: Placement, r: &Rect, size: [f32; 2], w: f32, d: f32) -> Option<(Frame, Rect)> {
+fn propose(
+    rng: &mut ChaCha8Rng,
+    placement: Placement,
+    r: &Rect,
+    size: [f32; 2],
+    w: f32,
+    d: f32,
+) -> Option<(Frame, Rect)> {
     let side = rng.random_range(0..4usize);
     // Walls 0/1 face ±z (u along x), walls 2/3 face ±x (u along z).
     let u_axis = if side < 2 { 0 } else { 1 };

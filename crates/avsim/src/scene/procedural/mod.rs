@@ -189,7 +189,8 @@ fn push_block(mesh: &mut TriangleMesh, min: Vec3, max: Vec3, material: u16) {
     mesh.push_quad(v(x1, y0, z0), v(x0, y0, z0), v(x0, y1, z0), v(x1, y1, z0), material); // -z
     mesh.push_quad(v(x1, y0, z1), v(x1, y0, z0), v(x1, y1, z0), v(x1, y1, z1), material); // +x
     mesh.push_quad(v(x0, y0, z0), v(x0, y0, z1), v(x0, y1, z1), v(x0, y1, z0), material); // -x
-    mesh.push_quad(v(x0, y1, z1), v(x1, y1, z1), v(x1, y1, z0), v(x0, y1, z0), material); // +y
+    mesh.push_quad(v(x0, y1, z1), v(x1, y1, z1), v(x1, y1, z0), v(x0, y1, z0), material);
+    // +y
 }
 
 /// A box spanning `[a, b]` along the wall and `line ± half` across it, `y` from `y0` to `y1`.
@@ -213,7 +214,8 @@ pub fn procedural_layout(seed: u64, preset: Preset) -> Result<(Scene, Vec<Doorwa
     let (plan, footprint) = draw_plan(&mut rng, &rules, &dims)?;
     let kinds = rooms::assign_kinds(&mut rng, &plan);
     let interior_wall = if rng.random_bool(0.5) { MaterialKind::Plaster } else { MaterialKind::PaintedGypsum };
-    let exterior_wall = [MaterialKind::Plaster, MaterialKind::Brick, MaterialKind::Concrete][rng.random_range(0..3usize)];
+    let exterior_wall =
+        [MaterialKind::Plaster, MaterialKind::Brick, MaterialKind::Concrete][rng.random_range(0..3usize)];
 
     let s = dims.spacing_m;
     let h = dims.ceiling_m;
@@ -232,7 +234,8 @@ pub fn procedural_layout(seed: u64, preset: Preset) -> Result<(Scene, Vec<Doorwa
         let floor = materials.id(&mut mesh, finish.floor);
         mesh.push_quad(v(x0, 0.0, z0), v(x0, 0.0, z1), v(x1, 0.0, z1), v(x1, 0.0, z0), floor);
         let ceiling = materials.id(&mut mesh, finish.ceiling);
-        let grow = |line: i32, axis: usize, sign: f32| if line == 0 || line == footprint[axis] { sign * out } else { 0.0 };
+        let grow =
+            |line: i32, axis: usize, sign: f32| if line == 0 || line == footprint[axis] { sign * out } else { 0.0 };
         let (cx0, cz0) = (x0 + grow(cell.min[0], 0, -1.0), z0 + grow(cell.min[1], 1, -1.0));
         let (cx1, cz1) = (x1 + grow(cell.max[0], 0, 1.0), z1 + grow(cell.max[1], 1, 1.0));
         mesh.push_quad(v(cx0, h, cz0), v(cx1, h, cz0), v(cx1, h, cz1), v(cx0, h, cz1), ceiling);
@@ -283,11 +286,8 @@ pub fn procedural_layout(seed: u64, preset: Preset) -> Result<(Scene, Vec<Doorwa
             k.max[other] = c + half;
             // The room lies on the positive side of the wall if the wall is its min edge.
             let positive = cell.min[door.axis] == door.line;
-            let (face, node_line) = if positive {
-                (rect.min[door.axis], door.line + 1)
-            } else {
-                (rect.max[door.axis], door.line - 1)
-            };
+            let (face, node_line) =
+                if positive { (rect.min[door.axis], door.line + 1) } else { (rect.max[door.axis], door.line - 1) };
             k.min[door.axis] = if positive { face } else { face - keep_depth };
             k.max[door.axis] = if positive { face + keep_depth } else { face };
             keep_clear.push(k);
