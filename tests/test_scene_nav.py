@@ -135,9 +135,14 @@ def test_viz_scene_writes_a_png(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     pngs = sorted(tmp_path.glob("*.png"))
     assert pngs, result.stdout
+    from PIL import Image
+
     for p in pngs:
-        assert p.stat().st_size > 1000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        pixels = np.asarray(Image.open(p).convert("L"), dtype=np.float32)
+        assert pixels.std() > 5, f"{p.name} is nearly uniform"
+    assert any(p.name.endswith("_map.png") for p in pngs)
+    assert any(p.name.endswith("_depth.png") for p in pngs), "the renderer is built, so views are written"
 
 
 def test_viz_rejects_unknown_subcommand() -> None:

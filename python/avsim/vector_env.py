@@ -167,6 +167,18 @@ class AudioGoalVectorEnv(VectorEnv):
         self._check_open()
         return self._native.current_episodes()
 
+    @property
+    def positions(self) -> np.ndarray:
+        """Each env's agent floor position, (num_envs, 3) float32 metres."""
+        self._check_open()
+        return np.asarray(self._native.agent_and_goal_positions()[0], dtype=np.float32)
+
+    @property
+    def goal_positions(self) -> np.ndarray:
+        """Each env's goal (the node under the sound source), (num_envs, 3) float32 metres."""
+        self._check_open()
+        return np.asarray(self._native.agent_and_goal_positions()[1], dtype=np.float32)
+
     # ------------------------------------------------------------------ plumbing
 
     def _check_open(self) -> None:

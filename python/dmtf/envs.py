@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import gymnasium
+import numpy as np
 
 from dmtf.config import Config
 
@@ -79,3 +80,16 @@ def require_autoreset(env: gymnasium.vector.VectorEnv) -> str:
             f"the env autoresets in {mode!r} mode; dmtf needs 'same_step' (preferred) or 'next_step'"
         )
     return mode
+
+
+def finished_episodes(infos: dict[str, Any]) -> tuple[dict[str, np.ndarray], np.ndarray] | None:
+    """The statistics of the episodes that ended this step and their env mask, or None.
+
+    Gymnasium's vector envs report them as ``infos["episode"]`` (NEXT_STEP) or, in SAME_STEP mode,
+    inside ``infos["final_info"]`` because the top-level infos already describe the new episode.
+    """
+    for source in (infos.get("final_info"), infos):
+        if isinstance(source, dict) and "episode" in source:
+            mask = np.asarray(source.get("_episode", np.ones(len(next(iter(source["episode"].values()))), bool)))
+            return source["episode"], mask
+    return None

@@ -26,7 +26,7 @@ from dmtf import config as config_mod
 from dmtf.agents import BASELINES, PolicyAgent, make_baseline
 from dmtf.checkpoint import USER_ERRORS, load_checkpoint, load_policy_state
 from dmtf.config import Config
-from dmtf.envs import make_vector_env, require_autoreset
+from dmtf.envs import finished_episodes, make_vector_env, require_autoreset
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
 
@@ -72,15 +72,16 @@ def run_episodes(
                         tr[key].append(float(attention[key][i]))
         obs, _, terminated, truncated, infos = env.step(actions)
         done = np.asarray(terminated) | np.asarray(truncated)
-        if done.any() and "episode" in infos:
-            mask = infos.get("_episode", done)
+        ended = finished_episodes(infos)
+        if done.any() and ended is not None:
+            episode, mask = ended
             for i in np.flatnonzero(done & mask):
                 if counts[i] < quota:
                     rows.append(
                         (
                             int(counts[i]),
                             int(i),
-                            {k: float(infos["episode"][k][i]) for k in METRICS if k in infos["episode"]},
+                            {k: float(episode[k][i]) for k in METRICS if k in episode},
                         )
                     )
                 counts[i] += 1

@@ -27,7 +27,7 @@ from dmtf.checkpoint import (
 )
 from dmtf.config import Config
 from dmtf.distributed import DistContext, all_reduce_gradients, broadcast_parameters, parameter_digests
-from dmtf.envs import RANK_SEED_STRIDE, make_vector_env, require_autoreset
+from dmtf.envs import RANK_SEED_STRIDE, finished_episodes, make_vector_env, require_autoreset
 from dmtf.models import build_policy, count_parameters
 from dmtf.models.encoders import ObsSpec
 from dmtf.ppo import amp_context, explained_variance, ppo_update
@@ -186,9 +186,10 @@ class Trainer:
                 final_values,
                 1.0 - self.resetting,
             )
-            if "_episode" in infos:
-                ep = infos["episode"]
-                for i in np.flatnonzero(infos["_episode"]):
+            ended = finished_episodes(infos)
+            if ended is not None:
+                ep, ended_mask = ended
+                for i in np.flatnonzero(ended_mask):
                     for k in EPISODE_KEYS:
                         if k in ep:
                             self.episodes[k].append(float(ep[k][i]))

@@ -175,6 +175,22 @@ impl PyBatchEnv {
         Ok((positions, env.trajectory().to_vec(), episode.goal_node))
     }
 
+    /// Floor positions (metres) of each env's agent and of its goal: ([N×3], [N×3]).
+    #[allow(clippy::type_complexity)]
+    fn agent_and_goal_positions(&self) -> PyResult<(Vec<[f32; 3]>, Vec<[f32; 3]>)> {
+        let mut agents = Vec::with_capacity(self.inner.num_envs());
+        let mut goals = Vec::with_capacity(self.inner.num_envs());
+        for i in 0..self.inner.num_envs() {
+            let env = self.inner.env(i).py()?;
+            let (Some(assets), Some(episode)) = (env.assets(), env.episode()) else {
+                return Err(PyValueError::new_err(format!("env {i} has not been reset")));
+            };
+            agents.push(assets.nav.position(env.pose().0).py()?.to_array());
+            goals.push(assets.nav.position(episode.goal_node).py()?.to_array());
+        }
+        Ok((agents, goals))
+    }
+
     /// First-person RGB (H, W, 3) of env `i` at its current pose, whatever the sensors.
     #[pyo3(signature = (i, width=256, height=256))]
     fn render_rgb<'py>(

@@ -130,10 +130,13 @@ def render_views(scene: avsim.Scene, graph: avsim.NavGraph, out: Path, stem: str
     for k in range(count):
         node = (k * graph.num_nodes) // max(count, 1)
         x, y, z = (float(c) for c in pos[node])
-        yaw = 90.0 * (k % 4)
-        obs = scene.render((x, y + 1.25, z), yaw)
+        eye = (x, y + 1.25, z)
+        # Face the most open of the four headings, so the view shows a room rather than a wall.
+        yaw = max((90.0 * h for h in range(4)), key=lambda a: float(scene.render(eye, a, 32, 32)["depth"].mean()))
+        obs = scene.render(eye, yaw, 256, 256)
         depth = np.asarray(obs["depth"], dtype=np.float32).squeeze()
-        depth_img = (np.clip(depth / 10.0, 0.0, 1.0) * 255).astype(np.uint8)
+        # Near is bright, far is dark, scaled to this view's farthest point.
+        depth_img = (255 * (1.0 - np.clip(depth / max(float(depth.max()), 1e-6), 0.0, 1.0))).astype(np.uint8)
         rgb = np.asarray(obs["rgb"], dtype=np.uint8)
         for suffix, img in (("depth", depth_img), ("rgb", rgb)):
             p = out / f"{stem}_view{k}_{suffix}.png"

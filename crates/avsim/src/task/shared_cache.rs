@@ -10,9 +10,12 @@ use std::hash::Hash;
 use std::num::NonZeroUsize;
 use std::sync::{Arc, OnceLock};
 
+/// A value being computed or computed: `None` inside once the computation failed.
+type Slot<V> = Arc<OnceLock<Option<Arc<V>>>>;
+
 /// LRU of `Arc<V>` keyed by `K`, with at most `capacity` entries.
 pub struct SharedCache<K: Hash + Eq, V> {
-    entries: Mutex<LruCache<K, Arc<OnceLock<Option<Arc<V>>>>>>,
+    entries: Mutex<LruCache<K, Slot<V>>>,
     hits: std::sync::atomic::AtomicU64,
     misses: std::sync::atomic::AtomicU64,
 }

@@ -244,7 +244,7 @@ fn build_scene_assets(index: u32, name: &str, sources_per_scene: u32) -> Result<
     let scene = Scene::procedural(seed, preset)?;
     let nav = NavGraph::build(&scene, &NavConfig::with_spacing(preset.grid_spacing_m()))?;
     let ears: Vec<Vec3> = nav.positions().iter().map(|&p| p + Vec3::Y * SENSOR_HEIGHT_M).collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_5011_4ce5);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f50_114c_e5a1);
     let n = nav.num_nodes() as u32;
     let mut source_nodes: Vec<u32> = (0..sources_per_scene.min(n)).map(|_| rng.random_range(0..n)).collect();
     source_nodes.sort_unstable();
