@@ -48,13 +48,19 @@ def camera_rays(n_frames: int, size: int = 128, hfov_deg: float = 90.0) -> tuple
     return np.concatenate(origins).astype(np.float32), np.concatenate(dirs).astype(np.float32)
 
 
-def best_time(fn, repeats: int) -> float:
-    best = math.inf
+def best_time(fn, repeats: int) -> tuple[float, float]:
+    """Best wall time and best process CPU time (all threads) of `repeats` calls, in seconds.
+
+    CPU time is the fair per-core measure on a busy shared machine, where wall time also counts
+    the time other processes hold the cores.
+    """
+    best_wall, best_cpu = math.inf, math.inf
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        w0, c0 = time.perf_counter(), time.process_time()
         fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+        best_wall = min(best_wall, time.perf_counter() - w0)
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    return best_wall, best_cpu
 
 
 def main() -> None:
@@ -76,23 +82,28 @@ def main() -> None:
         "random": random_rays(rng, lo, hi, args.rays),
         "camera 128x128": camera_rays(max(1, args.rays // (128 * 128))),
     }
-    print("| rays | threads | avsim Mrays/s | Open3D Mrays/s | ratio | agree | median abs diff (m) |")
+    print(
+        "| rays | threads | avsim Mrays/s per core (wall) | Open3D Mrays/s per core (wall) "
+        "| ratio per core (wall) | agree | median abs diff (m) |"
+    )
     print("|---|---|---|---|---|---|---|")
     for name, (origins, dirs) in sets.items():
         o3d_rays = o3d.core.Tensor(np.concatenate([origins, dirs], axis=1))
         for threads in (1, 2):
             ours = _native._cast_rays(scene, origins, dirs, threads)
             theirs = o3d_scene.cast_rays(o3d_rays, nthreads=threads)["t_hit"].numpy()
-            t_ours = best_time(lambda: _native._cast_rays(scene, origins, dirs, threads), args.repeats)
-            t_theirs = best_time(lambda: o3d_scene.cast_rays(o3d_rays, nthreads=threads), args.repeats)
+            w_ours, c_ours = best_time(lambda: _native._cast_rays(scene, origins, dirs, threads), args.repeats)
+            w_theirs, c_theirs = best_time(lambda: o3d_scene.cast_rays(o3d_rays, nthreads=threads), args.repeats)
             both = np.isfinite(ours) & np.isfinite(theirs)
             same_class = np.isfinite(ours) == np.isfinite(theirs)
             diff = np.abs(ours[both] - theirs[both])
             agree = np.mean(same_class & (~both | (np.abs(ours - theirs) < 1e-3)))
             n = len(origins)
             print(
-                f"| {name} ({n}) | {threads} | {n / t_ours / 1e6:.2f} | {n / t_theirs / 1e6:.2f} | "
-                f"{t_theirs / t_ours:.2f}x | {agree:.5f} | {np.median(diff) if diff.size else 0:.2e} |"
+                f"| {name} ({n}) | {threads} | {n / c_ours / 1e6:.2f} ({n / w_ours / 1e6:.2f}) "
+                f"| {n / c_theirs / 1e6:.2f} ({n / w_theirs / 1e6:.2f}) "
+                f"| {c_theirs / c_ours:.2f}x ({w_theirs / w_ours:.2f}x) | {agree:.5f} "
+                f"| {np.median(diff) if diff.size else 0:.2e} |"
             )
 
 

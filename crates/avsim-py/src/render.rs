@@ -37,15 +37,14 @@ pub fn scene_render<'py>(
     Ok(out)
 }
 
-/// Rows of an `(N, 3)` C-contiguous array as `[T; 3]`s (error naming `name` otherwise).
+/// Rows of an `(N, 3)` array (any memory layout) as `[T; 3]`s (error naming `name` otherwise).
 fn rows3<T: numpy::Element + Copy>(name: &'static str, a: &PyReadonlyArray2<'_, T>) -> PyResult<Vec<[T; 3]>> {
-    let shape = a.shape();
-    let flat = a.as_slice().ok();
-    match (shape, flat) {
-        ([_, 3], Some(flat)) => Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()),
-        _ => Err(Error::invalid(name, format!("array of shape {shape:?}"), "expected a C-contiguous (N, 3) array"))
-            .py(),
+    let view = a.as_array();
+    if view.ncols() != 3 {
+        let shape = a.shape();
+        return Err(Error::invalid(name, format!("array of shape {shape:?}"), "expected shape (N, 3)")).py();
     }
+    Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
 }
 
 /// Benchmark/test hook: hit distances (metres, `inf` for a miss) of N rays, `origins` and unit

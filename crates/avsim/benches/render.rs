@@ -102,5 +102,32 @@ fn bench_build(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_depth, bench_build);
+fn bench_rays(c: &mut Criterion) {
+    use rand::{RngExt, SeedableRng};
+    let mesh = box_apartment(0, 7);
+    let rays = RayMesh::new(&mesh).unwrap();
+    let b = mesh.bounds();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let n = 100_000;
+    let origins: Vec<[f32; 3]> = (0..n)
+        .map(|_| {
+            [rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z)]
+        })
+        .collect();
+    let dirs: Vec<[f32; 3]> = (0..n)
+        .map(|_| {
+            let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            v.normalize_or(Vec3::Y).to_array()
+        })
+        .collect();
+    let mut out = vec![0.0f32; n];
+    let mut group = c.benchmark_group("rays");
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_function("apartment/random_100k", |bch| {
+        bch.iter(|| rays.cast_distances(&origins, &dirs, f32::INFINITY, 1, &mut out).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_depth, bench_build, bench_rays);
 criterion_main!(benches);

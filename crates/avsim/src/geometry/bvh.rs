@@ -24,8 +24,9 @@ const MAX_LEAF: usize = 4;
 const MAX_SAH_LEAF: usize = 16;
 /// Deepest node level; deeper ranges become (possibly large) leaves.
 const MAX_DEPTH: usize = 56;
-/// Traversal stack size; must exceed [`MAX_DEPTH`].
-const STACK_SIZE: usize = 64;
+/// Traversal stack size of the 4-wide hierarchy: at most three entries per level, and its depth
+/// is at most the binary depth [`MAX_DEPTH`].
+const STACK4_SIZE: usize = 3 * MAX_DEPTH + 8;
 /// Cost of one node traversal relative to one triangle test (SAH).
 const TRAVERSAL_COST: f32 = 1.0;
 /// Tolerance on barycentric coordinates (watertight enough for shared edges).
@@ -42,6 +43,48 @@ struct Node {
     first: u32,
     max: [f32; 3],
     count: u32,
+}
+
+/// A 4-wide node: bounds of up to four children in SoA rows `[min x, min y, min z, max x, max y,
+/// max z]`, and per child either an inner node index (`count == 0`) or a leaf's first triangle and
+/// triangle count. Lanes `n..4` are unused.
+#[derive(Clone, Copy, Debug)]
+struct Node4 {
+    b: [[f32; 4]; 6],
+    child: [u32; 4],
+    count: [u32; 4],
+    n: u32,
+}
+
+impl Node4 {
+    fn set(&mut self, lane: usize, n: &Node) {
+        for a in 0..3 {
+            self.b[a][lane] = n.min[a];
+            self.b[a + 3][lane] = n.max[a];
+        }
+        self.child[lane] = n.first;
+        self.count[lane] = n.count;
+    }
+}
+
+/// Max/min by comparison: one instruction each (`f32::max` also orders NaN, which costs more);
+/// the slab test produces no NaN because inverse directions are finite.
+#[inline(always)]
+fn fmax(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn fmin(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
 }
 
 /// Precomputed triangle: `v0`, `e1 = v1 - v0`, `e2 = v2 - v0`, `n = e1 × e2`.
@@ -72,7 +115,7 @@ pub struct BvhHit {
 /// Bounding volume hierarchy over a triangle soup.
 #[derive(Clone, Debug)]
 pub struct Bvh {
-    nodes: Vec<Node>,
+    nodes4: Vec<Node4>,
     tris: Vec<Tri>,
     /// Source triangle index of each entry of `tris`.
     ids: Vec<u32>,
@@ -104,33 +147,12 @@ impl Bounds {
     }
 }
 
-/// Precomputed per-ray values of the slab test.
-struct RayData {
-    origin: [f32; 3],
-    inv_dir: [f32; 3],
-}
-
-impl RayData {
-    fn new(origin: Vec3, dir: Vec3) -> Self {
-        // A zero component would give 0·∞ = NaN on a slab boundary; a huge finite inverse instead
-        // makes that axis non-constraining from inside the slab and culling from outside.
-        let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { 1.0 / d };
-        RayData { origin: origin.to_array(), inv_dir: [inv(dir.x), inv(dir.y), inv(dir.z)] }
-    }
-
-    /// Entry distance of the ray into the node's box within `[0, t_max]`, if it enters.
-    #[inline(always)]
-    fn enter(&self, n: &Node, t_max: f32) -> Option<f32> {
-        let mut t0 = 0.0f32;
-        let mut t1 = t_max;
-        for a in 0..3 {
-            let ta = (n.min[a] - self.origin[a]) * self.inv_dir[a];
-            let tb = (n.max[a] - self.origin[a]) * self.inv_dir[a];
-            t0 = t0.max(ta.min(tb));
-            t1 = t1.min(ta.max(tb) * SLAB_WIDEN);
-        }
-        (t0 <= t1).then_some(t0)
-    }
+/// Inverse ray direction for the slab test. A zero component would give 0·∞ = NaN on a slab
+/// boundary; a huge finite inverse instead makes that axis non-constraining from inside the slab
+/// and culling from outside (boxes are padded, see the build).
+fn inverse_direction(dir: Vec3) -> [f32; 3] {
+    let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { 1.0 / d };
+    [inv(dir.x), inv(dir.y), inv(dir.z)]
 }
 
 #[inline(always)]
@@ -251,7 +273,8 @@ impl Bvh {
             let (e1, e2) = (b - a, c - a);
             tris.push(Tri { v0: a.to_array(), e1: e1.to_array(), e2: e2.to_array(), n: e1.cross(e2).to_array() });
         }
-        Bvh { nodes, tris, ids: refs }
+        let nodes4 = Self::collapse(&nodes);
+        Bvh { nodes4, tris, ids: refs }
     }
 
     /// Picks a split of `range` by binned SAH and partitions it in place; returns the size of
@@ -334,9 +357,9 @@ impl Bvh {
         (i > 0 && i < count).then_some(i).or(Some(count / 2))
     }
 
-    /// Number of nodes (for tests and statistics).
+    /// Number of 4-wide nodes (for tests and statistics).
     pub fn num_nodes(&self) -> usize {
-        self.nodes.len()
+        self.nodes4.len()
     }
 
     /// Nearest hit of `origin + t·dir` with `0 ≤ t < t_max`.
@@ -354,22 +377,23 @@ impl Bvh {
         if !(t_max > 0.0) || !origin.is_finite() || !dir.is_finite() || self.tris.is_empty() {
             return None;
         }
-        let ray = RayData::new(origin, dir);
         let (o, d) = (origin.to_array(), dir.to_array());
+        let inv = inverse_direction(dir);
+        // Near/far plane rows of `Node4::b` per axis, chosen once by the direction's signs.
+        let nx = if inv[0] >= 0.0 { 0 } else { 3 };
+        let ny = if inv[1] >= 0.0 { 1 } else { 4 };
+        let nz = if inv[2] >= 0.0 { 2 } else { 5 };
+        let (fx, fy, fz) = (3 - nx, 5 - ny, 7 - nz);
         let mut best_t = t_max;
         let mut best: Option<(usize, f32, f32)> = None;
-        let mut stack = [(0u32, 0.0f32); STACK_SIZE];
+        // Entries (child, triangle count, entry distance); at most 3 per level (see STACK4_SIZE).
+        let mut stack = [(0u32, 0u32, 0.0f32); STACK4_SIZE];
         let mut sp = 0usize;
-        let Some(root) = self.nodes.first() else { return None };
-        if ray.enter(root, best_t).is_none() {
-            return None;
-        }
-        let mut idx = 0usize;
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let node = &self.nodes[idx];
-            if node.count > 0 {
-                let first = node.first as usize;
-                for k in first..first + node.count as usize {
+            if count > 0 {
+                let first = child as usize;
+                for k in first..first + count as usize {
                     if let Some((t, u, v)) = self.tris[k].intersect(o, d, best_t) {
                         best_t = t;
                         best = Some((k, u, v));
@@ -379,27 +403,41 @@ impl Bvh {
                     }
                 }
             } else {
-                let left = node.first as usize;
-                let tl = ray.enter(&self.nodes[left], best_t);
-                let tr = ray.enter(&self.nodes[left + 1], best_t);
-                match (tl, tr) {
-                    (Some(a), Some(b)) => {
-                        let (near, far, t_far) = if a <= b { (left, left + 1, b) } else { (left + 1, left, a) };
-                        // The stack holds at most one entry per level (depth ≤ MAX_DEPTH < STACK_SIZE).
-                        stack[sp] = (far as u32, t_far);
+                let node = &self.nodes4[child as usize];
+                // Slab test of the four children at once (plain arrays: the loop auto-vectorises).
+                let mut t_near = [0.0f32; 4];
+                let mut t_far = [0.0f32; 4];
+                for i in 0..4 {
+                    let x0 = (node.b[nx][i] - o[0]) * inv[0];
+                    let x1 = (node.b[fx][i] - o[0]) * inv[0];
+                    let y0 = (node.b[ny][i] - o[1]) * inv[1];
+                    let y1 = (node.b[fy][i] - o[1]) * inv[1];
+                    let z0 = (node.b[nz][i] - o[2]) * inv[2];
+                    let z1 = (node.b[fz][i] - o[2]) * inv[2];
+                    t_near[i] = fmax(fmax(x0, y0), fmax(z0, 0.0));
+                    t_far[i] = fmin(fmin(x1, y1), z1) * SLAB_WIDEN;
+                }
+                // Hit children sorted by entry distance (insertion sort of at most four).
+                let mut hits = [(0.0f32, 0u32, 0u32); 4];
+                let mut n_hits = 0;
+                for i in 0..node.n as usize {
+                    if t_near[i] <= fmin(t_far[i], best_t) {
+                        let mut j = n_hits;
+                        while j > 0 && hits[j - 1].0 > t_near[i] {
+                            hits[j] = hits[j - 1];
+                            j -= 1;
+                        }
+                        hits[j] = (t_near[i], node.child[i], node.count[i]);
+                        n_hits += 1;
+                    }
+                }
+                if n_hits > 0 {
+                    for &(t, c, n) in hits[1..n_hits].iter().rev() {
+                        stack[sp] = (c, n, t);
                         sp += 1;
-                        idx = near;
-                        continue;
                     }
-                    (Some(_), None) => {
-                        idx = left;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        idx = left + 1;
-                        continue;
-                    }
-                    (None, None) => {}
+                    (child, count) = (hits[0].1, hits[0].2);
+                    continue;
                 }
             }
             // Pop the next entry that can still beat the best hit.
@@ -408,43 +446,60 @@ impl Bvh {
                     return self.hit(best_t, best);
                 }
                 sp -= 1;
-                let (next, t_enter) = stack[sp];
+                let (c, n, t_enter) = stack[sp];
                 if t_enter <= best_t {
-                    idx = next as usize;
+                    (child, count) = (c, n);
                     break;
                 }
             }
         }
     }
 
-    #[cfg(test)]
-    fn count(&self, origin: Vec3, dir: Vec3, t_max: f32) -> (usize, usize) {
-        let ray = RayData::new(origin, dir);
-        let (o, d) = (origin.to_array(), dir.to_array());
-        let mut best_t = t_max;
-        let mut stack = vec![(0usize, 0.0f32)];
-        let (mut nv, mut tv) = (0, 0);
-        while let Some((idx, te)) = stack.pop() {
-            if te > best_t { continue; }
-            let node = &self.nodes[idx];
-            nv += 1;
-            if node.count > 0 {
-                for k in node.first as usize..(node.first + node.count) as usize {
-                    tv += 1;
-                    if let Some((t, _, _)) = self.tris[k].intersect(o, d, best_t) { best_t = t; }
-                }
-            } else {
-                let l = node.first as usize;
-                let a = ray.enter(&self.nodes[l], best_t);
-                let b = ray.enter(&self.nodes[l + 1], best_t);
-                let mut v = vec![];
-                if let Some(a) = a { v.push((l, a)); }
-                if let Some(b) = b { v.push((l + 1, b)); }
-                v.sort_by(|x, y| y.1.total_cmp(&x.1));
-                stack.extend(v);
-            }
+    /// Collapses the binary hierarchy into 4-wide nodes: each 4-wide node takes the children of
+    /// a binary node, repeatedly opening the inner child of largest area until it has four.
+    fn collapse(bin: &[Node]) -> Vec<Node4> {
+        let empty = Node4 { b: [[0.0; 4]; 6], child: [0; 4], count: [0; 4], n: 0 };
+        let mut out = vec![empty];
+        let Some(root) = bin.first() else { return out };
+        if root.count > 0 {
+            let mut node = empty;
+            node.set(0, root);
+            node.n = 1;
+            out[0] = node;
+            return out;
         }
-        (nv, tv)
+        let area = |n: &Node| {
+            let e = [n.max[0] - n.min[0], n.max[1] - n.min[1], n.max[2] - n.min[2]];
+            e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
+        };
+        let mut work = vec![(0usize, 0usize)]; // (binary inner node, 4-wide node)
+        while let Some((b, o)) = work.pop() {
+            let first = bin[b].first as usize;
+            let mut kids = [first, first + 1, 0, 0];
+            let mut n = 2;
+            while n < 4 {
+                let open = (0..n).filter(|&i| bin[kids[i]].count == 0).max_by(|&i, &j| {
+                    area(&bin[kids[i]]).total_cmp(&area(&bin[kids[j]]))
+                });
+                let Some(i) = open else { break };
+                let f = bin[kids[i]].first as usize;
+                kids[i] = f;
+                kids[n] = f + 1;
+                n += 1;
+            }
+            let mut node = empty;
+            node.n = n as u32;
+            for (lane, &k) in kids[..n].iter().enumerate() {
+                node.set(lane, &bin[k]);
+                if bin[k].count == 0 {
+                    node.child[lane] = out.len() as u32;
+                    work.push((k, out.len()));
+                    out.push(empty);
+                }
+            }
+            out[o] = node;
+        }
+        out
     }
 
     fn hit(&self, t: f32, best: Option<(usize, f32, f32)>) -> Option<BvhHit> {
@@ -454,54 +509,3 @@ impl Bvh {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn print_stats() {
-        let mesh = crate::render::fixture::box_apartment(0, 7);
-        let t0 = std::time::Instant::now();
-        let bvh = Bvh::build(&mesh.positions, &mesh.triangles);
-        let dt = t0.elapsed();
-        let leaves: Vec<&Node> = bvh.nodes.iter().filter(|n| n.count > 0).collect();
-        let max_leaf = leaves.iter().map(|n| n.count).max().unwrap();
-        let mean_leaf = leaves.iter().map(|n| n.count).sum::<u32>() as f32 / leaves.len() as f32;
-        // depth
-        let mut depth = vec![0usize; bvh.nodes.len()];
-        let mut maxd = 0;
-        for i in 0..bvh.nodes.len() {
-            let n = bvh.nodes[i];
-            if n.count == 0 {
-                depth[n.first as usize] = depth[i] + 1;
-                depth[n.first as usize + 1] = depth[i] + 1;
-                maxd = maxd.max(depth[i] + 1);
-            }
-        }
-        // Count work per random ray.
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let b = mesh.bounds();
-        let (mut nodes_v, mut tris_v) = (0usize, 0usize);
-        let n = 20000;
-        let t0 = std::time::Instant::now();
-        for _ in 0..n {
-            let o = Vec3::new(rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z));
-            let d = Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32)).normalize();
-            let (nv, tv) = bvh.count(o, d, f32::INFINITY);
-            nodes_v += nv; tris_v += tv;
-        }
-        eprintln!("per ray: nodes {} tris {} time {:?}", nodes_v as f32 / n as f32, tris_v as f32 / n as f32, t0.elapsed() / n);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let rays: Vec<(Vec3, Vec3)> = (0..n).map(|_| {
-            let o = Vec3::new(rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z));
-            let d = Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32)).normalize();
-            (o, d)
-        }).collect();
-        let t0 = std::time::Instant::now();
-        let mut hits = 0;
-        for _ in 0..10 { for &(o, d) in &rays { hits += bvh.closest(o, d, f32::INFINITY).is_some() as usize; } }
-        eprintln!("closest: {:?} per ray, hits {hits}", t0.elapsed() / (10 * n));
-        eprintln!("build {dt:?} nodes {} leaves {} max_leaf {max_leaf} mean_leaf {mean_leaf} depth {maxd}", bvh.nodes.len(), leaves.len());
-    }
-}

@@ -1,0 +1,62 @@
+//! Casts 2M random rays and 100 depth frames in the box apartment; run under `time` to read the
+//! CPU time (user) of the ray work on a busy machine: `cargo run --release -p avsim --example ray_probe`.
+
+use avsim::geometry::RayMesh;
+use avsim::render::fixture::box_apartment;
+use avsim::render::{render_into, CameraSpec};
+use avsim::scene::{Scene, SceneSource};
+use avsim::Vec3;
+use rand::{RngExt, SeedableRng};
+
+/// CPU time (user + system) of the calling thread in seconds, from `/proc/thread-self/stat`
+/// (10 ms resolution), so busy machines do not distort the figure.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat.rsplit(')').next().unwrap_or("").split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+fn main() {
+    let mesh = box_apartment(0, 7);
+    let rays = RayMesh::new(&mesh).unwrap();
+    let b = mesh.bounds();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let n = 200_000;
+    let origins: Vec<[f32; 3]> = (0..n)
+        .map(|_| {
+            [rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z)]
+        })
+        .collect();
+    let dirs: Vec<[f32; 3]> = (0..n)
+        .map(|_| {
+            let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            v.normalize_or(Vec3::Y).to_array()
+        })
+        .collect();
+    let mut out = vec![0.0f32; n];
+    let (t0, c0) = (std::time::Instant::now(), cpu_seconds());
+    let mut sum = 0.0;
+    for _ in 0..10 {
+        rays.cast_distances(&origins, &dirs, 1e9, 1, &mut out).unwrap();
+        sum += out.iter().filter(|d| d.is_finite()).sum::<f32>();
+    }
+    let (random_s, random_cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
+    let scene = Scene::from_mesh(mesh, SceneSource::Mesh, vec![]).unwrap();
+    let camera = CameraSpec::default();
+    let mut depth = vec![0.0f32; camera.num_pixels()];
+    let (t0, c0) = (std::time::Instant::now(), cpu_seconds());
+    for i in 0..200 {
+        let eye = Vec3::new(0.5 + (i * 7 % 23) as f32 * 0.5, 1.25, 0.5 + (i * 5 % 23) as f32 * 0.5);
+        render_into(&scene, eye, 90.0 * (i % 4) as f32, &camera, Some(&mut depth), None).unwrap();
+        sum += depth[100];
+    }
+    let (frames_s, frames_cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
+    println!(
+        "random rays: {:.2} Mrays/s per CPU second ({:.2} wall); depth 128x128: {:.0} frames/s per CPU second ({:.0} wall) [{sum}]",
+        2e6 / random_cpu / 1e6,
+        2e6 / random_s / 1e6,
+        200.0 / frames_cpu,
+        200.0 / frames_s
+    );
+}
