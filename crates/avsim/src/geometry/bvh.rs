@@ -27,6 +27,8 @@ const MAX_DEPTH: usize = 56;
 /// Traversal stack size of the 4-wide hierarchy: at most three entries per level, and its depth
 /// is at most the binary depth [`MAX_DEPTH`].
 const STACK4_SIZE: usize = 3 * MAX_DEPTH + 8;
+/// Stack size used when the hierarchy is shallow enough (most scenes): less to initialise per ray.
+const SMALL_STACK_SIZE: usize = 48;
 /// Cost of one node traversal relative to one triangle test (SAH).
 const TRAVERSAL_COST: f32 = 1.0;
 /// Tolerance on barycentric coordinates (watertight enough for shared edges).
@@ -47,7 +49,7 @@ struct Node {
 
 /// A 4-wide node: bounds of up to four children in SoA rows `[min x, min y, min z, max x, max y,
 /// max z]`, and per child either an inner node index (`count == 0`) or a leaf's first triangle and
-/// triangle count. Lanes `n..4` are unused.
+/// number of 4-triangle blocks. Lanes `n..4` are unused.
 #[derive(Clone, Copy, Debug)]
 struct Node4 {
     b: [[f32; 4]; 6],
@@ -87,14 +89,61 @@ fn fmin(a: f32, b: f32) -> f32 {
     }
 }
 
-/// Precomputed triangle: `v0`, `e1 = v1 - v0`, `e2 = v2 - v0`, `n = e1 × e2`.
-#[derive(Clone, Copy, Debug)]
-#[repr(C)]
-struct Tri {
-    v0: [f32; 3],
-    e1: [f32; 3],
-    e2: [f32; 3],
-    n: [f32; 3],
+/// Four precomputed triangles in SoA rows: `v0` (x, y, z), `e1 = v1 - v0`, `e2 = v2 - v0`,
+/// `n = e1 × e2`. Unused lanes have `n = 0` and never hit.
+#[derive(Clone, Copy, Debug, Default)]
+struct Tri4 {
+    v0: [[f32; 4]; 3],
+    e1: [[f32; 4]; 3],
+    e2: [[f32; 4]; 3],
+    n: [[f32; 4]; 3],
+}
+
+impl Tri4 {
+    fn set(&mut self, lane: usize, a: Vec3, b: Vec3, c: Vec3) {
+        let (e1, e2) = (b - a, c - a);
+        let n = e1.cross(e2);
+        for k in 0..3 {
+            self.v0[k][lane] = a[k];
+            self.e1[k][lane] = e1[k];
+            self.e2[k][lane] = e2[k];
+            self.n[k][lane] = n[k];
+        }
+    }
+
+    /// Ray against the four triangles at once: the nearest `(lane, t, u, v)` with `0 ≤ t < t_max`.
+    ///
+    /// Solves `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `s = o - v0`,
+    /// `q = d × s`: `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`. Branch-free over
+    /// plain arrays so the lanes auto-vectorise.
+    #[inline(always)]
+    fn intersect(&self, o: [f32; 3], d: [f32; 3], t_max: f32) -> Option<(usize, f32, f32, f32)> {
+        let mut t = [f32::INFINITY; 4];
+        let mut u = [0.0f32; 4];
+        let mut v = [0.0f32; 4];
+        for i in 0..4 {
+            let (nx, ny, nz) = (self.n[0][i], self.n[1][i], self.n[2][i]);
+            let den = d[0] * nx + d[1] * ny + d[2] * nz;
+            let (sx, sy, sz) = (o[0] - self.v0[0][i], o[1] - self.v0[1][i], o[2] - self.v0[2][i]);
+            let (qx, qy, qz) = (d[1] * sz - d[2] * sy, d[2] * sx - d[0] * sz, d[0] * sy - d[1] * sx);
+            let inv = 1.0 / den;
+            let ti = -(sx * nx + sy * ny + sz * nz) * inv;
+            let ui = (self.e2[0][i] * qx + self.e2[1][i] * qy + self.e2[2][i] * qz) * inv;
+            let vi = -(self.e1[0][i] * qx + self.e1[1][i] * qy + self.e1[2][i] * qz) * inv;
+            // Comparisons are false for NaN (den = 0: parallel or degenerate), so those miss.
+            let ok = ti >= 0.0 && ti < t_max && ui >= -BARY_EPS && vi >= -BARY_EPS && ui + vi <= 1.0 + BARY_EPS;
+            t[i] = if ok { ti } else { f32::INFINITY };
+            u[i] = ui;
+            v[i] = vi;
+        }
+        let mut best = 0;
+        for i in 1..4 {
+            if t[i] < t[best] {
+                best = i;
+            }
+        }
+        (t[best] < t_max).then(|| (best, t[best], u[best], v[best]))
+    }
 }
 
 /// A ray's intersection with the hierarchy.
@@ -116,9 +165,12 @@ pub struct BvhHit {
 #[derive(Clone, Debug)]
 pub struct Bvh {
     nodes4: Vec<Node4>,
-    tris: Vec<Tri>,
-    /// Source triangle index of each entry of `tris`.
-    ids: Vec<u32>,
+    /// Levels of 4-wide nodes (chooses the traversal stack size).
+    depth4: usize,
+    /// Triangle blocks in leaf order.
+    tris: Vec<Tri4>,
+    /// Source triangle index of each lane of `tris` (`u32::MAX` for unused lanes).
+    ids: Vec<[u32; 4]>,
 }
 
 #[derive(Clone, Copy)]
@@ -153,44 +205,6 @@ impl Bounds {
 fn inverse_direction(dir: Vec3) -> [f32; 3] {
     let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { 1.0 / d };
     [inv(dir.x), inv(dir.y), inv(dir.z)]
-}
-
-#[inline(always)]
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline(always)]
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-impl Tri {
-    /// Ray–triangle test: `(t, u, v)` when the ray hits within `[0, t_max)`.
-    ///
-    /// Solves `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `s = o - v0`,
-    /// `q = d × s`: `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`.
-    #[inline(always)]
-    fn intersect(&self, o: [f32; 3], d: [f32; 3], t_max: f32) -> Option<(f32, f32, f32)> {
-        let den = dot(d, self.n);
-        if den == 0.0 || !den.is_finite() {
-            return None; // parallel to the plane, or degenerate
-        }
-        let inv = 1.0 / den;
-        let s = [o[0] - self.v0[0], o[1] - self.v0[1], o[2] - self.v0[2]];
-        let t = -dot(s, self.n) * inv;
-        if !(t >= 0.0 && t < t_max) {
-            return None;
-        }
-        let q = cross(d, s);
-        let u = dot(self.e2, q) * inv;
-        let v = -dot(self.e1, q) * inv;
-        if u >= -BARY_EPS && v >= -BARY_EPS && u + v <= 1.0 + BARY_EPS {
-            Some((t, u, v))
-        } else {
-            None
-        }
-    }
 }
 
 /// A range of triangle references awaiting a decision (split or leaf).
@@ -266,15 +280,26 @@ impl Bvh {
             tasks.push(Task { node: left, start: task.start, end: mid, depth: task.depth + 1 });
             tasks.push(Task { node: left + 1, start: mid, end: task.end, depth: task.depth + 1 });
         }
-        let mut tris = Vec::with_capacity(n);
-        for &r in &refs {
-            let t = triangles[r as usize];
-            let (a, b, c) = (vertex(t[0]), vertex(t[1]), vertex(t[2]));
-            let (e1, e2) = (b - a, c - a);
-            tris.push(Tri { v0: a.to_array(), e1: e1.to_array(), e2: e2.to_array(), n: e1.cross(e2).to_array() });
-        }
-        let nodes4 = Self::collapse(&nodes);
-        Bvh { nodes4, tris, ids: refs }
+        let mut bvh = Bvh { nodes4: Vec::new(), depth4: 0, tris: Vec::with_capacity(n / 2 + 1), ids: Vec::with_capacity(n / 2 + 1) };
+        // Leaf ranges of `refs` become runs of 4-triangle blocks.
+        let mut leaf = |first: u32, count: u32| -> (u32, u32) {
+            let start = bvh.tris.len() as u32;
+            let range = refs.get(first as usize..(first + count) as usize).unwrap_or(&[]);
+            for chunk in range.chunks(4) {
+                let mut block = Tri4::default();
+                let mut ids = [u32::MAX; 4];
+                for (lane, &r) in chunk.iter().enumerate() {
+                    let t = triangles[r as usize];
+                    block.set(lane, vertex(t[0]), vertex(t[1]), vertex(t[2]));
+                    ids[lane] = r;
+                }
+                bvh.tris.push(block);
+                bvh.ids.push(ids);
+            }
+            (start, bvh.tris.len() as u32 - start)
+        };
+        (bvh.nodes4, bvh.depth4) = Self::collapse(&nodes, &mut leaf);
+        bvh
     }
 
     /// Picks a split of `range` by binned SAH and partitions it in place; returns the size of
@@ -364,16 +389,26 @@ impl Bvh {
 
     /// Nearest hit of `origin + t·dir` with `0 ≤ t < t_max`.
     pub fn closest(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
-        self.traverse::<false>(origin, dir, t_max)
+        if self.depth4 * 3 < SMALL_STACK_SIZE {
+            self.traverse::<false, SMALL_STACK_SIZE>(origin, dir, t_max)
+        } else {
+            self.traverse::<false, STACK4_SIZE>(origin, dir, t_max)
+        }
     }
 
     /// Whether any triangle is hit with `0 ≤ t < t_max` (stops at the first one found).
     pub fn any_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
-        self.traverse::<true>(origin, dir, t_max).is_some()
+        if self.depth4 * 3 < SMALL_STACK_SIZE {
+            self.traverse::<true, SMALL_STACK_SIZE>(origin, dir, t_max).is_some()
+        } else {
+            self.traverse::<true, STACK4_SIZE>(origin, dir, t_max).is_some()
+        }
     }
 
     #[inline(always)]
-    fn traverse<const ANY: bool>(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
+    /// Traversal with a stack of `STACK` entries, which must exceed `3 × depth4` (the stack holds
+    /// at most three entries per level of the current path).
+    fn traverse<const ANY: bool, const STACK: usize>(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
         if !(t_max > 0.0) || !origin.is_finite() || !dir.is_finite() || self.tris.is_empty() {
             return None;
         }
@@ -385,18 +420,18 @@ impl Bvh {
         let nz = if inv[2] >= 0.0 { 2 } else { 5 };
         let (fx, fy, fz) = (3 - nx, 5 - ny, 7 - nz);
         let mut best_t = t_max;
-        let mut best: Option<(usize, f32, f32)> = None;
-        // Entries (child, triangle count, entry distance); at most 3 per level (see STACK4_SIZE).
-        let mut stack = [(0u32, 0u32, 0.0f32); STACK4_SIZE];
+        let mut best: Option<(usize, usize, f32, f32)> = None;
+        // Entries (child, block count, entry distance); at most 3 per level.
+        let mut stack = [(0u32, 0u32, 0.0f32); STACK];
         let mut sp = 0usize;
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count > 0 {
                 let first = child as usize;
                 for k in first..first + count as usize {
-                    if let Some((t, u, v)) = self.tris[k].intersect(o, d, best_t) {
+                    if let Some((lane, t, u, v)) = self.tris[k].intersect(o, d, best_t) {
                         best_t = t;
-                        best = Some((k, u, v));
+                        best = Some((k, lane, u, v));
                         if ANY {
                             return self.hit(best_t, best);
                         }
@@ -457,23 +492,27 @@ impl Bvh {
 
     /// Collapses the binary hierarchy into 4-wide nodes: each 4-wide node takes the children of
     /// a binary node, repeatedly opening the inner child of largest area until it has four.
-    fn collapse(bin: &[Node]) -> Vec<Node4> {
+    /// Returns the nodes and the depth (levels of 4-wide nodes).
+    fn collapse(bin: &[Node], leaf: &mut impl FnMut(u32, u32) -> (u32, u32)) -> (Vec<Node4>, usize) {
         let empty = Node4 { b: [[0.0; 4]; 6], child: [0; 4], count: [0; 4], n: 0 };
         let mut out = vec![empty];
-        let Some(root) = bin.first() else { return out };
+        let Some(root) = bin.first() else { return (out, 1) };
         if root.count > 0 {
             let mut node = empty;
             node.set(0, root);
+            (node.child[0], node.count[0]) = leaf(root.first, root.count);
             node.n = 1;
             out[0] = node;
-            return out;
+            return (out, 1);
         }
         let area = |n: &Node| {
             let e = [n.max[0] - n.min[0], n.max[1] - n.min[1], n.max[2] - n.min[2]];
             e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
         };
-        let mut work = vec![(0usize, 0usize)]; // (binary inner node, 4-wide node)
-        while let Some((b, o)) = work.pop() {
+        let mut work = vec![(0usize, 0usize, 1usize)]; // (binary inner node, 4-wide node, depth)
+        let mut depth = 1;
+        while let Some((b, o, level)) = work.pop() {
+            depth = depth.max(level);
             let first = bin[b].first as usize;
             let mut kids = [first, first + 1, 0, 0];
             let mut n = 2;
@@ -491,21 +530,24 @@ impl Bvh {
             node.n = n as u32;
             for (lane, &k) in kids[..n].iter().enumerate() {
                 node.set(lane, &bin[k]);
-                if bin[k].count == 0 {
+                if bin[k].count > 0 {
+                    (node.child[lane], node.count[lane]) = leaf(bin[k].first, bin[k].count);
+                } else {
                     node.child[lane] = out.len() as u32;
-                    work.push((k, out.len()));
+                    work.push((k, out.len(), level + 1));
                     out.push(empty);
                 }
             }
             out[o] = node;
         }
-        out
+        (out, depth)
     }
 
-    fn hit(&self, t: f32, best: Option<(usize, f32, f32)>) -> Option<BvhHit> {
-        let (k, u, v) = best?;
-        let tri = self.tris.get(k)?;
-        Some(BvhHit { t, triangle: *self.ids.get(k)?, u, v, normal: Vec3::from_array(tri.n) })
+    fn hit(&self, t: f32, best: Option<(usize, usize, f32, f32)>) -> Option<BvhHit> {
+        let (k, lane, u, v) = best?;
+        let block = self.tris.get(k)?;
+        let normal = Vec3::new(block.n[0][lane], block.n[1][lane], block.n[2][lane]);
+        Some(BvhHit { t, triangle: *self.ids.get(k)?.get(lane)?, u, v, normal })
     }
 }
 
