@@ -23,7 +23,9 @@ import open3d as o3d
 from avsim import _native
 
 
-def random_rays(rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+def random_rays(
+    rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray, n: int
+) -> tuple[np.ndarray, np.ndarray]:
     origins = rng.uniform(lo, hi, size=(n, 3)).astype(np.float32)
     dirs = rng.normal(size=(n, 3))
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
@@ -92,8 +94,12 @@ def main() -> None:
         for threads in (1, 2):
             ours = _native._cast_rays(scene, origins, dirs, threads)
             theirs = o3d_scene.cast_rays(o3d_rays, nthreads=threads)["t_hit"].numpy()
-            w_ours, c_ours = best_time(lambda: _native._cast_rays(scene, origins, dirs, threads), args.repeats)
-            w_theirs, c_theirs = best_time(lambda: o3d_scene.cast_rays(o3d_rays, nthreads=threads), args.repeats)
+            w_ours, c_ours = best_time(
+                lambda o=origins, d=dirs, k=threads: _native._cast_rays(scene, o, d, k), args.repeats
+            )
+            w_theirs, c_theirs = best_time(
+                lambda r=o3d_rays, k=threads: o3d_scene.cast_rays(r, nthreads=k), args.repeats
+            )
             both = np.isfinite(ours) & np.isfinite(theirs)
             same_class = np.isfinite(ours) == np.isfinite(theirs)
             diff = np.abs(ours[both] - theirs[both])

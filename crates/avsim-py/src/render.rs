@@ -44,7 +44,10 @@ fn rows3<T: numpy::Element + Copy>(name: &'static str, a: &PyReadonlyArray2<'_, 
         let shape = a.shape();
         return Err(Error::invalid(name, format!("array of shape {shape:?}"), "expected shape (N, 3)")).py();
     }
-    Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+    match view.as_slice() {
+        Some(flat) => Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()),
+        None => Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect()),
+    }
 }
 
 /// Benchmark/test hook: hit distances (metres, `inf` for a miss) of N rays, `origins` and unit
