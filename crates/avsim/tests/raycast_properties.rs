@@ -180,3 +180,10 @@ fn batch_cast_matches_single_rays_for_any_thread_count() {
     assert!(rays.cast_distances(&origins, &dirs[..10], 100.0, 1, &mut one).is_err());
     assert!(rays.cast_distances(&origins, &dirs, 100.0, 0, &mut one).is_err());
 }
+
+#[test]
+fn an_empty_hierarchy_hits_nothing() {
+    let bvh = avsim::geometry::Bvh::build(&[], &[]);
+    assert!(bvh.closest(Vec3::ZERO, Vec3::X, 10.0).is_none());
+    assert!(!bvh.any_hit(Vec3::ZERO, Vec3::X, 10.0));
+}

@@ -69,6 +69,22 @@ impl Node4 {
     }
 }
 
+/// `(b - o) · inv` per lane: slab plane distances along the ray.
+#[inline(always)]
+fn slab(b: &[f32; 4], o: f32, inv: f32) -> [f32; 4] {
+    [(b[0] - o) * inv, (b[1] - o) * inv, (b[2] - o) * inv, (b[3] - o) * inv]
+}
+
+#[inline(always)]
+fn vmax(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
+    [fmax(a[0], b[0]), fmax(a[1], b[1]), fmax(a[2], b[2]), fmax(a[3], b[3])]
+}
+
+#[inline(always)]
+fn vmin(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
+    [fmin(a[0], b[0]), fmin(a[1], b[1]), fmin(a[2], b[2]), fmin(a[3], b[3])]
+}
+
 /// Max/min by comparison: one instruction each (`f32::max` also orders NaN, which costs more);
 /// the slab test produces no NaN because inverse directions are finite.
 #[inline(always)]
@@ -223,6 +239,9 @@ impl Bvh {
     pub fn build(positions: &[Vec3], triangles: &[[u32; 3]]) -> Bvh {
         let vertex = |i: u32| positions.get(i as usize).copied().unwrap_or(Vec3::ZERO);
         let n = triangles.len();
+        if n == 0 {
+            return Bvh { nodes4: Vec::new(), depth4: 0, tris: Vec::new(), ids: Vec::new() };
+        }
         let mut boxes = Vec::with_capacity(n);
         let mut centroids = Vec::with_capacity(n);
         for t in triangles {
@@ -439,24 +458,22 @@ impl Bvh {
                 }
             } else {
                 let node = &self.nodes4[child as usize];
-                // Slab test of the four children at once (plain arrays: the loop auto-vectorises).
-                let mut t_near = [0.0f32; 4];
-                let mut t_far = [0.0f32; 4];
-                for i in 0..4 {
-                    let x0 = (node.b[nx][i] - o[0]) * inv[0];
-                    let x1 = (node.b[fx][i] - o[0]) * inv[0];
-                    let y0 = (node.b[ny][i] - o[1]) * inv[1];
-                    let y1 = (node.b[fy][i] - o[1]) * inv[1];
-                    let z0 = (node.b[nz][i] - o[2]) * inv[2];
-                    let z1 = (node.b[fz][i] - o[2]) * inv[2];
-                    t_near[i] = fmax(fmax(x0, y0), fmax(z0, 0.0));
-                    t_far[i] = fmin(fmin(x1, y1), z1) * SLAB_WIDEN;
-                }
+                // Slab test of the four children at once, written lane-wise on plain arrays so that it
+                // compiles to packed SSE. Unused lanes hold inverted boxes that never pass.
+                let x0 = slab(&node.b[nx], o[0], inv[0]);
+                let x1 = slab(&node.b[fx], o[0], inv[0]);
+                let y0 = slab(&node.b[ny], o[1], inv[1]);
+                let y1 = slab(&node.b[fy], o[1], inv[1]);
+                let z0 = slab(&node.b[nz], o[2], inv[2]);
+                let z1 = slab(&node.b[fz], o[2], inv[2]);
+                let t_near = vmax(vmax(x0, y0), vmax(z0, [0.0; 4]));
+                let t_far = vmin(vmin(vmin(x1, y1), z1), [best_t; 4]);
+                let t_far = [t_far[0] * SLAB_WIDEN, t_far[1] * SLAB_WIDEN, t_far[2] * SLAB_WIDEN, t_far[3] * SLAB_WIDEN];
                 // Hit children sorted by entry distance (insertion sort of at most four).
                 let mut hits = [(0.0f32, 0u32, 0u32); 4];
                 let mut n_hits = 0;
-                for i in 0..node.n as usize {
-                    if t_near[i] <= fmin(t_far[i], best_t) {
+                for i in 0..4 {
+                    if t_near[i] <= t_far[i] {
                         let mut j = n_hits;
                         while j > 0 && hits[j - 1].0 > t_near[i] {
                             hits[j] = hits[j - 1];
@@ -494,7 +511,10 @@ impl Bvh {
     /// a binary node, repeatedly opening the inner child of largest area until it has four.
     /// Returns the nodes and the depth (levels of 4-wide nodes).
     fn collapse(bin: &[Node], leaf: &mut impl FnMut(u32, u32) -> (u32, u32)) -> (Vec<Node4>, usize) {
-        let empty = Node4 { b: [[0.0; 4]; 6], child: [0; 4], count: [0; 4], n: 0 };
+        // Unused lanes: min = +1e30, max = −1e30, so their entry distance always exceeds their exit
+        // (finite values: no NaN even with the 1e30 inverse of a zero direction component).
+        let empty =
+            Node4 { b: [[1e30; 4], [1e30; 4], [1e30; 4], [-1e30; 4], [-1e30; 4], [-1e30; 4]], child: [0; 4], count: [0; 4], n: 0 };
         let mut out = vec![empty];
         let Some(root) = bin.first() else { return (out, 1) };
         if root.count > 0 {
