@@ -69,7 +69,9 @@ fn random_rays_agree_with_parry_on_random_meshes() {
                     let _ = (b, c);
                 }
                 (None, None) => {}
-                (ours, theirs) => panic!("mesh {mesh_index} ray {i} ({origin:?} {dir:?}): ours {ours:?} parry {theirs:?}"),
+                (ours, theirs) => {
+                    panic!("mesh {mesh_index} ray {i} ({origin:?} {dir:?}): ours {ours:?} parry {theirs:?}")
+                }
             }
             // The any-hit query agrees with the closest-hit query.
             let end = origin + dir * max.min(50.0);

@@ -138,7 +138,8 @@ fn nothing_hit_gives_zero_depth_and_black() {
 fn render_many_equals_render_and_bad_input_is_an_error() {
     let scene = two_material_room();
     let camera = CameraSpec::default();
-    let poses: Vec<(Vec3, f32)> = (0..6).map(|i| (Vec3::new(1.0 + 0.7 * i as f32, 1.25, 3.0), 90.0 * i as f32)).collect();
+    let poses: Vec<(Vec3, f32)> =
+        (0..6).map(|i| (Vec3::new(1.0 + 0.7 * i as f32, 1.25, 3.0), 90.0 * i as f32)).collect();
     let many = render_many(&scene, &poses, &camera, Sensors::BOTH).unwrap();
     for (frame, &(eye, yaw)) in many.iter().zip(&poses) {
         assert_eq!(*frame, render(&scene, eye, yaw, &camera, Sensors::BOTH).unwrap());

@@ -299,7 +299,12 @@ impl Bvh {
             tasks.push(Task { node: left, start: task.start, end: mid, depth: task.depth + 1 });
             tasks.push(Task { node: left + 1, start: mid, end: task.end, depth: task.depth + 1 });
         }
-        let mut bvh = Bvh { nodes4: Vec::new(), depth4: 0, tris: Vec::with_capacity(n / 2 + 1), ids: Vec::with_capacity(n / 2 + 1) };
+        let mut bvh = Bvh {
+            nodes4: Vec::new(),
+            depth4: 0,
+            tris: Vec::with_capacity(n / 2 + 1),
+            ids: Vec::with_capacity(n / 2 + 1),
+        };
         // Leaf ranges of `refs` become runs of 4-triangle blocks.
         let mut leaf = |first: u32, count: u32| -> (u32, u32) {
             let start = bvh.tris.len() as u32;
@@ -334,7 +339,7 @@ impl Bvh {
         let extent = cbounds.max - cbounds.min;
         let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin boundary)
         for axis in 0..3 {
-            if !(extent[axis] > 0.0) {
+            if extent[axis].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 continue;
             }
             let scale = BINS as f32 / extent[axis];
@@ -428,7 +433,7 @@ impl Bvh {
     /// Traversal with a stack of `STACK` entries, which must exceed `3 × depth4` (the stack holds
     /// at most three entries per level of the current path).
     fn traverse<const ANY: bool, const STACK: usize>(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
-        if !(t_max > 0.0) || !origin.is_finite() || !dir.is_finite() || self.tris.is_empty() {
+        if t_max.is_nan() || t_max <= 0.0 || !origin.is_finite() || !dir.is_finite() || self.tris.is_empty() {
             return None;
         }
         let (o, d) = (origin.to_array(), dir.to_array());
@@ -468,7 +473,8 @@ impl Bvh {
                 let z1 = slab(&node.b[fz], o[2], inv[2]);
                 let t_near = vmax(vmax(x0, y0), vmax(z0, [0.0; 4]));
                 let t_far = vmin(vmin(vmin(x1, y1), z1), [best_t; 4]);
-                let t_far = [t_far[0] * SLAB_WIDEN, t_far[1] * SLAB_WIDEN, t_far[2] * SLAB_WIDEN, t_far[3] * SLAB_WIDEN];
+                let t_far =
+                    [t_far[0] * SLAB_WIDEN, t_far[1] * SLAB_WIDEN, t_far[2] * SLAB_WIDEN, t_far[3] * SLAB_WIDEN];
                 // Hit children sorted by entry distance (insertion sort of at most four).
                 let mut hits = [(0.0f32, 0u32, 0u32); 4];
                 let mut n_hits = 0;
@@ -513,8 +519,12 @@ impl Bvh {
     fn collapse(bin: &[Node], leaf: &mut impl FnMut(u32, u32) -> (u32, u32)) -> (Vec<Node4>, usize) {
         // Unused lanes: min = +1e30, max = −1e30, so their entry distance always exceeds their exit
         // (finite values: no NaN even with the 1e30 inverse of a zero direction component).
-        let empty =
-            Node4 { b: [[1e30; 4], [1e30; 4], [1e30; 4], [-1e30; 4], [-1e30; 4], [-1e30; 4]], child: [0; 4], count: [0; 4], n: 0 };
+        let empty = Node4 {
+            b: [[1e30; 4], [1e30; 4], [1e30; 4], [-1e30; 4], [-1e30; 4], [-1e30; 4]],
+            child: [0; 4],
+            count: [0; 4],
+            n: 0,
+        };
         let mut out = vec![empty];
         let Some(root) = bin.first() else { return (out, 1) };
         if root.count > 0 {
@@ -537,9 +547,9 @@ impl Bvh {
             let mut kids = [first, first + 1, 0, 0];
             let mut n = 2;
             while n < 4 {
-                let open = (0..n).filter(|&i| bin[kids[i]].count == 0).max_by(|&i, &j| {
-                    area(&bin[kids[i]]).total_cmp(&area(&bin[kids[j]]))
-                });
+                let open = (0..n)
+                    .filter(|&i| bin[kids[i]].count == 0)
+                    .max_by(|&i, &j| area(&bin[kids[i]]).total_cmp(&area(&bin[kids[j]])));
                 let Some(i) = open else { break };
                 let f = bin[kids[i]].first as usize;
                 kids[i] = f;
@@ -570,4 +580,3 @@ impl Bvh {
         Some(BvhHit { t, triangle: *self.ids.get(k)?.get(lane)?, u, v, normal })
     }
 }
-

@@ -84,7 +84,7 @@ impl RayMesh {
     pub fn occluded(&self, from: Vec3, to: Vec3, epsilon: f32) -> bool {
         let delta = to - from;
         let length = delta.length();
-        if !(length > 2.0 * epsilon) {
+        if length.is_nan() || length <= 2.0 * epsilon {
             return false;
         }
         let dir = delta / length;

@@ -178,9 +178,12 @@ mod tests {
 
     #[test]
     fn bad_specs_name_the_value() {
-        for (w, h, f, name) in
-            [(0, 128, 90.0, "width"), (100_000, 128, 90.0, "width"), (128, 0, 90.0, "height"), (128, 128, 180.0, "hfov")]
-        {
+        for (w, h, f, name) in [
+            (0, 128, 90.0, "width"),
+            (100_000, 128, 90.0, "width"),
+            (128, 0, 90.0, "height"),
+            (128, 128, 180.0, "hfov"),
+        ] {
             let e = CameraSpec::new(w, h, f).unwrap_err().to_string();
             assert!(e.contains(name), "{e}");
         }

@@ -28,7 +28,9 @@ pub fn lambert(normal: Vec3, view: Vec3) -> f32 {
 /// 32-bit integer hash (Wellons' lowbias32) of three lattice coordinates.
 #[inline]
 fn hash3(x: i32, y: i32, z: i32) -> u32 {
-    let mut h = (x as u32).wrapping_mul(0x8da6_b343) ^ (y as u32).wrapping_mul(0xd816_3841) ^ (z as u32).wrapping_mul(0xcb1a_b31f);
+    let mut h = (x as u32).wrapping_mul(0x8da6_b343)
+        ^ (y as u32).wrapping_mul(0xd816_3841)
+        ^ (z as u32).wrapping_mul(0xcb1a_b31f);
     h ^= h >> 16;
     h = h.wrapping_mul(0x7feb_352d);
     h ^= h >> 15;
@@ -152,10 +154,12 @@ mod tests {
             SurfacePattern::Stripes { period_m: 0.2 },
             SurfacePattern::Noise { scale_m: 0.1 },
         ] {
-            let values: Vec<f32> =
-                (0..64).map(|i| pattern_factor(&pattern, Vec3::new(i as f32 * 0.037, 0.0, i as f32 * 0.051), up)).collect();
-            let again: Vec<f32> =
-                (0..64).map(|i| pattern_factor(&pattern, Vec3::new(i as f32 * 0.037, 0.0, i as f32 * 0.051), up)).collect();
+            let values: Vec<f32> = (0..64)
+                .map(|i| pattern_factor(&pattern, Vec3::new(i as f32 * 0.037, 0.0, i as f32 * 0.051), up))
+                .collect();
+            let again: Vec<f32> = (0..64)
+                .map(|i| pattern_factor(&pattern, Vec3::new(i as f32 * 0.037, 0.0, i as f32 * 0.051), up))
+                .collect();
             assert_eq!(values, again);
             let (lo, hi) = values.iter().fold((f32::MAX, f32::MIN), |(l, h), &v| (l.min(v), h.max(v)));
             assert!(hi - lo > 0.1 && lo > 0.5 && hi <= 1.0, "{pattern:?}: {lo}..{hi}");
