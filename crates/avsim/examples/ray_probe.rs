@@ -52,6 +52,30 @@ fn main() {
         sum += depth[100];
     }
     let (frames_s, frames_cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
+    // Build time of a ~12k-triangle mesh (17 apartments side by side).
+    let mut big = box_apartment(1, 7);
+    for i in 0..16u64 {
+        let mut m = box_apartment(2 + i, 7);
+        for p in &mut m.positions {
+            p.x += 13.0 * (i % 4) as f32;
+            p.z += 13.0 * (i / 4) as f32;
+        }
+        big.append(&m);
+    }
+    let c0 = cpu_seconds();
+    for _ in 0..50 {
+        sum += avsim::geometry::Bvh::build(&big.positions, &big.triangles).num_nodes() as f32;
+    }
+    let bvh_ms = (cpu_seconds() - c0) / 50.0 * 1e3;
+    let c0 = cpu_seconds();
+    for _ in 0..50 {
+        sum += RayMesh::new(&big).map_or(0.0, |r| r.bvh().num_nodes() as f32);
+    }
+    let raymesh_ms = (cpu_seconds() - c0) / 50.0 * 1e3;
+    println!(
+        "build of {} triangles: BVH {bvh_ms:.2} ms, RayMesh (BVH + parry TriMesh) {raymesh_ms:.2} ms per CPU",
+        big.num_triangles()
+    );
     println!(
         "random rays: {:.2} Mrays/s per CPU second ({:.2} wall); depth 128x128: {:.0} frames/s per CPU second ({:.0} wall) [{sum}]",
         2e6 / random_cpu / 1e6,
