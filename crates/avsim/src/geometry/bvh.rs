@@ -199,13 +199,14 @@ impl Bounds {
     const EMPTY: Bounds = Bounds { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
 
     fn grow(&mut self, p: Vec3) {
-        self.min = self.min.min(p);
-        self.max = self.max.max(p);
+        self.join(&Bounds { min: p, max: p });
     }
 
+    /// Comparison-based min/max (vertices are finite: no NaN to order).
+    #[inline(always)]
     fn join(&mut self, b: &Bounds) {
-        self.min = self.min.min(b.min);
-        self.max = self.max.max(b.max);
+        self.min = Vec3::new(fmin(self.min.x, b.min.x), fmin(self.min.y, b.min.y), fmin(self.min.z, b.min.z));
+        self.max = Vec3::new(fmax(self.max.x, b.max.x), fmax(self.max.y, b.max.y), fmax(self.max.z, b.max.z));
     }
 
     /// Half the surface area (the constant factor does not matter for the SAH).
@@ -221,6 +222,14 @@ impl Bounds {
 fn inverse_direction(dir: Vec3) -> [f32; 3] {
     let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { 1.0 / d };
     [inv(dir.x), inv(dir.y), inv(dir.z)]
+}
+
+/// A triangle reference during the build.
+#[derive(Clone, Copy)]
+struct Item {
+    bounds: Bounds,
+    centroid: Vec3,
+    id: u32,
 }
 
 /// A range of triangle references awaiting a decision (split or leaf).
@@ -242,18 +251,16 @@ impl Bvh {
         if n == 0 {
             return Bvh { nodes4: Vec::new(), depth4: 0, tris: Vec::new(), ids: Vec::new() };
         }
-        let mut boxes = Vec::with_capacity(n);
-        let mut centroids = Vec::with_capacity(n);
+        // Build items hold their bounds inline (sequential access while binning and partitioning).
+        let mut refs: Vec<Item> = Vec::with_capacity(n);
         for t in triangles {
             let (a, b, c) = (vertex(t[0]), vertex(t[1]), vertex(t[2]));
             let mut bb = Bounds::EMPTY;
             bb.grow(a);
             bb.grow(b);
             bb.grow(c);
-            centroids.push((bb.min + bb.max) * 0.5);
-            boxes.push(bb);
+            refs.push(Item { bounds: bb, centroid: (bb.min + bb.max) * 0.5, id: refs.len() as u32 });
         }
-        let mut refs: Vec<u32> = (0..n as u32).collect();
         let mut nodes = Vec::with_capacity(2 * n.max(1));
         nodes.push(Node { min: [0.0; 3], first: 0, max: [0.0; 3], count: 0 });
         let mut tasks = vec![Task { node: 0, start: 0, end: n, depth: 0 }];
@@ -261,15 +268,15 @@ impl Bvh {
             let range = &mut refs[task.start..task.end];
             let mut bounds = Bounds::EMPTY;
             let mut cbounds = Bounds::EMPTY;
-            for &r in range.iter() {
-                bounds.join(&boxes[r as usize]);
-                cbounds.grow(centroids[r as usize]);
+            for item in range.iter() {
+                bounds.join(&item.bounds);
+                cbounds.grow(item.centroid);
             }
             let count = range.len();
             let split = if count <= MAX_LEAF || task.depth >= MAX_DEPTH {
                 None
             } else {
-                Self::choose_split(range, &boxes, &centroids, &bounds, &cbounds)
+                Self::choose_split(range, &bounds, &cbounds)
             };
             let left = nodes.len();
             let node = &mut nodes[task.node];
@@ -312,7 +319,8 @@ impl Bvh {
             for chunk in range.chunks(4) {
                 let mut block = Tri4::default();
                 let mut ids = [u32::MAX; 4];
-                for (lane, &r) in chunk.iter().enumerate() {
+                for (lane, item) in chunk.iter().enumerate() {
+                    let r = item.id;
                     let t = triangles[r as usize];
                     block.set(lane, vertex(t[0]), vertex(t[1]), vertex(t[2]));
                     ids[lane] = r;
@@ -328,13 +336,7 @@ impl Bvh {
 
     /// Picks a split of `range` by binned SAH and partitions it in place; returns the size of
     /// the left part, or `None` when a leaf is cheaper.
-    fn choose_split(
-        range: &mut [u32],
-        boxes: &[Bounds],
-        centroids: &[Vec3],
-        bounds: &Bounds,
-        cbounds: &Bounds,
-    ) -> Option<usize> {
+    fn choose_split(range: &mut [Item], bounds: &Bounds, cbounds: &Bounds) -> Option<usize> {
         let count = range.len();
         let extent = cbounds.max - cbounds.min;
         let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin boundary)
@@ -346,10 +348,10 @@ impl Bvh {
             let bin_of = |c: Vec3| (((c[axis] - cbounds.min[axis]) * scale) as usize).min(BINS - 1);
             let mut bin_bounds = [Bounds::EMPTY; BINS];
             let mut bin_count = [0usize; BINS];
-            for &r in range.iter() {
-                let b = bin_of(centroids[r as usize]);
+            for item in range.iter() {
+                let b = bin_of(item.centroid);
                 bin_count[b] += 1;
-                bin_bounds[b].join(&boxes[r as usize]);
+                bin_bounds[b].join(&item.bounds);
             }
             // Sweep from the right to get the right-side areas, then from the left.
             let mut right_area = [0.0f32; BINS];
@@ -388,15 +390,15 @@ impl Bvh {
         }
         let scale = BINS as f32 / extent[axis];
         let min = cbounds.min[axis];
-        let goes_left = |r: u32| {
-            let c = centroids[r as usize][axis];
+        let goes_left = |item: &Item| {
+            let c = item.centroid[axis];
             ((((c - min) * scale) as usize).min(BINS - 1)) < boundary
         };
         // In-place partition.
         let mut i = 0;
         let mut j = count;
         while i < j {
-            if goes_left(range[i]) {
+            if goes_left(&range[i]) {
                 i += 1;
             } else {
                 j -= 1;
