@@ -116,9 +116,11 @@ impl RayMesh {
         }
         let run = |o: &[[f32; 3]], d: &[[f32; 3]], out: &mut [f32]| {
             for ((o, d), out) in o.iter().zip(d).zip(out.iter_mut()) {
+                // Straight to the hierarchy: the distance is all we need (no normal to normalise).
                 *out = self
-                    .cast(Vec3::from_array(*o), Vec3::from_array(*d), max_distance)
-                    .map_or(f32::INFINITY, |h| h.distance);
+                    .bvh
+                    .closest(Vec3::from_array(*o), Vec3::from_array(*d), next_up(max_distance))
+                    .map_or(f32::INFINITY, |h| h.t);
             }
         };
         if num_threads == 1 {
