@@ -48,14 +48,14 @@ struct Node {
 }
 
 /// A 4-wide node: bounds of up to four children in SoA rows `[min x, min y, min z, max x, max y,
-/// max z]`, and per child either an inner node index (`count == 0`) or a leaf's first triangle and
-/// number of 4-triangle blocks. Lanes `n..4` are unused.
+/// max z]`, and per child either an inner node index (`count == 0`) or a leaf's first block and
+/// number of 4-triangle blocks. Unused lanes hold inverted boxes. 128 bytes, cache-line aligned.
 #[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
 struct Node4 {
     b: [[f32; 4]; 6],
     child: [u32; 4],
     count: [u32; 4],
-    n: u32,
 }
 
 impl Node4 {
@@ -525,7 +525,6 @@ impl Bvh {
             b: [[1e30; 4], [1e30; 4], [1e30; 4], [-1e30; 4], [-1e30; 4], [-1e30; 4]],
             child: [0; 4],
             count: [0; 4],
-            n: 0,
         };
         let mut out = vec![empty];
         let Some(root) = bin.first() else { return (out, 1) };
@@ -533,7 +532,6 @@ impl Bvh {
             let mut node = empty;
             node.set(0, root);
             (node.child[0], node.count[0]) = leaf(root.first, root.count);
-            node.n = 1;
             out[0] = node;
             return (out, 1);
         }
@@ -559,7 +557,6 @@ impl Bvh {
                 n += 1;
             }
             let mut node = empty;
-            node.n = n as u32;
             for (lane, &k) in kids[..n].iter().enumerate() {
                 node.set(lane, &bin[k]);
                 if bin[k].count > 0 {
