@@ -1,16 +1,20 @@
 //! A bounding volume hierarchy over triangles, built for ray queries.
 //!
-//! - **Build**: binned surface-area heuristic (12 bins per axis), iterative (no recursion), leaves of
-//!   at most [`MAX_LEAF`] triangles unless the SAH prefers fewer, depth capped at [`MAX_DEPTH`] so the
-//!   fixed traversal stack can never overflow.
-//! - **Layout**: flattened 32-byte nodes, the two children of an inner node stored side by side;
-//!   triangles reordered into leaf order with their data precomputed (vertex 0, two edges and the
-//!   unnormalised normal: 48 bytes each).
-//! - **Traversal**: iterative with a small stack of (node, entry distance), near child first,
-//!   far entries skipped once a closer hit is known, early exit for any-hit (occlusion) queries.
+//! - **Build**: binned surface-area heuristic (12 bins on each axis) into a binary tree of
+//!   32-byte nodes, iterative (no recursion), leaves of at most [`MAX_LEAF`] triangles unless the
+//!   SAH prefers up to [`MAX_SAH_LEAF`], depth capped at [`MAX_DEPTH`] so the fixed traversal stack
+//!   can never overflow; then collapsed into 4-wide nodes (the largest inner child opened first).
+//! - **Layout**: 4-wide nodes of 128 bytes with SoA child bounds; triangles reordered into leaf
+//!   order and packed in blocks of four with precomputed data (vertex 0, two edges, unnormalised
+//!   normal, SoA), so one block test handles four triangles.
+//! - **Traversal**: iterative with a small stack of (child, entry distance); the four child boxes
+//!   tested at once, hit children visited nearest first, entries skipped once a closer hit is
+//!   known, early exit for any-hit (occlusion) queries.
 //! - **Triangle test**: Möller–Trumbore rearranged around the precomputed normal (one cross product
-//!   per candidate), with a relative tolerance of [`BARY_EPS`] on the barycentric bounds so that rays
-//!   through a shared edge never slip between its two triangles.
+//!   per lane), with a tolerance of [`BARY_EPS`] on the barycentric bounds so that rays through a
+//!   shared edge never slip between its two triangles.
+//! - **Slab test**: node boxes padded by a few ulps, zero direction components replaced by a tiny
+//!   value: no NaN, and rays parallel to a face are handled exactly.
 //!
 //! No `unsafe`: every index comes from the build and is in range by construction.
 
