@@ -1,8 +1,8 @@
 //! A bounding volume hierarchy over triangles, built for ray queries.
 //!
 //! - **Build**: binned surface-area heuristic (12 bins on each axis) into a binary tree of
-//!   32-byte nodes, iterative (no recursion), leaves of at most [`MAX_LEAF`] triangles unless the
-//!   SAH prefers up to [`MAX_SAH_LEAF`], depth capped at [`MAX_DEPTH`] so the fixed traversal stack
+//!   32-byte nodes, iterative (no recursion), leaves of at most 4 triangles unless the
+//!   SAH prefers up to 16, depth capped at 56 levels so the fixed traversal stack
 //!   can never overflow; then collapsed into 4-wide nodes (the largest inner child opened first).
 //! - **Layout**: 4-wide nodes of 128 bytes with SoA child bounds; triangles reordered into leaf
 //!   order and packed in blocks of four with precomputed data (vertex 0, two edges, unnormalised
@@ -11,7 +11,7 @@
 //!   tested at once, hit children visited nearest first, entries skipped once a closer hit is
 //!   known, early exit for any-hit (occlusion) queries.
 //! - **Triangle test**: Möller–Trumbore rearranged around the precomputed normal (one cross product
-//!   per lane), with a tolerance of [`BARY_EPS`] on the barycentric bounds so that rays through a
+//!   per lane), with a tolerance of 1e-6 on the barycentric bounds so that rays through a
 //!   shared edge never slip between its two triangles.
 //! - **Slab test**: node boxes padded by a few ulps, zero direction components replaced by a tiny
 //!   value: no NaN, and rays parallel to a face are handled exactly.
