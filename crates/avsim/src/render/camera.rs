@@ -58,7 +58,23 @@ impl CameraSpec {
                 .filter(|&p| (1..=MAX_IMAGE_SIZE).contains(&p))
                 .ok_or_else(|| Error::invalid(name, v, format!("expected 1 to {MAX_IMAGE_SIZE} pixels")))
         };
-        CameraSpec::new(pixels("width", width)?, pixels("height", height)?, hfov_deg as f32)
+        CameraSpec::shared(pixels("width", width)?, pixels("height", height)?, hfov_deg as f32)
+    }
+
+    /// Like [`CameraSpec::new`], reusing a process-wide spec (and so its computed pixel rays) for
+    /// the same parameters; up to 16 distinct specs are kept.
+    pub fn shared(width: u32, height: u32, hfov_deg: f32) -> Result<CameraSpec> {
+        static SPECS: parking_lot::Mutex<Vec<CameraSpec>> = parking_lot::Mutex::new(Vec::new());
+        let spec = CameraSpec::new(width, height, hfov_deg)?;
+        let mut specs = SPECS.lock();
+        if let Some(found) = specs.iter().find(|s| **s == spec) {
+            return Ok(found.clone());
+        }
+        if specs.len() >= 16 {
+            specs.remove(0);
+        }
+        specs.push(spec.clone());
+        Ok(spec)
     }
 
     /// Image width in pixels.
@@ -193,6 +209,8 @@ mod tests {
         assert!(CameraSpec::from_user(-5, 10, 90.0).unwrap_err().to_string().contains("-5"));
         assert!(CameraSpec::from_user(10, 1 << 40, 90.0).unwrap_err().to_string().contains("height"));
         assert_eq!(CameraSpec::from_user(128, 128, 90.0).unwrap(), CameraSpec::default());
+        let (a, b) = (CameraSpec::shared(7, 5, 33.0).unwrap(), CameraSpec::shared(7, 5, 33.0).unwrap());
+        assert!(Arc::ptr_eq(&a.rays, &b.rays), "the same spec shares its pixel rays");
     }
 
     #[test]
