@@ -2,9 +2,9 @@
 //! and head shadow, walls versus doors, determinism across thread counts, memory, caches, errors.
 
 use avsim::acoustics::bands::band_filter;
+use avsim::acoustics::config::{AIR_ABSORPTION_PER_M, SPEED_OF_SOUND_M_S};
 use avsim::acoustics::metrics::{schroeder_rt60, shoebox_eyring_rt60};
 use avsim::acoustics::{binaural_rir, AcousticConfig, AcousticField, FieldCache, FieldKey};
-use avsim::acoustics::config::{AIR_ABSORPTION_PER_M, SPEED_OF_SOUND_M_S};
 use avsim::geometry::{Material, TriangleMesh};
 use avsim::scene::{Scene, SceneSource};
 use avsim::Vec3;

@@ -191,11 +191,16 @@ pub fn synthesize(field: &AcousticField, receiver: usize, yaw_deg: f32, sample_r
             let (delay, shadow) = direct_resp[ear];
             let tau = ((direct.delay_s() + delay) * sr).max(0.0) as f64;
             let g: [f32; NUM_BANDS] = std::array::from_fn(|b| direct.gain() * direct_air[b] * shadow[b]);
-            let step = -std::f64::consts::TAU * tau / n as f64;
+            let (sin, cos) = (-std::f64::consts::TAU * tau / n as f64).sin_cos();
+            let rotation = Complex::new(cos, sin);
+            let mut phase = Complex::new(1.0f64, 0.0);
             for (k, t) in total.iter_mut().enumerate() {
                 let w: f32 = (0..NUM_BANDS).map(|b| masks[b][k] * g[b]).sum();
-                let (sin, cos) = (step * k as f64).sin_cos();
-                *t += Complex::new(w * cos as f32, w * sin as f32);
+                *t += Complex::new(w * phase.re as f32, w * phase.im as f32);
+                phase *= rotation;
+                if k % 256 == 255 {
+                    phase /= phase.norm(); // keep |phase| = 1 against rounding drift
+                }
             }
         }
         total[0].im = 0.0;

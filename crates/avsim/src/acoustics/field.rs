@@ -133,7 +133,8 @@ impl AcousticField {
         if !self.config.air_absorption {
             return;
         }
-        let (ne, nl, s) = (self.config.num_early_bins(), self.config.num_late_bins(), self.config.azimuth_sectors as usize);
+        let (ne, nl, s) =
+            (self.config.num_early_bins(), self.config.num_late_bins(), self.config.azimuth_sectors as usize);
         let eb = self.config.early_bin_ms / 1000.0;
         let lb = self.config.late_bin_ms / 1000.0;
         let early_s = self.config.early_s();
@@ -155,7 +156,8 @@ impl AcousticField {
     fn decay_length_s(&self, i: usize) -> f32 {
         let direct = self.direct[i].gain() as f64 * self.direct[i].gain() as f64 * NUM_BANDS as f64;
         let early: f64 = self.early(i).iter().map(|&e| e as f64).sum();
-        let per_bin: Vec<f64> = self.late(i).chunks_exact(NUM_BANDS).map(|c| c.iter().map(|&e| e as f64).sum()).collect();
+        let per_bin: Vec<f64> =
+            self.late(i).chunks_exact(NUM_BANDS).map(|c| c.iter().map(|&e| e as f64).sum()).collect();
         // Suffix sums: energy still to come after each late bin.
         let mut after = vec![0.0f64; per_bin.len()];
         let mut acc = 0.0;

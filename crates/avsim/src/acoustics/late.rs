@@ -42,7 +42,9 @@ impl NoiseBank {
                 let mut s: Vec<Complex<f32>> = spectrum
                     .iter()
                     .enumerate()
-                    .map(|(k, &x)| x * (bands::band_weight(b, k as f32 * sample_rate_hz as f32 / len as f32) / len as f32))
+                    .map(|(k, &x)| {
+                        x * (bands::band_weight(b, k as f32 * sample_rate_hz as f32 / len as f32) / len as f32)
+                    })
                     .collect();
                 s[0].im = 0.0;
                 if let Some(last) = s.last_mut() {
@@ -85,37 +87,64 @@ pub fn add_late(out: &mut [f32], bank: &NoiseBank, late: &[f32], start_s: f32, b
     if num_bins == 0 || out.is_empty() {
         return;
     }
+    let total = out.len();
     let per_bin = (bin_s * sr).max(1.0);
-    let start = ((start_s * sr).round() as usize).min(out.len());
+    let start = ((start_s * sr).round() as usize).min(total);
     let gain = |bin: usize, band: usize| (late[bin.min(num_bins - 1) * NUM_BANDS + band] / per_bin).max(0.0).sqrt();
-    let mask = bank.len - 1;
-    for band in 0..NUM_BANDS {
-        let noise = &bank.bands[band];
-        // Piecewise-linear gain between bin centres; constant before the first and after the last.
-        let mut s = start;
-        while s < out.len() {
-            let pos = (s - start) as f32 / per_bin - 0.5; // in bins, relative to the first centre
-            let j = pos.floor();
-            let (g0, g1) = if j < 0.0 {
-                (gain(0, band), gain(0, band))
-            } else {
-                (gain(j as usize, band), gain(j as usize + 1, band))
-            };
-            let seg_end = if j < 0.0 {
-                start + (0.5 * per_bin).ceil() as usize
-            } else {
-                start + ((j + 1.5) * per_bin).ceil() as usize
-            }
-            .clamp(s + 1, out.len());
-            let (j0, slope) = if j < 0.0 { (0.0, 0.0) } else { (j, (g1 - g0) / per_bin) };
-            let base = g0 - slope * ((j0 + 0.5) * per_bin);
-            for (i, o) in out[s..seg_end].iter_mut().enumerate() {
-                let t = (s + i - start) as f32;
-                let g = base + slope * t;
-                *o += g * noise[(offset + s + i) & mask];
-            }
-            s = seg_end;
+    // Segment k holds the samples between the centres of bins k−1 and k (k = 0: before the first
+    // centre, k = num_bins: after the last), where the gain is linear.
+    let boundary = |k: usize| (start + ((k as f32 - 0.5) * per_bin).max(0.0).ceil() as usize).min(total);
+    for k in 0..=num_bins {
+        let s0 = if k == 0 { start } else { boundary(k) };
+        let s1 = if k == num_bins { total } else { boundary(k + 1) };
+        if s0 >= s1 {
+            continue;
         }
+        for band in 0..NUM_BANDS {
+            let (ga, gb) = (gain(k.saturating_sub(1), band), gain(k, band));
+            let (g0, slope) = if k == 0 || k == num_bins {
+                (if k == 0 { gb } else { ga }, 0.0)
+            } else {
+                let p0 = (s0 - start) as f32 / per_bin - 0.5 - (k - 1) as f32;
+                (ga + (gb - ga) * p0, (gb - ga) / per_bin)
+            };
+            if g0 == 0.0 && slope == 0.0 {
+                continue;
+            }
+            mac_wrapped(&mut out[s0..s1], &bank.bands[band], (offset + s0) & (bank.len - 1), g0, slope);
+        }
+    }
+}
+
+/// `out[i] += (g0 + slope·i) · noise[(at + i) mod len]`, split into contiguous runs so it vectorises.
+fn mac_wrapped(out: &mut [f32], noise: &[f32], at: usize, g0: f32, slope: f32) {
+    let first = (noise.len() - at).min(out.len());
+    let (a, b) = out.split_at_mut(first);
+    mac(a, &noise[at..at + first], g0, slope);
+    let mut done = first;
+    for chunk in b.chunks_mut(noise.len()) {
+        let n = chunk.len();
+        mac(chunk, &noise[..n], g0 + slope * done as f32, slope);
+        done += n;
+    }
+}
+
+fn mac(out: &mut [f32], noise: &[f32], g0: f32, slope: f32) {
+    // Eight lanes with their own ramp offsets, so the loop vectorises without int→float conversions.
+    const RAMP: [f32; 8] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+    let n = out.len().min(noise.len());
+    let (out, noise) = (&mut out[..n], &noise[..n]);
+    let mut base = g0;
+    let mut o8 = out.chunks_exact_mut(8);
+    let mut x8 = noise.chunks_exact(8);
+    for (o, x) in (&mut o8).zip(&mut x8) {
+        for j in 0..8 {
+            o[j] += (base + slope * RAMP[j]) * x[j];
+        }
+        base += 8.0 * slope;
+    }
+    for (j, (o, x)) in o8.into_remainder().iter_mut().zip(x8.remainder()).enumerate() {
+        *o += (base + slope * RAMP[j]) * x;
     }
 }
 

@@ -17,6 +17,8 @@ pub struct ReceiverGrid {
     dims: [usize; 2],
     cell_start: Vec<u32>,
     items: Vec<u32>,
+    /// Lowest and highest receiver centre height (y) in metres.
+    y_range: [f32; 2],
 }
 
 /// One receiver sphere crossed by a segment.
@@ -43,7 +45,8 @@ impl ReceiverGrid {
             lo = [0.0; 2];
             hi = [0.0; 2];
         }
-        let dims = [((hi[0] - lo[0]) / cell).ceil().max(1.0) as usize, ((hi[1] - lo[1]) / cell).ceil().max(1.0) as usize];
+        let dims =
+            [((hi[0] - lo[0]) / cell).ceil().max(1.0) as usize, ((hi[1] - lo[1]) / cell).ceil().max(1.0) as usize];
         let num_cells = dims[0] * dims[1];
         let mut counts = vec![0u32; num_cells + 1];
         let cells_of = |p: &Vec3| {
@@ -76,7 +79,10 @@ impl ReceiverGrid {
                 }
             }
         }
-        ReceiverGrid { positions: positions.to_vec(), radius, origin: lo, cell, dims, cell_start: counts, items }
+        let y_range = positions
+            .iter()
+            .fold([f32::INFINITY, f32::NEG_INFINITY], |[a, b], p| [a.min(p.y), b.max(p.y)]);
+        ReceiverGrid { positions: positions.to_vec(), radius, origin: lo, cell, dims, cell_start: counts, items, y_range }
     }
 
     /// Sphere radius in metres.
@@ -104,6 +110,18 @@ impl ReceiverGrid {
                 t0 = t0.max(a.min(b));
                 t1 = t1.min(a.max(b));
             }
+        }
+        // …and to the horizontal slab holding every sphere (receivers usually share one ear height,
+        // so steep segments only walk the few cells where they pass through it).
+        let (ylo, yhi) = (self.y_range[0] - self.radius, self.y_range[1] + self.radius);
+        if dir.y.abs() < 1e-12 {
+            if origin.y < ylo || origin.y > yhi {
+                return;
+            }
+        } else {
+            let (a, b) = ((ylo - origin.y) / dir.y, (yhi - origin.y) / dir.y);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
         }
         if t0 > t1 {
             return;
@@ -188,9 +206,10 @@ mod tests {
         let grid = ReceiverGrid::new(&positions, 0.3);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         for _ in 0..2000 {
-            let o = Vec3::new(rng.random::<f32>() * 8.0 - 1.0, rng.random::<f32>() * 3.0, rng.random::<f32>() * 7.0 - 1.0);
-            let d = Vec3::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5)
-                .normalize();
+            let o =
+                Vec3::new(rng.random::<f32>() * 8.0 - 1.0, rng.random::<f32>() * 3.0, rng.random::<f32>() * 7.0 - 1.0);
+            let d =
+                Vec3::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5).normalize();
             let len = rng.random::<f32>() * 6.0;
             let mut found = Vec::new();
             grid.for_each_crossing(o, d, len, |c| found.push(c.receiver));

@@ -11,8 +11,9 @@
 //! time bin ([`super::field`]).
 //!
 //! Determinism: rays are processed in fixed chunks, each with its own `ChaCha8Rng` seeded from
-//! (seed, chunk); deposits are added as fixed-point integers into shared atomic counters. Integer
-//! addition is associative, so the sums are bit-identical whatever the thread count or schedule.
+//! (seed, chunk); deposits are added as fixed-point integers into one accumulator per worker, and
+//! the workers' accumulators are summed. Integer addition is associative, so the sums are
+//! bit-identical whatever the thread count, chunk-to-worker assignment or reduction order.
 
 use super::config::{mix_seed, AcousticConfig, SPEED_OF_SOUND_M_S};
 use super::receivers::ReceiverGrid;
@@ -22,7 +23,6 @@ use crate::scene::Scene;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Fixed-point scale of the deposit counters: 2⁴⁰ (resolution ≈ 1e-12 of the direct energy at 1 m).
 const FIXED_SCALE: f64 = (1u64 << 40) as f64;
@@ -41,20 +41,26 @@ pub struct TracedEnergy {
     pub reflections: u64,
 }
 
-/// Counters shared by all rayon workers.
+/// Fixed-point counters of one worker.
 struct Accumulator {
-    early: Vec<AtomicU64>,
-    late: Vec<AtomicU64>,
+    early: Vec<u64>,
+    late: Vec<u64>,
 }
 
 impl Accumulator {
-    fn add(slot: &[AtomicU64], energy: &[f32; NUM_BANDS], weight: f32) {
-        for (s, &e) in slot.iter().zip(energy) {
-            let v = (e as f64 * weight as f64 * FIXED_SCALE).round() as u64;
-            if v != 0 {
-                s.fetch_add(v, Ordering::Relaxed);
-            }
+    #[inline]
+    fn add(slot: &mut [u64], energy: &[f32; NUM_BANDS], weight: f32) {
+        let w = weight as f64 * FIXED_SCALE;
+        for (s, &e) in slot.iter_mut().zip(energy) {
+            *s = s.wrapping_add((e as f64 * w) as u64);
         }
+    }
+
+    /// Integer sum: associative, so any reduction order gives the same bits.
+    fn merge(mut self, other: Accumulator) -> Accumulator {
+        self.early.iter_mut().zip(&other.early).for_each(|(a, b)| *a = a.wrapping_add(*b));
+        self.late.iter_mut().zip(&other.late).for_each(|(a, b)| *a = a.wrapping_add(*b));
+        self
     }
 }
 
@@ -112,10 +118,6 @@ pub fn trace(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticC
     let sectors = config.azimuth_sectors as usize;
     let early_len = receivers.len() * num_early * sectors * NUM_BANDS;
     let late_len = receivers.len() * num_late * NUM_BANDS;
-    let acc = Accumulator {
-        early: (0..early_len).map(|_| AtomicU64::new(0)).collect(),
-        late: (0..late_len).map(|_| AtomicU64::new(0)).collect(),
-    };
     let n = config.num_rays as usize;
     let mut rot_rng = ChaCha8Rng::seed_from_u64(mix_seed(config.seed, 0x5EED_0F_5A7E));
     let a = random_unit(&mut rot_rng);
@@ -134,71 +136,84 @@ pub fn trace(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticC
         scene.mesh.materials.iter().map(|m| (m.absorption.map(|a| (1.0 - a).clamp(0.0, 1.0)), m.scattering)).collect();
 
     let num_chunks = n.div_ceil(CHUNK_RAYS);
-    let reflections: u64 = (0..num_chunks)
+    // One accumulator per worker (not per chunk: each holds the whole field); chunks are dealt to
+    // workers round-robin.
+    let workers = rayon::current_num_threads().clamp(1, num_chunks);
+    let (acc, reflections) = (0..workers)
         .into_par_iter()
-        .map(|chunk| {
-            let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(config.seed, chunk as u64 + 1));
+        .map(|worker| {
+            let mut acc = Accumulator { early: vec![0; early_len], late: vec![0; late_len] };
             let mut reflections = 0u64;
-            for i in chunk * CHUNK_RAYS..((chunk + 1) * CHUNK_RAYS).min(n) {
-                let mut dir = ray_direction(i, n, rotation, &mut rng);
-                let mut pos = source;
-                let mut energy = [ray_energy; NUM_BANDS];
-                let mut travelled = 0.0f32;
-                for order in 0..=config.max_order {
-                    let remaining = max_path - travelled;
-                    if remaining <= 0.0 {
-                        break;
+            for chunk in (worker..num_chunks).step_by(workers) {
+                let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(config.seed, chunk as u64 + 1));
+                for i in chunk * CHUNK_RAYS..((chunk + 1) * CHUNK_RAYS).min(n) {
+                    let mut dir = ray_direction(i, n, rotation, &mut rng);
+                    let mut pos = source;
+                    let mut energy = [ray_energy; NUM_BANDS];
+                    let mut travelled = 0.0f32;
+                    for order in 0..=config.max_order {
+                        let remaining = max_path - travelled;
+                        if remaining <= 0.0 {
+                            break;
+                        }
+                        let hit = scene.rays.cast(pos, dir, remaining);
+                        let seg = hit.map_or(remaining, |h| h.distance);
+                        if order > 0 {
+                            let sector = sector_of(-dir, sectors);
+                            grid.for_each_crossing(pos, dir, seg, |c| {
+                                let t = (travelled + c.t_closest) / SPEED_OF_SOUND_M_S;
+                                let w = c.chord * inv_volume;
+                                let rid = c.receiver as usize;
+                                if t < early_s {
+                                    let bin = ((t / early_bin_s) as usize).min(num_early - 1);
+                                    let at = ((rid * num_early + bin) * sectors + sector) * NUM_BANDS;
+                                    Accumulator::add(&mut acc.early[at..at + NUM_BANDS], &energy, w);
+                                } else {
+                                    let bin = (((t - early_s) / late_bin_s) as usize).min(num_late - 1);
+                                    let at = (rid * num_late + bin) * NUM_BANDS;
+                                    Accumulator::add(&mut acc.late[at..at + NUM_BANDS], &energy, w);
+                                }
+                            });
+                        }
+                        let Some(hit) = hit else { break };
+                        travelled += seg;
+                        reflections += 1;
+                        let (keep, scattering) =
+                            materials
+                                .get(scene.mesh.triangle_materials.get(hit.triangle as usize).copied().unwrap_or(0)
+                                    as usize)
+                                .copied()
+                                .unwrap_or(([1.0; NUM_BANDS], 0.0));
+                        let mut strongest = 0.0f32;
+                        for (e, k) in energy.iter_mut().zip(keep) {
+                            *e *= k;
+                            strongest = strongest.max(*e);
+                        }
+                        if strongest < threshold {
+                            break;
+                        }
+                        let point = pos + dir * seg;
+                        let normal = hit.normal;
+                        dir = if rng.random::<f32>() < scattering {
+                            lambertian(normal, &mut rng)
+                        } else {
+                            (dir - normal * (2.0 * dir.dot(normal))).normalize_or(normal)
+                        };
+                        pos = point + normal * SURFACE_OFFSET_M;
                     }
-                    let hit = scene.rays.cast(pos, dir, remaining);
-                    let seg = hit.map_or(remaining, |h| h.distance);
-                    if order > 0 {
-                        grid.for_each_crossing(pos, dir, seg, |c| {
-                            let t = (travelled + c.t_closest) / SPEED_OF_SOUND_M_S;
-                            let w = c.chord * inv_volume;
-                            let rid = c.receiver as usize;
-                            if t < early_s {
-                                let bin = ((t / early_bin_s) as usize).min(num_early - 1);
-                                let sector = sector_of(-dir, sectors);
-                                let at = ((rid * num_early + bin) * sectors + sector) * NUM_BANDS;
-                                Accumulator::add(&acc.early[at..at + NUM_BANDS], &energy, w);
-                            } else {
-                                let bin = (((t - early_s) / late_bin_s) as usize).min(num_late - 1);
-                                let at = (rid * num_late + bin) * NUM_BANDS;
-                                Accumulator::add(&acc.late[at..at + NUM_BANDS], &energy, w);
-                            }
-                        });
-                    }
-                    let Some(hit) = hit else { break };
-                    travelled += seg;
-                    reflections += 1;
-                    let (keep, scattering) = materials
-                        .get(scene.mesh.triangle_materials.get(hit.triangle as usize).copied().unwrap_or(0) as usize)
-                        .copied()
-                        .unwrap_or(([1.0; NUM_BANDS], 0.0));
-                    let mut strongest = 0.0f32;
-                    for (e, k) in energy.iter_mut().zip(keep) {
-                        *e *= k;
-                        strongest = strongest.max(*e);
-                    }
-                    if strongest < threshold {
-                        break;
-                    }
-                    let point = pos + dir * seg;
-                    let normal = hit.normal;
-                    dir = if rng.random::<f32>() < scattering {
-                        lambertian(normal, &mut rng)
-                    } else {
-                        (dir - normal * (2.0 * dir.dot(normal))).normalize_or(normal)
-                    };
-                    pos = point + normal * SURFACE_OFFSET_M;
                 }
             }
-            reflections
+            (acc, reflections)
         })
-        .sum();
+        .reduce_with(|a, b| (a.0.merge(b.0), a.1 + b.1))
+        .unwrap_or_else(|| (Accumulator { early: vec![0; early_len], late: vec![0; late_len] }, 0));
 
-    let to_f32 = |v: &AtomicU64| (v.load(Ordering::Relaxed) as f64 / FIXED_SCALE) as f32;
-    TracedEnergy { early: acc.early.iter().map(to_f32).collect(), late: acc.late.iter().map(to_f32).collect(), reflections }
+    let to_f32 = |v: &u64| (*v as f64 / FIXED_SCALE) as f32;
+    TracedEnergy {
+        early: acc.early.iter().map(to_f32).collect(),
+        late: acc.late.iter().map(to_f32).collect(),
+        reflections,
+    }
 }
 
 #[cfg(test)]
