@@ -13,3 +13,31 @@ class Scene:
     def name(self) -> str: ...
     @property
     def bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
+
+# --- acoustics -------------------------------------------------------------------------------
+
+import numpy as _np
+import numpy.typing as _npt
+
+def binaural_rir(
+    scene: Scene,
+    source: tuple[float, float, float],
+    receiver: tuple[float, float, float],
+    yaw: float,
+    sample_rate: int = 16000,
+    quality: str = "accurate",
+) -> _npt.NDArray[_np.float32]:
+    """Binaural RIR (2, L) float32, channel 0 the left ear, for a listener at `receiver` (ear
+    height, metres) facing `yaw` degrees (0 faces −z, 90 faces −x); quality "accurate" or "fast"."""
+    ...
+
+def _acoustic_field_stats(
+    scene: Scene,
+    source: tuple[float, float, float],
+    receivers: list[tuple[float, float, float]],
+    quality: str = "fast",
+    num_rays: int | None = None,
+    yaws: list[float] = ...,
+    sample_rate: int = 16000,
+    seed: int | None = None,
+) -> dict[str, object]: ...

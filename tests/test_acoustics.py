@@ -1,0 +1,105 @@
+"""avsim.binaural_rir from Python: shapes, dtypes, errors, and reverberation time against Eyring's
+formula and pyroomacoustics for the same shoebox."""
+
+import numpy as np
+import pytest
+
+import avsim
+
+SR = 16000
+
+
+def eyring_rt60(size, alpha, air_m=0.001082):
+    """Eyring's formula with air absorption (1 kHz, ISO 9613-1 at 20 °C / 50 % RH)."""
+    x, y, z = size
+    volume, surface = x * y * z, 2 * (x * y + y * z + x * z)
+    return 0.161 * volume / (-surface * np.log(1 - alpha) + 4 * air_m * volume)
+
+
+def test_shape_dtype_and_channel_order():
+    scene = avsim.Scene.shoebox((6.0, 3.0, 5.0), [0.3])
+    listener = (4.0, 1.25, 2.5)
+    source = (1.0, 1.25, 2.5)  # −x of the listener: on the left when facing −z (yaw 0)
+    h = avsim.binaural_rir(scene, source, listener, 0.0, sample_rate=SR, quality="fast")
+    assert h.dtype == np.float32 and h.ndim == 2 and h.shape[0] == 2
+    assert 0.1 * SR <= h.shape[1] <= 1.0 * SR
+    assert np.all(np.isfinite(h))
+    onset = int(3.0 / 343.0 * SR)
+    left, right = (np.abs(h[c, onset - 20 : onset + 40]).max() for c in (0, 1))
+    assert left > right, "channel 0 is the left ear, nearer the source"
+    h44 = avsim.binaural_rir(scene, source, listener, 0.0, sample_rate=44100, quality="fast")
+    assert abs(h44.shape[1] / 44100 - h.shape[1] / SR) < 0.02
+    again = avsim.binaural_rir(scene, source, listener, 0.0, sample_rate=SR, quality="fast")
+    assert np.array_equal(h, again), "deterministic"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"source": (float("nan"), 1.0, 1.0)}, "source"),
+        ({"receiver": (9.0, 1.25, 1.0)}, "receiver"),
+        ({"source": (2.0, 0.0, 2.0)}, "source"),  # on the floor
+        ({"sample_rate": 0}, "sample_rate"),
+        ({"sample_rate": -16000}, "sample_rate"),
+        ({"sample_rate": 500000}, "sample_rate"),
+        ({"sample_rate": 300000}, "sample_rate"),
+        ({"yaw": float("inf")}, "yaw"),
+        ({"quality": "best"}, "quality"),
+    ],
+)
+def test_bad_inputs_raise_value_error_naming_the_value(kwargs, match):
+    scene = avsim.Scene.shoebox((5.0, 3.0, 4.0), [0.3])
+    args = {"source": (1.0, 1.25, 1.0), "receiver": (3.0, 1.25, 2.0), "yaw": 0.0, "sample_rate": SR}
+    args["quality"] = "fast"
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        avsim.binaural_rir(scene, args["source"], args["receiver"], args["yaw"], args["sample_rate"], args["quality"])
+
+
+def _broadband_rt60(h):
+    pra = pytest.importorskip("pyroomacoustics")
+    return pra.experimental.measure_rt60(h, fs=SR, decay_db=30)
+
+
+@pytest.mark.parametrize("alpha", [0.2, 0.5])
+def test_shoebox_rt60_agrees_with_eyring_and_pyroomacoustics(alpha):
+    """Broadband T30 (pyroomacoustics' own `measure_rt60`, the same estimator on both RIRs) of
+    avsim's left ear and of pyroomacoustics' ISM + ray-tracing hybrid for the same 5 × 3 × 4 m room
+    (absorption `alpha`, scattering 0.1, air absorption), within 15 % of Eyring and of each other.
+
+    Why 15 %: Eyring assumes a diffuse field, which a shoebox with 10 % scattering only approaches;
+    both simulators scatter rays stochastically, and the broadband decay mixes bands that air
+    absorbs differently (8 kHz decays faster than Eyring's 1 kHz value). Measured deviations are
+    ≤ 10 % (docs/BENCHMARKS.md "Acoustics")."""
+    pra = pytest.importorskip("pyroomacoustics")
+    size = (5.0, 3.0, 4.0)
+    source, receiver = (1.5, 1.4, 1.4), (3.5, 1.25, 2.4)
+    scene = avsim.Scene.shoebox(size, [alpha])
+    h = avsim.binaural_rir(scene, source, receiver, 30.0, sample_rate=SR, quality="accurate")
+    ours = _broadband_rt60(h[0])
+    # pyroomacoustics is z-up: (x, z, y) in its frame.
+    room = pra.ShoeBox(
+        [size[0], size[2], size[1]],
+        fs=SR,
+        materials=pra.Material(alpha, 0.1),
+        max_order=3,
+        ray_tracing=True,
+        air_absorption=True,
+    )
+    room.set_ray_tracing(receiver_radius=0.5, n_rays=10000, energy_thres=1e-7)
+    room.add_source([source[0], source[2], source[1]])
+    room.add_microphone([receiver[0], receiver[2], receiver[1]])
+    room.compute_rir()
+    theirs = _broadband_rt60(np.asarray(room.rir[0][0]))
+    eyring = eyring_rt60(size, alpha)
+    assert abs(ours / eyring - 1) < 0.15, (ours, eyring)
+    assert abs(theirs / eyring - 1) < 0.15, (theirs, eyring)
+    assert abs(ours / theirs - 1) < 0.15, (ours, theirs)
+
+
+def test_direct_path_delay_matches_distance():
+    scene = avsim.Scene.shoebox((20.0, 10.0, 20.0), [1.0])  # fully absorbing: only the direct sound
+    source, receiver = (10.0, 5.0, 5.0), (10.0, 5.0, 5.0 + 4.2875)  # 200 samples at 16 kHz
+    h = avsim.binaural_rir(scene, source, receiver, 0.0, sample_rate=SR, quality="fast")
+    assert abs(int(np.argmax(np.abs(h[0]))) - 4.2875 / 343.0 * SR) <= 1
+    assert abs(int(np.argmax(np.abs(h[1]))) - 4.2875 / 343.0 * SR) <= 1
