@@ -60,7 +60,10 @@ def pra_rir(size, alpha, source, receiver):
 
 def rt60_table():
     print("## RT60 (T30, s): avsim accurate vs pyroomacoustics vs Eyring")
-    print("| room | α | Eyring | avsim broadband | pra broadband | avsim 1 kHz | pra 1 kHz | avsim s/RIR | pra s/RIR |")
+    print(
+        "| room | α | Eyring | avsim broadband | pra broadband | avsim 1 kHz | pra 1 kHz "
+        "| avsim s/RIR | pra s/RIR |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for size in [(5.0, 3.0, 4.0), (8.0, 3.0, 6.0)]:
         source = (size[0] * 0.3, 1.4, size[2] * 0.35)
@@ -75,7 +78,8 @@ def rt60_table():
             e = eyring(size, alpha)
             print(
                 f"| {size[0]:g}×{size[1]:g}×{size[2]:g} | {alpha} | {e:.3f} | {ab:.3f} ({ab / e - 1:+.0%}) "
-                f"| {pb:.3f} ({pb / e - 1:+.0%}) | {a1:.3f} ({a1 / e - 1:+.0%}) | {p1:.3f} ({p1 / e - 1:+.0%}) "
+                f"| {pb:.3f} ({pb / e - 1:+.0%}) | {a1:.3f} ({a1 / e - 1:+.0%}) "
+                f"| {p1:.3f} ({p1 / e - 1:+.0%}) "
                 f"| {t_avsim:.2f} | {t_pra:.2f} |"
             )
 
@@ -85,13 +89,20 @@ def grid_150m2():
 
 
 def cost_table():
-    print("\n## One source → every receiver of a 150 m² floor (12.5 × 3 × 12 m, α = 0.2, 600 receivers)")
+    print(
+        "\n## One source → every receiver of a 150 m² floor (12.5 × 3 × 12 m, α = 0.2, 600 receivers)"
+    )
     scene = avsim.Scene.shoebox((12.5, 3.0, 12.0), [0.2])
     receivers = grid_150m2()
-    print("| quality | trace s (600 receivers) | synthesis ms per (receiver, heading) 16 kHz | 44.1 kHz | field MB | bytes/receiver |")
+    print(
+        "| quality | trace s (600 receivers) | synthesis ms per (receiver, heading) 16 kHz | 44.1 kHz "
+        "| field MB | bytes/receiver |"
+    )
     print("|---|---|---|---|---|---|")
     for quality in ["fast", "accurate"]:
-        st = avsim._native._acoustic_field_stats(scene, (3.0, 1.25, 4.0), receivers, quality=quality, yaws=[0.0, 90.0])
+        st = avsim._native._acoustic_field_stats(
+            scene, (3.0, 1.25, 4.0), receivers, quality=quality, yaws=[0.0, 90.0]
+        )
         st44 = avsim._native._acoustic_field_stats(
             scene, (3.0, 1.25, 4.0), receivers[:100], quality=quality, yaws=[0.0, 90.0], sample_rate=44100
         )
@@ -99,26 +110,34 @@ def cost_table():
             f"| {quality} | {st['trace_s']:.3f} | {st['synth_s'] * 1e3:.3f} | {st44['synth_s'] * 1e3:.3f} "
             f"| {st['bytes'] / 1e6:.1f} | {st['bytes_per_receiver']} |"
         )
-    hp, t_pra = pra_rir((12.5, 3.0, 12.0), 0.2, (3.0, 1.25, 4.0), (9.0, 1.25, 8.0))
+    _, t_pra = pra_rir((12.5, 3.0, 12.0), 0.2, (3.0, 1.25, 4.0), (9.0, 1.25, 8.0))
     print(f"\npyroomacoustics, same room, one source–receiver pair: {t_pra:.2f} s per RIR "
           f"(600 receivers ≈ {600 * t_pra:.0f} s)")
 
 
 def fidelity_table():
-    print("\n## Fidelity vs rays (fast preset otherwise; reference: 50 000 rays; 600-receiver 150 m² floor)")
+    print("\n## Fidelity vs rays (fast preset otherwise; reference: 50 000 rays; 150 m² floor)")
     scene = avsim.Scene.shoebox((12.5, 3.0, 12.0), [0.2])
-    receivers = grid_150m2()
+    receivers = grid_150m2()[::7]  # 86 receivers spread over the floor
     src = (3.0, 1.25, 4.0)
-    ref = avsim._native._acoustic_field_stats(scene, src, receivers, quality="fast", num_rays=50000, yaws=[0.0])
-    ref_rt = rt60(ref["rir0"][0])[1]
-    print("| rays | trace s | RT60 1 kHz error (receiver 0) | mean abs DRR error dB (1 kHz, all receivers) | p95 |")
+    kw = {"quality": "fast", "yaws": [0.0], "rt60_receivers": len(receivers)}
+    ref = avsim._native._acoustic_field_stats(scene, src, receivers, num_rays=50000, **kw)
+    print(
+        f"Reference T30 (1 kHz) over {len(receivers)} receivers: mean {np.nanmean(ref['rt60_1khz']):.3f} s, "
+        f"Eyring {eyring((12.5, 3.0, 12.0), 0.2):.3f} s\n"
+    )
+    print(
+        "| rays | trace s (86 receivers) | mean abs T30 error | mean abs DRR error dB (1 kHz) "
+        "| p95 DRR error dB |"
+    )
     print("|---|---|---|---|---|")
     for rays in [250, 500, 1000, 2000, 5000, 20000]:
-        st = avsim._native._acoustic_field_stats(scene, src, receivers, quality="fast", num_rays=rays, yaws=[0.0])
+        st = avsim._native._acoustic_field_stats(scene, src, receivers, num_rays=rays, **kw)
         err = np.abs(st["drr_db"] - ref["drr_db"])
-        rt = rt60(st["rir0"][0])[1]
+        rt_err = np.nanmean(np.abs(st["rt60_1khz"] / ref["rt60_1khz"] - 1))
         print(
-            f"| {rays} | {st['trace_s']:.3f} | {rt / ref_rt - 1:+.1%} | {err.mean():.2f} | {np.percentile(err, 95):.2f} |"
+            f"| {rays} | {st['trace_s']:.3f} | {rt_err:.1%} | {err.mean():.2f} "
+            f"| {np.percentile(err, 95):.2f} |"
         )
 
 

@@ -53,7 +53,9 @@ def test_bad_inputs_raise_value_error_naming_the_value(kwargs, match):
     args["quality"] = "fast"
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
-        avsim.binaural_rir(scene, args["source"], args["receiver"], args["yaw"], args["sample_rate"], args["quality"])
+        avsim.binaural_rir(
+            scene, args["source"], args["receiver"], args["yaw"], args["sample_rate"], args["quality"]
+        )
 
 
 def _broadband_rt60(h):

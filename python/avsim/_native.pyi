@@ -1,5 +1,8 @@
 """Type stubs of the native module ``avsim._native`` (written by hand, checked by tests)."""
 
+import numpy as _np
+import numpy.typing as _npt
+
 __version__: str
 
 class Scene:
@@ -16,8 +19,6 @@ class Scene:
 
 # --- acoustics -------------------------------------------------------------------------------
 
-import numpy as _np
-import numpy.typing as _npt
 
 def binaural_rir(
     scene: Scene,
@@ -40,4 +41,5 @@ def _acoustic_field_stats(
     yaws: list[float] = ...,
     sample_rate: int = 16000,
     seed: int | None = None,
+    rt60_receivers: int = 0,
 ) -> dict[str, object]: ...

@@ -66,9 +66,11 @@ fn binaural_rir<'py>(
 /// Hidden benchmark hook: traces one source to all `receivers`, then synthesises every receiver at
 /// each of `yaws`. Returns a dict: `trace_s`, `synth_s` (mean seconds per synthesis), `bytes`,
 /// `bytes_per_receiver`, `reflections`, `drr_db` (direct-to-reverberant ratio at 1 kHz per
-/// receiver, float32 array), `rir0` (receiver 0 at the first yaw, (2, L) float32).
+/// receiver, float32 array), `rir0` (receiver 0 at the first yaw, (2, L) float32), `rt60_1khz`
+/// (Schroeder T30 of the 1 kHz band of the left ear, for the first `rt60_receivers` receivers; NaN
+/// where the decay is too short to fit).
 #[pyfunction]
-#[pyo3(signature = (scene, source, receivers, quality="fast", num_rays=None, yaws=vec![0.0, 90.0, 180.0, 270.0], sample_rate=16000, seed=None))]
+#[pyo3(signature = (scene, source, receivers, quality="fast", num_rays=None, yaws=vec![0.0, 90.0, 180.0, 270.0], sample_rate=16000, seed=None, rt60_receivers=0))]
 #[allow(clippy::too_many_arguments)]
 fn _acoustic_field_stats<'py>(
     py: Python<'py>,
@@ -80,6 +82,7 @@ fn _acoustic_field_stats<'py>(
     yaws: Vec<f32>,
     sample_rate: i64,
     seed: Option<u64>,
+    rt60_receivers: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let rate = sample_rate_u32(sample_rate)?;
     let config = config(quality, num_rays, seed)?;
@@ -88,7 +91,7 @@ fn _acoustic_field_stats<'py>(
     }
     let scene = scene.inner.clone();
     let receivers: Vec<Vec3> = receivers.into_iter().map(vec3).collect();
-    let (field, trace_s, synth_s, rir0) = py
+    let (field, trace_s, synth_s, rir0, rt60) = py
         .detach(|| -> avsim::Result<_> {
             let t0 = std::time::Instant::now();
             let field = AcousticField::trace(&scene, vec3(source), &receivers, &config)?;
@@ -101,7 +104,13 @@ fn _acoustic_field_stats<'py>(
                 }
             }
             let synth_s = t1.elapsed().as_secs_f64() / (field.num_receivers() * yaws.len()) as f64;
-            Ok((field, trace_s, synth_s, rir0))
+            let mut rt60 = Vec::new();
+            for i in 0..rt60_receivers.min(field.num_receivers()) {
+                let left = field.binaural_rir(i, yaws[0], rate)?.left;
+                let band = avsim::acoustics::bands::band_filter(&left, rate, 3);
+                rt60.push(avsim::acoustics::metrics::schroeder_rt60(&band, rate, 30.0).unwrap_or(f32::NAN));
+            }
+            Ok((field, trace_s, synth_s, rir0, rt60))
         })
         .py()?;
     let d = PyDict::new(py);
@@ -113,6 +122,7 @@ fn _acoustic_field_stats<'py>(
     let drr: Vec<f32> = (0..field.num_receivers()).map(|i| field.direct_to_reverberant_db(i, 3)).collect();
     d.set_item("drr_db", PyArray1::from_vec(py, drr))?;
     d.set_item("rir0", stereo(py, rir0.left, rir0.right)?)?;
+    d.set_item("rt60_1khz", PyArray1::from_vec(py, rt60))?;
     Ok(d)
 }
 

@@ -61,7 +61,9 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(AcousticField::trace(&scene, source, &receivers, &AcousticConfig::fast()).expect("trace")))
     });
     group.bench_function(format!("trace_accurate_150m2_{}_receivers", receivers.len()), |b| {
-        b.iter(|| black_box(AcousticField::trace(&scene, source, &receivers, &AcousticConfig::accurate()).expect("trace")))
+        b.iter(|| {
+            black_box(AcousticField::trace(&scene, source, &receivers, &AcousticConfig::accurate()).expect("trace"))
+        })
     });
     let field = AcousticField::trace(&scene, source, &receivers, &AcousticConfig::fast()).expect("trace");
     for rate in [16_000u32, 44_100] {

@@ -33,9 +33,12 @@ pub fn band_masks(n: usize, sample_rate_hz: u32) -> Vec<Vec<f32>> {
         .collect()
 }
 
+/// Cached masks per (FFT size, sample rate).
+type MaskCache = Vec<((usize, u32), Arc<Vec<Vec<f32>>>)>;
+
 thread_local! {
     static PLANNER: RefCell<RealFftPlanner<f32>> = RefCell::new(RealFftPlanner::new());
-    static MASKS: RefCell<Vec<((usize, u32), Arc<Vec<Vec<f32>>>)>> = const { RefCell::new(Vec::new()) };
+    static MASKS: RefCell<MaskCache> = const { RefCell::new(Vec::new()) };
 }
 
 /// [`band_masks`], cached per thread for the last few (size, sample rate) pairs.

@@ -55,7 +55,7 @@ pub fn schroeder_rt60(h: &[f32], sample_rate_hz: u32, decay_db: f32) -> Result<f
         sxy += x * y;
     }
     let slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-    if !(slope < 0.0) {
+    if slope.is_nan() || slope >= 0.0 {
         return Err(Error::invalid("h", format!("{} samples", h.len()), "the decay curve does not fall"));
     }
     Ok((-60.0 / slope) as f32)

@@ -79,10 +79,17 @@ impl ReceiverGrid {
                 }
             }
         }
-        let y_range = positions
-            .iter()
-            .fold([f32::INFINITY, f32::NEG_INFINITY], |[a, b], p| [a.min(p.y), b.max(p.y)]);
-        ReceiverGrid { positions: positions.to_vec(), radius, origin: lo, cell, dims, cell_start: counts, items, y_range }
+        let y_range = positions.iter().fold([f32::INFINITY, f32::NEG_INFINITY], |[a, b], p| [a.min(p.y), b.max(p.y)]);
+        ReceiverGrid {
+            positions: positions.to_vec(),
+            radius,
+            origin: lo,
+            cell,
+            dims,
+            cell_start: counts,
+            items,
+            y_range,
+        }
     }
 
     /// Sphere radius in metres.

@@ -119,7 +119,7 @@ pub fn trace(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticC
     let early_len = receivers.len() * num_early * sectors * NUM_BANDS;
     let late_len = receivers.len() * num_late * NUM_BANDS;
     let n = config.num_rays as usize;
-    let mut rot_rng = ChaCha8Rng::seed_from_u64(mix_seed(config.seed, 0x5EED_0F_5A7E));
+    let mut rot_rng = ChaCha8Rng::seed_from_u64(mix_seed(config.seed, 0x005E_ED0F_5A7E));
     let a = random_unit(&mut rot_rng);
     let helper = if a.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
     let b = a.cross(helper).normalize();
