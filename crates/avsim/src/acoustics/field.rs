@@ -99,7 +99,7 @@ impl AcousticField {
     /// Errors: invalid config; empty receiver list; a NaN point or one outside the scene bounds; a
     /// source on a surface or inside geometry. Each names the value.
     /// Cost: about `num_rays × reflections per ray` ray casts plus the receiver walk; a 150 m²
-    /// scene with 600 receivers takes ≈ 0.1 s with [`AcousticConfig::fast`] on 2 cores
+    /// scene with 600 receivers takes ≈ 0.1–0.2 s with [`AcousticConfig::fast`] on 2 cores
     /// (docs/BENCHMARKS.md "Acoustics").
     pub fn trace(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticConfig) -> Result<AcousticField> {
         config.validate()?;
