@@ -119,3 +119,30 @@ def _step_audio_loop(
     sample_rate: int,
 ) -> npt.NDArray[np.float32]:
     """Benchmark hook: steps 0 … num_steps−1 with cached spectra → the last (65, T, 2) spectrogram."""
+
+# --- acoustics -------------------------------------------------------------------------------
+
+
+def binaural_rir(
+    scene: Scene,
+    source: tuple[float, float, float],
+    receiver: tuple[float, float, float],
+    yaw: float,
+    sample_rate: int = 16000,
+    quality: str = "accurate",
+) -> npt.NDArray[np.float32]:
+    """Binaural RIR (2, L) float32, channel 0 the left ear, for a listener at `receiver` (ear
+    height, metres) facing `yaw` degrees (0 faces −z, 90 faces −x); quality "accurate" or "fast"."""
+    ...
+
+def _acoustic_field_stats(
+    scene: Scene,
+    source: tuple[float, float, float],
+    receivers: list[tuple[float, float, float]],
+    quality: str = "fast",
+    num_rays: int | None = None,
+    yaws: list[float] = ...,
+    sample_rate: int = 16000,
+    seed: int | None = None,
+    rt60_receivers: int = 0,
+) -> dict[str, object]: ...
