@@ -36,13 +36,15 @@ def test_check_env_passes_on_registered_single_env() -> None:
 
 
 def test_make_vec_with_vector_entry_point_steps() -> None:
-    envs = gymnasium.make_vec("avsim/AudioGoal-v0", num_envs=8, vectorization_mode="vector_entry_point", **SMALL)
+    envs = gymnasium.make_vec(
+        "avsim/AudioGoal-v0", num_envs=8, vectorization_mode="vector_entry_point", **SMALL
+    )
     assert isinstance(envs.unwrapped, avsim.AudioGoalVectorEnv)
     assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     obs, _ = envs.reset(seed=1)
     assert obs["spectrogram"].shape == (8, 65, 26, 2)
     for _ in range(15):
-        obs, reward, terminated, truncated, infos = envs.step(envs.action_space.sample())
+        obs, reward, terminated, _, _ = envs.step(envs.action_space.sample())
         assert envs.single_observation_space.contains({k: v[0] for k, v in obs.items()})
         assert reward.shape == (8,) and terminated.dtype == np.bool_
     envs.close()
@@ -98,7 +100,8 @@ def _assert_same(a: Any, b: Any, path: str = "") -> None:
         assert a is None and b is None, path
     else:
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-6, atol=1e-6, err_msg=path)
-        assert np.asarray(a).dtype == np.asarray(b).dtype, f"{path}: {np.asarray(a).dtype} vs {np.asarray(b).dtype}"
+        dtypes = (np.asarray(a).dtype, np.asarray(b).dtype)
+        assert dtypes[0] == dtypes[1], f"{path}: {dtypes[0]} vs {dtypes[1]}"
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP, AutoresetMode.DISABLED])

@@ -1,7 +1,6 @@
 """Type stubs of the native module ``avsim._native`` (written by hand, checked by tests)."""
 
 import os
-
 from typing import Literal
 
 import numpy as np

@@ -6,7 +6,7 @@ A batch of one native environment with autoreset disabled; observations are copi
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium
 import numpy as np
@@ -23,7 +23,7 @@ class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
     (``preset``, ``split``, ``sounds``, ``sensors``, ``sample_rate``, ``seed``, …).
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, *, task: str = "audiogoal", render_mode: str | None = None, **config: Any) -> None:
         self._batch = AudioGoalVectorEnv(
@@ -47,7 +47,8 @@ class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
         """Takes one action: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT."""
         if self._needs_reset:
             raise RuntimeError("call reset() before step() (the episode has ended or never started)")
-        if not self.action_space.contains(action) and not (isinstance(action, np.ndarray) and action.shape == ()):
+        scalar_array = isinstance(action, np.ndarray) and action.shape == ()
+        if not self.action_space.contains(action) and not scalar_array:
             raise ValueError(f"invalid action {action!r}: expected an int in 0..3")
         obs, reward, terminated, truncated, infos = self._batch.step(np.array([action], dtype=np.int64))
         done = bool(terminated[0] or truncated[0])

@@ -7,7 +7,7 @@ with ``_key`` masks) without copying the observations unless asked to (``copy=Tr
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import numpy.typing as npt
@@ -64,7 +64,10 @@ class AudioGoalVectorEnv(VectorEnv):
         render_mode: ``"rgb_array"`` to enable :meth:`render`.
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
 
     def __init__(
         self,
@@ -79,7 +82,8 @@ class AudioGoalVectorEnv(VectorEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"unknown render_mode {render_mode!r}: expected None or 'rgb_array'")
         mode = _mode(autoreset_mode)
-        self._native = _native.BatchEnv(num_envs, {**config, "task": task, "autoreset_mode": NATIVE_MODE_NAMES[mode]})
+        native_config = {**config, "task": task, "autoreset_mode": NATIVE_MODE_NAMES[mode]}
+        self._native = _native.BatchEnv(num_envs, native_config)
         self.num_envs = num_envs
         self.autoreset_mode = mode
         self.metadata = {**type(self).metadata, "autoreset_mode": mode}

@@ -90,6 +90,7 @@ def finished_episodes(infos: dict[str, Any]) -> tuple[dict[str, np.ndarray], np.
     """
     for source in (infos.get("final_info"), infos):
         if isinstance(source, dict) and "episode" in source:
-            mask = np.asarray(source.get("_episode", np.ones(len(next(iter(source["episode"].values()))), bool)))
-            return source["episode"], mask
+            episode = source["episode"]
+            everyone = np.ones(len(next(iter(episode.values()))), bool)
+            return episode, np.asarray(source.get("_episode", everyone))
     return None

@@ -102,7 +102,8 @@ def run(args: argparse.Namespace) -> int:
     rooms = scene.rooms
     # The source sits in the largest room, at the node closest to its centre.
     biggest = max(rooms, key=lambda r: (r["max_xz"][0] - r["min_xz"][0]) * (r["max_xz"][1] - r["min_xz"][1]))
-    centre = np.array([(biggest["min_xz"][0] + biggest["max_xz"][0]) / 2, 0.0, (biggest["min_xz"][1] + biggest["max_xz"][1]) / 2])
+    (x0, z0), (x1, z1) = biggest["min_xz"], biggest["max_xz"]
+    centre = np.array([(x0 + x1) / 2, 0.0, (z0 + z1) / 2])
     source_node = int(np.argmin(np.linalg.norm((positions - centre)[:, [0, 2]], axis=1)))
     source = tuple(float(c) for c in ears[source_node])
     geodesic = np.asarray(graph.geodesic_distances(source_node))
@@ -154,7 +155,8 @@ def run(args: argparse.Namespace) -> int:
     for room in rooms:
         (x0, z0), (x1, z1) = room["min_xz"], room["max_xz"]
         ax.add_patch(plt.Rectangle((x0, z0), x1 - x0, z1 - z0, fill=False, lw=1.5, ec="0.3"))
-        ax.text((x0 + x1) / 2, (z0 + z1) / 2, str(room["kind"]).replace("_", " "), ha="center", fontsize=7, color="0.4")
+        label = str(room["kind"]).replace("_", " ")
+        ax.text((x0 + x1) / 2, (z0 + z1) / 2, label, ha="center", fontsize=7, color="0.4")
     points = ax.scatter(positions[:, 0], positions[:, 2], c=np.clip(drr, -30, 30), cmap="magma", s=28)
     ax.plot(*positions[source_node, [0, 2]], marker="*", ms=18, color="cyan", mec="k", label="source")
     for name, node in picks.items():

@@ -53,7 +53,9 @@ def run(args: argparse.Namespace) -> None:
     while True:
         view = np.concatenate([obs["rgb"], spectrogram_image(obs["spectrogram"], args.size)], axis=1)
         caption = Image.fromarray(view)
-        label = f"step {step}  d={info['distance_to_goal']:.1f} m" + (f"  {names[action]}" if action is not None else "")
+        label = f"step {step}  d={info['distance_to_goal']:.1f} m"
+        if action is not None:
+            label += f"  {names[action]}"
         ImageDraw.Draw(caption).text((4, 4), label, fill=(255, 255, 0))
         frames.append(caption)
         if done:

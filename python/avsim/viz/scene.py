@@ -132,7 +132,10 @@ def render_views(scene: avsim.Scene, graph: avsim.NavGraph, out: Path, stem: str
         x, y, z = (float(c) for c in pos[node])
         eye = (x, y + 1.25, z)
         # Face the most open of the four headings, so the view shows a room rather than a wall.
-        yaw = max((90.0 * h for h in range(4)), key=lambda a: float(scene.render(eye, a, 32, 32)["depth"].mean()))
+        def openness(yaw: float, eye: tuple[float, float, float] = eye) -> float:
+            return float(scene.render(eye, yaw, 32, 32)["depth"].mean())
+
+        yaw = max((90.0 * h for h in range(4)), key=openness)
         obs = scene.render(eye, yaw, 256, 256)
         depth = np.asarray(obs["depth"], dtype=np.float32).squeeze()
         # Near is bright, far is dark, scaled to this view's farthest point.
