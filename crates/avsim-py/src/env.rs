@@ -11,6 +11,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::collections::HashMap;
 
+/// Node positions (metres), the trajectory as (node, heading), and the goal node.
+type MapData = (Vec<[f32; 3]>, Vec<(u32, u8)>, u32);
+
 /// One numpy buffer, typed.
 enum Buffer {
     F32(Py<PyArrayDyn<f32>>),
@@ -166,7 +169,7 @@ impl PyBatchEnv {
 
     /// Env `i`'s navigation-node positions (N, 3) metres, its trajectory [(node, heading)], and
     /// the goal node: what a top-down map needs.
-    fn map_data(&self, i: usize) -> PyResult<(Vec<[f32; 3]>, Vec<(u32, u8)>, u32)> {
+    fn map_data(&self, i: usize) -> PyResult<MapData> {
         let env = self.inner.env(i).py()?;
         let (Some(assets), Some(episode)) = (env.assets(), env.episode()) else {
             return Err(PyValueError::new_err(format!("env {i} has not been reset")));
