@@ -26,9 +26,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def spectrogram_image(spectrogram: np.ndarray, height: int) -> np.ndarray:
     """Both ears' (65, T) log spectrograms stacked (left on top), as a heat-map image."""
+    from matplotlib import colormaps
+
     stacked = np.concatenate([spectrogram[::-1, :, 0], spectrogram[::-1, :, 1]], axis=0)
-    scaled = stacked / max(float(stacked.max()), 1e-6)
-    heat = np.stack([scaled, scaled**2, 0.25 + 0.5 * (1 - scaled)], axis=-1)
+    # The values are log1p magnitudes spanning many decades: show them in dB over an 80 dB range.
+    decibels = 20 * np.log10(np.maximum(stacked, 1e-12))
+    scaled = np.clip((decibels - decibels.max() + 80.0) / 80.0, 0.0, 1.0)
+    heat = colormaps["magma"](scaled)[..., :3]
     image = Image.fromarray((heat * 255).astype(np.uint8)).resize((height // 2, height), Image.NEAREST)
     return np.asarray(image)
 

@@ -22,14 +22,14 @@ def top_down_map(
         return np.asarray(image)
     xz = positions[:, [0, 2]]
     low, high = xz.min(axis=0), xz.max(axis=0)
-    margin = 12
+    margin = max(12, size // 16)
     scale = (size - 2 * margin) / max(float((high - low).max()), 1e-6)
 
     def pixel(node: int) -> tuple[float, float]:
         x, z = (xz[node] - low) * scale + margin
         return float(x), float(z)
 
-    radius = max(1.0, scale * 0.18)
+    radius = float(np.clip(scale * 0.08, 1.0, margin / 3))
     for node in range(len(positions)):
         x, z = pixel(node)
         draw.ellipse((x - radius, z - radius, x + radius, z + radius), fill=(90, 90, 100))
