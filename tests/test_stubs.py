@@ -31,7 +31,8 @@ def test_every_public_native_name_has_a_stub_and_every_stub_exists() -> None:
     stubbed = _stubbed()
     public = set(_native.__all__)
     assert public - set(stubbed) == set(), "exported but not stubbed"
-    assert {n for n in stubbed if not n.startswith("_")} - public - {"__version__"} == set(), "stubbed, not exported"
+    stubbed_public = {n for n in stubbed if not n.startswith("_")}
+    assert stubbed_public - public - {"__version__"} == set(), "stubbed, not exported"
 
 
 def test_class_stubs_list_the_real_methods() -> None:
