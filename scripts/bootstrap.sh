@@ -31,7 +31,7 @@ if [ ! -f "$stamp" ]; then
 import tomllib
 p = tomllib.load(open("pyproject.toml", "rb"))["project"]
 extras = p.get("optional-dependencies", {})
-print("\n".join(p["dependencies"] + extras.get("train", []) + extras.get("test", [])))
+print("\n".join(p["dependencies"] + extras.get("train", []) + extras.get("viz", []) + extras.get("test", [])))
 PY
 )
   # shellcheck disable=SC2086
