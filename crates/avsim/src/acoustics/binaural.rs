@@ -90,6 +90,23 @@ pub fn ear_response(from: Vec3, left_axis: Vec3) -> [(f32, [f32; NUM_BANDS]); 2]
     [(dl, gains(angle_left)), (dr, gains(angle_right))]
 }
 
+/// Diffuse-field power gain of [`head_shadow_power`] per band: its mean over arrival directions
+/// spread evenly in azimuth around the head (the early part's sector model; the ear–source angle is
+/// then uniform on `[0, π]`), at the band centres of [`BAND_CENTERS_HZ`]. Dimensionless, ≈ 1 at
+/// 125 Hz rising to ≈ 1.3 (+1.1 dB) at 8 kHz.
+pub fn diffuse_head_power() -> [f32; NUM_BANDS] {
+    static GAINS: std::sync::OnceLock<[f32; NUM_BANDS]> = std::sync::OnceLock::new();
+    *GAINS.get_or_init(|| {
+        const STEPS: usize = 720;
+        BAND_CENTERS_HZ.map(|f| {
+            let sum: f64 = (0..STEPS)
+                .map(|i| head_shadow_power((i as f32 + 0.5) / STEPS as f32 * std::f32::consts::PI, f) as f64)
+                .sum();
+            (sum / STEPS as f64) as f32
+        })
+    })
+}
+
 /// Checks a sample rate for synthesis.
 pub fn check_sample_rate(sample_rate_hz: u32) -> Result<()> {
     let (lo, hi) = SAMPLE_RATE_RANGE_HZ;
@@ -162,16 +179,15 @@ pub fn synthesize(field: &AcousticField, receiver: usize, yaw_deg: f32, sample_r
                 }
                 let (u, sign) = jitter[bin * sectors + s];
                 let (delay, gains) = resp[ear];
-                let pos = ((bin as f32 + u) * bin_s + delay).max(0.0) * sr;
-                let i0 = pos.floor() as usize;
-                let frac = pos - i0 as f32;
-                if i0 + 1 >= n {
+                // Nearest sample, not a linear-interpolation split: splitting an impulse over two
+                // samples is a low-pass (−4.8 dB at Nyquist on average over the fraction) that made
+                // the early part darker than the late noise. The time inside the bin is random anyway.
+                let i0 = (((bin as f32 + u) * bin_s + delay).max(0.0) * sr).round() as usize;
+                if i0 >= n {
                     continue;
                 }
                 for b in 0..NUM_BANDS {
-                    let a = sign * e[b].max(0.0).sqrt() * gains[b];
-                    trains[b][i0] += a * (1.0 - frac);
-                    trains[b][i0 + 1] += a * frac;
+                    trains[b][i0] += sign * e[b].max(0.0).sqrt() * gains[b];
                 }
             }
         }
@@ -225,8 +241,13 @@ pub fn synthesize(field: &AcousticField, receiver: usize, yaw_deg: f32, sample_r
     let left_offset = rng.random::<u64>() as usize & (bank.len - 1);
     let offsets = [left_offset, (left_offset + bank.len / 2) & (bank.len - 1)];
     let late_bin_s = config.late_bin_ms / 1000.0;
+    // The late field arrives from all around: it carries the head model's diffuse-field power gain
+    // per band (the same for both ears), as the early part carries it per sector.
+    let diffuse = diffuse_head_power();
+    let late: Vec<f32> =
+        field.late(receiver).chunks_exact(NUM_BANDS).flat_map(|c| (0..NUM_BANDS).map(|b| c[b] * diffuse[b])).collect();
     for ear in 0..2 {
-        add_late(&mut out[ear], &bank, field.late(receiver), early_s, late_bin_s, offsets[ear]);
+        add_late(&mut out[ear], &bank, &late, early_s, late_bin_s, offsets[ear]);
     }
     let [left, right] = out;
     Ok(BinauralRir { sample_rate_hz, left, right })
