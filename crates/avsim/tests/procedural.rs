@@ -156,8 +156,8 @@ fn rooms_get_materials_of_their_kind() {
             let floor = floor_material(&scene, c);
             let expected = match r.kind {
                 RoomKind::Bathroom | RoomKind::Kitchen => "tile",
-                RoomKind::Bedroom | RoomKind::Office => "carpet",
-                RoomKind::LivingRoom | RoomKind::DiningRoom | RoomKind::Hallway => "wood_floor",
+                RoomKind::LivingRoom | RoomKind::Bedroom | RoomKind::Office => "carpet",
+                RoomKind::DiningRoom | RoomKind::Hallway => "wood_floor",
                 RoomKind::Empty => "concrete",
             };
             if let Some(floor) = floor {
