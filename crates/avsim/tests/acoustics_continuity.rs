@@ -24,8 +24,8 @@ fn window_energy(x: &[f32], t0_ms: usize, t1_ms: usize) -> f64 {
 /// each ear (the sums tame the noise of 10 ms band windows). Returns `[band][traced, left, right]` as dB ratios
 /// E[40, 50) / E[50, 60).
 fn boundary_ratios_db(scene: &Scene, src: Vec3, rcv: Vec3, base: &AcousticConfig, seeds: u64) -> Vec<[f64; 3]> {
-    let mut before = vec![[0.0f64; 3]; NUM_BANDS];
-    let mut after = vec![[0.0f64; 3]; NUM_BANDS];
+    let mut before = [[0.0f64; 3]; NUM_BANDS];
+    let mut after = [[0.0f64; 3]; NUM_BANDS];
     for seed in 0..seeds {
         let cfg = AcousticConfig { seed, ..base.clone() };
         let receivers: Vec<Vec3> = (0..8)
