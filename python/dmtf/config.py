@@ -49,6 +49,12 @@ class EnvConfig:
     """Ask the env for ``info["oracle_action"]`` (needed by the oracle agent)."""
     autoreset_mode: str = "same_step"
     """Autoreset mode requested from the env: ``same_step`` (preferred) or ``next_step`` (see rollout.py)."""
+    max_steps: int = 0
+    """Episode step limit passed to the env (0: the env's default, 500)."""
+    num_scenes: int = 0
+    """Scenes of the split the env draws episodes from (0: the env's default); few scenes keep caches warm."""
+    sources_per_scene: int = 0
+    """Goal sound positions per scene (0: the env's default)."""
 
 
 @dataclass
@@ -176,6 +182,7 @@ def _small_dmtf(cfg: Config) -> None:
 def _preset_cpu_default() -> Config:
     cfg = Config()
     cfg.env.num_envs, cfg.env.width, cfg.env.height = 8, 64, 64
+    cfg.env.num_scenes, cfg.env.max_steps = 2, 150
     _small_dmtf(cfg)
     cfg.ppo.num_steps, cfg.ppo.lr, cfg.ppo.entropy_coef = 64, 2.5e-4, 0.05
     # One intra-op thread: measured 10x faster than 2 on a loaded 2-core machine, and it leaves the

@@ -23,7 +23,9 @@ def env_kwargs(
 ) -> dict[str, Any]:
     """The keyword arguments passed to the env constructor (DESIGN.md §4, §7)."""
     e = cfg.env
+    optional = {"max_steps": e.max_steps, "num_scenes": e.num_scenes, "sources_per_scene": e.sources_per_scene}
     return {
+        **{k: v for k, v in optional.items() if v > 0},
         "preset": e.preset,
         "split": split or e.split,
         "sounds": sounds or e.sounds,

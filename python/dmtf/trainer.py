@@ -157,7 +157,12 @@ class Trainer:
         st.hidden0.copy_(hidden)
         env_time = 0.0
         for t in range(self.cfg.ppo.num_steps):
+            # Copy into the rollout storage first: avsim returns views of its buffers, which the next
+            # env.step overwrites (torch.as_tensor shares that memory on CPU).
             obs_t = obs_to_torch(obs, dev)
+            for key, buf in st.obs.items():
+                buf[t].copy_(obs_t[key])
+            obs_t = {key: buf[t] for key, buf in st.obs.items()}
             with amp_context(dev, amp):
                 action, log_prob, value, new_hidden = self.policy.act(obs_t, hidden, masks)
             tic = time.perf_counter()

@@ -1,0 +1,109 @@
+"""dmtf on the real avsim env: every variant's forward/backward on real observations, the baselines'
+metrics, and a short training run on a tiny scene that improves its return."""
+
+import numpy as np
+import pytest
+import torch
+
+import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
+from dmtf import config as C
+from dmtf.agents import OracleAgent, PolicyAgent, RandomAgent
+from dmtf.envs import make_vector_env
+from dmtf.evaluate import run_episodes, summarize
+from dmtf.models import VARIANTS, ObsSpec, build_policy
+from dmtf.rollout import obs_to_torch
+from dmtf.trainer import Trainer
+
+avsim = pytest.importorskip("avsim", reason="the avsim native module is not built (maturin develop)")
+torch.set_num_threads(1)
+
+# One scene, small images (36 px is the smallest the AV-Nav visual CNN takes), short episodes.
+TINY_REAL = [
+    "env.width=36",
+    "env.height=36",
+    "env.num_scenes=1",
+    "env.max_steps=30",
+    "model.hidden_size=64",
+    "model.feature_size=64",
+    "model.d_model=32",
+    "model.ff_dim=64",
+    "train.progress=false",
+    "train.torch_threads=1",
+    "train.eval_episodes=0",
+]
+
+
+def _cfg(*extra: str) -> C.Config:
+    return C.validate(C.apply_overrides(C.preset("cpu-default"), [*TINY_REAL, *extra]))
+
+
+@pytest.mark.parametrize("sample_rate,frames", [(16000, 26), (44100, 69)])
+def test_every_variant_runs_on_real_observations(sample_rate: int, frames: int) -> None:
+    cfg = _cfg(f"env.sample_rate={sample_rate}", "env.num_envs=2")
+    env = make_vector_env(cfg)
+    obs, _ = env.reset(seed=3)
+    steps = [obs_to_torch(obs, torch.device("cpu"))]
+    for _ in range(2):
+        obs, *_ = env.step(np.array([2, 1]))  # turn left, move forward
+        steps.append(obs_to_torch(obs, torch.device("cpu")))
+    spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), sample_rate)
+    env.close()
+    assert steps[0]["spectrogram"].shape == (2, 65, frames, 2) and spec.spec_time == frames
+    batch = {k: torch.stack([s[k] for s in steps]) for k in steps[0]}  # (3, 2, ...)
+    masks = torch.tensor([[0.0, 0.0], [1.0, 1.0], [1.0, 1.0]])
+    actions = torch.tensor([[1, 2], [2, 1], [3, 0]])
+    for variant in VARIANTS:
+        torch.manual_seed(0)
+        policy = build_policy(variant, spec, cfg.model)
+        log_probs, values, entropy = policy.evaluate_actions(batch, policy.initial_hidden(2), masks, actions)
+        assert log_probs.shape == values.shape == (3, 2), variant
+        assert torch.isfinite(log_probs).all() and torch.isfinite(values).all(), variant
+        (values.pow(2).mean() - log_probs.mean() - 0.01 * entropy.mean()).backward()
+        grads = [p.grad for p in policy.parameters() if p.requires_grad]
+        assert all(g is not None and torch.isfinite(g).all() for g in grads), variant
+        assert sum(float(g.abs().sum()) for g in grads) > 0, variant
+
+
+def test_oracle_is_perfect_and_random_is_poor_on_the_real_env() -> None:
+    cfg = _cfg("env.num_envs=4", "env.max_steps=500")
+    env = make_vector_env(cfg, split="val", oracle_actions=True)
+    oracle = summarize(run_episodes(env, OracleAgent(), 8, seed=1)[0])
+    random_ = summarize(run_episodes(env, RandomAgent(seed=2), 16, seed=1)[0])
+    env.close()
+    assert oracle["success"]["mean"] == 1.0 and oracle["success"]["n"] == 8
+    assert oracle["spl"]["mean"] == pytest.approx(1.0) and oracle["sna"]["mean"] == pytest.approx(1.0)
+    assert oracle["distance_to_goal"]["mean"] < 1.0
+    # a random agent stops (action 0) a quarter of the time, mostly far from the goal
+    assert random_["success"]["mean"] <= 0.25 and random_["spl"]["mean"] < 0.25
+    assert random_["l"]["mean"] < oracle["l"]["mean"]
+
+
+def test_short_training_run_on_a_tiny_real_scene_improves_return(tmp_path) -> None:
+    # AudioPointGoal: the point goal (distance, angle) makes the task learnable in a few thousand frames.
+    cfg = _cfg(
+        "env.id=avsim/AudioPointGoal-v0",
+        "env.sensors=depth,pointgoal",
+        "model.variant=av-nav",
+        "env.num_envs=8",
+        "ppo.num_steps=32",
+        "ppo.lr=1e-3",
+        "ppo.normalize_advantages=true",
+        "ppo.entropy_coef=0.01",
+        "ppo.num_minibatches=2",
+        f"train.out={tmp_path}",
+        "train.total_steps=8192",
+    )
+    trainer = Trainer(cfg)
+    env = make_vector_env(cfg, split="train", num_envs=8)
+
+    def sampled_return() -> dict:  # sampled actions: the untrained policy acts near-uniformly at random
+        agent = PolicyAgent(trainer.policy, torch.device("cpu"), deterministic=False)
+        return summarize(run_episodes(env, agent, 64, seed=11)[0])
+
+    before = sampled_return()
+    summary = trainer.run()
+    after = sampled_return()
+    env.close()
+    assert summary["step"] == 8192 and np.isfinite(summary["losses"]["loss"])
+    # untrained: wanders and stops early (return ≈ 0); trained: walks toward the goal
+    assert after["r"]["mean"] > before["r"]["mean"] + 1.0, (before["r"], after["r"])
