@@ -28,7 +28,10 @@ def test_env_kwargs_follow_the_contract() -> None:
         "seed": 5 + 2 * RANK_SEED_STRIDE,
         "oracle_actions": True,
         "autoreset_mode": "same_step",
+        "max_steps": 150,  # cpu-default's; 0 (the env's default) is not passed
+        "num_scenes": 2,
     }
+    assert "max_steps" not in env_kwargs(C.apply_overrides(cfg, ["env.max_steps=0"]))
 
 
 def test_make_vector_env_builds_the_requested_spaces() -> None:
@@ -60,6 +63,7 @@ def test_next_step_rollouts_mask_the_reset_transitions(tmp_path) -> None:
     cfg = _cfg(
         "env.autoreset_mode=next_step",
         "env.num_envs=3",
+        "ppo.num_minibatches=1",
         "ppo.num_steps=24",
         "train.progress=false",
         "train.eval_episodes=0",

@@ -32,7 +32,8 @@ TINY = [
 
 
 def _args(*extra: str, out: Path, steps: int) -> list[str]:
-    sets = [*TINY, "env.num_envs=2", "ppo.num_steps=8", "train.eval_episodes=0", *extra]
+    sets = [*TINY, "env.num_envs=2", "ppo.num_steps=8", "ppo.num_minibatches=1", "ppo.lr=2.5e-4",
+            "train.eval_episodes=0", *extra]
     return [a for s in sets for a in ("--set", s)] + ["--out", str(out), "--total-steps", str(steps)]
 
 

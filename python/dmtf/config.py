@@ -184,10 +184,14 @@ def _preset_cpu_default() -> Config:
     cfg.env.num_envs, cfg.env.width, cfg.env.height = 8, 64, 64
     cfg.env.num_scenes, cfg.env.max_steps = 2, 150
     _small_dmtf(cfg)
-    cfg.ppo.num_steps, cfg.ppo.lr, cfg.ppo.entropy_coef = 64, 2.5e-4, 0.05
+    # Short-run PPO settings (measured on AudioPointGoal: the SoundSpaces ones collapse onto STOP in the
+    # first 50k frames): higher lr, small entropy bonus, normalised advantages.
+    cfg.ppo.num_steps, cfg.ppo.num_minibatches, cfg.ppo.lr, cfg.ppo.entropy_coef = 64, 2, 5e-4, 0.02
+    cfg.ppo.normalize_advantages = True
     # One intra-op thread: measured 10x faster than 2 on a loaded 2-core machine, and it leaves the
     # other core to the env's rayon workers.
-    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 500_000, "runs/cpu-default", 1
+    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 100_000, "runs/cpu-default", 1
+    cfg.train.eval_episodes = 20
     return cfg
 
 
@@ -393,6 +397,10 @@ def validate(cfg: Config) -> Config:
             f"config key 'ppo.num_minibatches' ({cfg.ppo.num_minibatches}) must divide "
             f"env.num_envs ({cfg.env.num_envs}): minibatches are split by environment"
         )
+    for dotted in ("env.max_steps", "env.num_scenes", "env.sources_per_scene"):
+        sec, key = dotted.split(".")
+        if getattr(getattr(cfg, sec), key) < 0:
+            raise ConfigError(f"config key {dotted!r} must be >= 0 (0: the env's default)")
     for dotted in ("ppo.gamma", "ppo.gae_lambda"):
         sec, key = dotted.split(".")
         if not 0.0 <= getattr(getattr(cfg, sec), key) <= 1.0:

@@ -23,7 +23,11 @@ def env_kwargs(
 ) -> dict[str, Any]:
     """The keyword arguments passed to the env constructor (DESIGN.md §4, §7)."""
     e = cfg.env
-    optional = {"max_steps": e.max_steps, "num_scenes": e.num_scenes, "sources_per_scene": e.sources_per_scene}
+    optional = {
+        "max_steps": e.max_steps,
+        "num_scenes": e.num_scenes,
+        "sources_per_scene": e.sources_per_scene,
+    }
     return {
         **{k: v for k, v in optional.items() if v > 0},
         "preset": e.preset,
@@ -92,6 +96,7 @@ def finished_episodes(infos: dict[str, Any]) -> tuple[dict[str, np.ndarray], np.
     """
     for source in (infos.get("final_info"), infos):
         if isinstance(source, dict) and "episode" in source:
-            mask = np.asarray(source.get("_episode", np.ones(len(next(iter(source["episode"].values()))), bool)))
+            count = len(next(iter(source["episode"].values())))
+            mask = np.asarray(source.get("_episode", np.ones(count, bool)))
             return source["episode"], mask
     return None

@@ -1,0 +1,158 @@
+"""The learning benchmark: every policy variant trained on the same budget and seeds, then tested on the
+test split with heard and unheard sounds, tabulated in the DMTF paper's layout.
+
+Each variant trains ``--frames`` frames per seed from the ``cpu-default`` preset (plus ``--set``
+overrides) on the train split with the heard sound, then runs ``--episodes`` test episodes per setting:
+``test/heard`` (``sounds="heard"``) and ``test/unheard`` (``sounds="multiple"``, test-split sounds never
+heard in training). The random agent is the untrained baseline. Tables:
+
+- Table 1: Random, AV-Nav, DMTF
+- Table 2 (fusion): EM (mean), EMul (product), Concat (AV-Nav), SA (self-attention), DMTF
+- Tables 3–4 (ablations): DMTF, w/o MTI, w/o PE, w/o ENSA
+
+    python benchmarks/learning.py --frames 20000 --seeds 0 --episodes 20 --out runs/learning
+    python benchmarks/learning.py --preset paper-replica --frames 30000000 --seeds 0,1,2   # GPU scale
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+from dmtf import config as C
+from dmtf.agents import PolicyAgent, RandomAgent
+from dmtf.evaluate import evaluate
+from dmtf.trainer import Trainer
+
+VARIANTS = [
+    "av-nav",
+    "mean",
+    "product",
+    "self-attention",
+    "dmtf",
+    "dmtf-wo-mti",
+    "dmtf-wo-pe",
+    "dmtf-wo-ensa",
+]
+LABELS = {
+    "random": "Random",
+    "av-nav": "AV-Nav (Concat)",
+    "mean": "EM (mean)",
+    "product": "EMul (product)",
+    "self-attention": "SA (self-attention)",
+    "dmtf": "DMTF",
+    "dmtf-wo-mti": "DMTF w/o MTI",
+    "dmtf-wo-pe": "DMTF w/o PE",
+    "dmtf-wo-ensa": "DMTF w/o ENSA",
+}
+TABLES = [
+    ("Table 1: baselines", ["random", "av-nav", "dmtf"]),
+    ("Table 2: fusion strategies", ["mean", "product", "av-nav", "self-attention", "dmtf"]),
+    ("Tables 3-4: ablations", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"]),
+]
+SETTINGS = ["test/heard", "test/unheard"]
+
+
+def _config(args, variant: str, seed: int) -> C.Config:
+    cfg = C.preset(args.preset)
+    C.apply_overrides(cfg, args.set)
+    C.apply_overrides(
+        cfg,
+        [
+            f"model.variant={variant}",
+            f"train.seed={seed}",
+            f"train.total_steps={args.frames}",
+            f"train.out={args.out}/{variant}-s{seed}",
+            "train.eval_episodes=0",
+            "train.progress=false",
+        ],
+    )
+    return C.validate(cfg)
+
+
+def _test(cfg: C.Config, make_agent, episodes: int, seed: int) -> dict:
+    return evaluate(cfg, make_agent, ["test"], ["heard", "multiple"], episodes, seed=seed + 1000)
+
+
+def run(args) -> dict:
+    results: dict[str, list[dict]] = {}
+    for seed in args.seeds:
+        cfg = _config(args, "av-nav", seed)
+        baseline = _test(cfg, lambda s=seed: RandomAgent(s), args.episodes, seed)
+        results.setdefault("random", []).append(baseline)
+        for variant in args.variants:
+            cfg = _config(args, variant, seed)
+            tic = time.perf_counter()
+            trainer = Trainer(cfg)
+            summary = trainer.run()
+            res = _test(cfg, lambda t=trainer: PolicyAgent(t.policy, t.device), args.episodes, seed)
+            res["train"] = {
+                "seconds": time.perf_counter() - tic,
+                "fps": summary["fps"],
+                "last_train_episodes": summary["episodes"],
+            }
+            results.setdefault(variant, []).append(res)
+            print(variant, seed, json.dumps({k: v for k, v in res.items() if k != "train"})[:300], flush=True)
+    return results
+
+
+def _cell(runs: list[dict], setting: str, metric: str) -> str:
+    values = [r[setting][metric]["mean"] for r in runs if setting in r and metric in r[setting]]
+    if not values:
+        return "n/a"
+    mean = 100 * float(np.mean(values))
+    return f"{mean:.1f}" if len(values) == 1 else f"{mean:.1f} ± {100 * float(np.std(values)):.1f}"
+
+
+def markdown(results: dict, args) -> str:
+    lines = [
+        f"Budget: {args.frames:,} training frames per variant and seed, seeds {args.seeds}, "
+        f"{args.episodes} test episodes per setting; preset `{args.preset}` "
+        f"with {args.set or 'no overrides'}. "
+        "SR / SPL / SNA in %, test split.",
+        "",
+    ]
+    for title, rows in TABLES:
+        lines += [
+            f"#### {title}",
+            "",
+            "| method | heard SR | heard SPL | heard SNA | unheard SR | unheard SPL | unheard SNA |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for name in rows:
+            if name not in results:
+                continue
+            cells = [_cell(results[name], s, m) for s in SETTINGS for m in ("success", "spl", "sna")]
+            lines.append(f"| {LABELS[name]} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--preset", default="cpu-default")
+    ap.add_argument("--frames", type=int, default=20_000, help="training frames per variant and seed")
+    ap.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=[0])
+    ap.add_argument("--episodes", type=int, default=20, help="test episodes per setting")
+    ap.add_argument("--variants", type=lambda s: s.split(","), default=VARIANTS)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
+    ap.add_argument("--out", default="runs/learning")
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    results = run(args)
+    table = markdown(results, args)
+    (Path(args.out) / "results.json").write_text(json.dumps(results, indent=2))
+    (Path(args.out) / "tables.md").write_text(table)
+    print(table)
+
+
+if __name__ == "__main__":
+    main()
