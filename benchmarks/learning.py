@@ -28,6 +28,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 from dmtf import config as C
 from dmtf.agents import PolicyAgent, RandomAgent
+from dmtf.checkpoint import load_checkpoint
 from dmtf.evaluate import evaluate
 from dmtf.trainer import Trainer
 
@@ -90,8 +91,10 @@ def run(args) -> dict:
         for variant in args.variants:
             cfg = _config(args, variant, seed)
             tic = time.perf_counter()
-            trainer = Trainer(cfg)
-            summary = trainer.run()
+            ck = Path(cfg.train.out) / "checkpoint.pt"
+            done = args.reuse and ck.is_file() and load_checkpoint(ck)["step"] >= args.frames
+            trainer = Trainer(cfg, resume=bool(done))  # --reuse: a finished run is only re-tested
+            summary = trainer.run() if not done else {"fps": float("nan"), "episodes": {}}
             res = _test(cfg, lambda t=trainer: PolicyAgent(t.policy, t.device), args.episodes, seed)
             res["train"] = {
                 "seconds": time.perf_counter() - tic,
@@ -99,6 +102,7 @@ def run(args) -> dict:
                 "last_train_episodes": summary["episodes"],
             }
             results.setdefault(variant, []).append(res)
+            (Path(args.out) / "results.json").write_text(json.dumps(results, indent=2))
             print(variant, seed, json.dumps({k: v for k, v in res.items() if k != "train"})[:300], flush=True)
     return results
 
@@ -144,6 +148,7 @@ def main() -> None:
     ap.add_argument("--variants", type=lambda s: s.split(","), default=VARIANTS)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
     ap.add_argument("--out", default="runs/learning")
+    ap.add_argument("--reuse", action="store_true", help="re-test finished checkpoints in --out, no training")
     args = ap.parse_args()
     torch.set_num_threads(1)
     Path(args.out).mkdir(parents=True, exist_ok=True)
