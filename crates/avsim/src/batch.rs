@@ -303,6 +303,20 @@ impl BatchEnv {
         Ok(BatchEnv { world, envs, specs, closed: false })
     }
 
+    /// Prepares (see [`World::prepare_scene`]) every scene an env's next reset may enter, one scene
+    /// at a time with all threads, before the per-env parallel loop: first visits to a scene are
+    /// then computed at full parallelism, and no env job blocks on another's computation.
+    fn prepare_upcoming_scenes(&self) -> Result<()> {
+        if !self.world.config.precompute {
+            return Ok(());
+        }
+        let mut scenes: Vec<u32> =
+            self.envs.iter().map(|e| e.upcoming_scene(&self.world)).collect::<Result<Vec<_>>>()?;
+        scenes.sort_unstable();
+        scenes.dedup();
+        scenes.into_iter().try_for_each(|s| self.world.prepare_scene(s))
+    }
+
     /// Number of envs.
     pub fn num_envs(&self) -> usize {
         self.envs.len()
@@ -399,14 +413,19 @@ impl BatchEnv {
                 return Err(Error::invalid("reset_mask", mask.len(), format!("expected {n} entries")));
             }
         }
+        if let Some(seeds) = seeds {
+            for (i, env) in self.envs.iter_mut().enumerate() {
+                if mask.is_none_or(|m| m[i]) {
+                    env.seed(seeds[i]);
+                }
+            }
+        }
+        self.prepare_upcoming_scenes()?;
         let world = &*self.world;
         let slots = env_slots(buffers, n);
         self.envs.par_iter_mut().zip(slots).enumerate().try_for_each(|(i, (env, mut slot))| {
             if mask.is_some_and(|m| !m[i]) {
                 return Ok(());
-            }
-            if let Some(seeds) = seeds {
-                env.seed(seeds[i]);
             }
             env.reset(world)?;
             write_fresh(world, env, &mut slot)
@@ -450,6 +469,7 @@ impl BatchEnv {
                 )));
             }
         }
+        self.prepare_upcoming_scenes()?;
         let world = &*self.world;
         let slots = env_slots(buffers, n);
         self.envs.par_iter_mut().zip(slots).zip(actions).try_for_each(|((env, mut slot), action)| {

@@ -133,6 +133,15 @@ pub struct EnvConfig {
     pub rir_cache_entries: usize,
     /// Acoustic fields (one per source) kept in memory.
     pub field_cache_entries: usize,
+    /// Memory bound of the frame cache, MiB (frames are evicted least recently used first).
+    pub frame_cache_mb: usize,
+    /// Memory bound of the RIR-spectrum cache, MiB (one spectrum is 4·FFT size bytes: 128 KiB at
+    /// 16 kHz, 353 KiB at 44.1 kHz, so the default 1024 MiB holds ~8,000 / ~2,900 of them).
+    pub rir_cache_mb: usize,
+    /// When a scene is first used, trace the acoustic fields of its whole source pool and render
+    /// every (node, heading) frame, in parallel, before any env steps in it (the cost of first
+    /// visits, paid once per scene at full parallelism instead of one env at a time).
+    pub precompute: bool,
 }
 
 impl Default for EnvConfig {
@@ -156,8 +165,11 @@ impl Default for EnvConfig {
             acoustic_quality: "fast".into(),
             autoreset_mode: AutoresetMode::NextStep,
             frame_cache_frames: 20_000,
-            rir_cache_entries: 4_096,
+            rir_cache_entries: 16_384,
             field_cache_entries: 256,
+            frame_cache_mb: 1024,
+            rir_cache_mb: 1024,
+            precompute: true,
         }
     }
 }
@@ -190,6 +202,10 @@ impl EnvConfig {
         }
         if self.sensors.is_empty() && self.task == TaskKind::AudioGoal {
             return Err(Error::invalid("sensors", "[]", "at least one sensor is needed"));
+        }
+        if self.frame_cache_mb == 0 || self.rir_cache_mb == 0 {
+            let bad = if self.frame_cache_mb == 0 { "frame_cache_mb" } else { "rir_cache_mb" };
+            return Err(Error::invalid(bad, 0, "must be ≥ 1 MiB"));
         }
         crate::render::CameraSpec::new(self.width, self.height, self.hfov)?;
         Ok(())

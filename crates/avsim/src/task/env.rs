@@ -134,6 +134,24 @@ impl Env {
         (self.node, self.heading)
     }
 
+    /// Index of the scene the next [`Env::reset`] will start an episode in, without starting it
+    /// (the batch uses it to prepare scenes before stepping in parallel).
+    pub fn upcoming_scene(&self, world: &World) -> Result<u32> {
+        let k = self.episodes_started;
+        match &world.dataset {
+            Some(episodes) => {
+                let i = ((self.env_index + k * self.num_envs) % episodes.len().max(1) as u64) as usize;
+                let episode = episodes.get(i).ok_or_else(|| Error::invalid("dataset", "[]", "holds no episode"))?;
+                world.scene_index(&episode.scene)
+            }
+            None => {
+                // The first draw of `reset`'s episode RNG.
+                let mut rng = ChaCha8Rng::seed_from_u64(mix(self.stream_seed, k));
+                Ok(rng.random_range(0..world.num_scenes() as u32))
+            }
+        }
+    }
+
     /// Starts the next episode of the stream.
     pub fn reset(&mut self, world: &World) -> Result<()> {
         let k = self.episodes_started;

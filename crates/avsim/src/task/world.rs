@@ -67,6 +67,7 @@ pub struct World {
     /// Episodes from a dataset file, if one was given.
     pub dataset: Option<Vec<Episode>>,
     scene_names: Vec<String>,
+    prepared: parking_lot::Mutex<std::collections::HashSet<u32>>,
     sound_bank: SoundBank,
     scenes: SharedCache<u32, SceneAssets>,
     goals: SharedCache<(u32, u32), GoalData>,
@@ -113,6 +114,7 @@ impl World {
                 parse_scene_name(&e.scene)?;
             }
         }
+        let rir_entries = rir_capacity(&config, &acoustic)?;
         let world = World {
             sensors: config.active_sensors(),
             camera,
@@ -120,16 +122,44 @@ impl World {
             sound_names,
             dataset,
             scene_names,
+            prepared: Default::default(),
             sound_bank,
             scenes: SharedCache::new(64),
             goals: SharedCache::new(config.field_cache_entries),
-            frames: FrameCache::new(config.frame_cache_frames.max(1), usize::MAX)?,
-            rirs: SharedCache::new(config.rir_cache_entries),
+            frames: FrameCache::new(config.frame_cache_frames.max(1), config.frame_cache_mb.saturating_mul(1 << 20))?,
+            rirs: SharedCache::new(rir_entries),
             sources: SharedCache::new(4096),
             sounds: SharedCache::new(256),
             config,
         };
         Ok(world)
+    }
+
+    /// Cache statistics: (name, hits, misses, entries) of the frame, RIR-spectrum, goal (acoustic
+    /// field) and source-segment caches, for benchmarks and diagnostics.
+    pub fn cache_stats(&self) -> Vec<(&'static str, u64, u64, usize)> {
+        let (fh, fm) = (self.frames.hits(), self.frames.misses());
+        let (rh, rm) = self.rirs.stats();
+        let (gh, gm) = self.goals.stats();
+        let (sh, sm) = self.sources.stats();
+        vec![
+            ("frames", fh, fm, self.frames.len()),
+            ("rirs", rh, rm, self.rirs.len()),
+            ("goals", gh, gm, self.goals.len()),
+            ("sources", sh, sm, self.sources.len()),
+        ]
+    }
+
+    /// [`World::cache_stats`] as one line: `name hit% (entries)` per cache.
+    pub fn cache_report(&self) -> String {
+        self.cache_stats()
+            .iter()
+            .map(|(name, h, m, len)| {
+                let rate = if h + m > 0 { 100.0 * *h as f64 / (h + m) as f64 } else { 0.0 };
+                format!("{name} {rate:.0}% ({len})")
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     /// Number of scenes episodes are drawn from.
@@ -155,6 +185,39 @@ impl World {
                 .ok_or_else(|| Error::invalid("scene index", index, "out of range"))?;
             build_scene_assets(index, name, self.config.sources_per_scene)
         })
+    }
+
+    /// With [`EnvConfig::precompute`] on, the first call for a scene traces the acoustic fields of
+    /// its source pool and renders all its (node, heading) frames, in parallel over sources and
+    /// poses; later calls return at once. Call it outside any parallel loop over envs (the batch
+    /// does, before stepping), so no env waits on another's first visit. Each part is skipped when
+    /// its cache could not hold it, and nothing it computes changes what an env observes.
+    pub fn prepare_scene(&self, index: u32) -> Result<()> {
+        use rayon::prelude::*;
+        if !self.config.precompute || !self.prepared.lock().insert(index) {
+            return Ok(());
+        }
+        let assets = self.scene(index)?;
+        let scenes = self.num_scenes().max(1);
+        let hears = self.sensors.iter().any(|s| matches!(s, Sensor::Spectrogram | Sensor::Waveform));
+        if hears && assets.source_nodes.len() * scenes <= self.config.field_cache_entries {
+            assets.source_nodes.par_iter().try_for_each(|&goal| self.goal(&assets, goal).map(drop))?;
+        }
+        let sees = self.sensors.iter().any(|s| matches!(s, Sensor::Depth | Sensor::Rgb));
+        let poses = assets.nav.num_nodes() * 4;
+        let frame_bytes = self.camera.num_pixels()
+            * (4 * usize::from(self.sensors.contains(&Sensor::Depth))
+                + 3 * usize::from(self.sensors.contains(&Sensor::Rgb)));
+        let fits = poses * scenes <= self.config.frame_cache_frames
+            && (poses * scenes).saturating_mul(frame_bytes) <= self.config.frame_cache_mb.saturating_mul(1 << 20);
+        if sees && fits {
+            self.camera.rays();
+            (0..poses).into_par_iter().try_for_each(|p| {
+                let heading = Heading::new((p % 4) as u8)?;
+                self.frame(&assets, (p / 4) as u32, heading).map(drop)
+            })?;
+        }
+        Ok(())
     }
 
     /// Per-goal data for `goal` in `assets`, computed on first use.
@@ -227,6 +290,16 @@ impl World {
         let segment = convolver.segment_key(samples.len(), t);
         self.sources.get_or_try_insert(&(sound, segment), || convolver.source_spectrum(&samples, t))
     }
+}
+
+/// Entries of the RIR-spectrum cache: [`EnvConfig::rir_cache_entries`], fewer if the spectra
+/// would exceed [`EnvConfig::rir_cache_mb`].
+fn rir_capacity(config: &EnvConfig, acoustic: &AcousticConfig) -> Result<usize> {
+    let rir_len = (acoustic.max_duration_s * config.sample_rate as f32).ceil() as usize;
+    let fft_len = StepConvolver::new(config.sample_rate, rir_len.max(1))?.fft_len();
+    // Two channels of fft_len / 2 + 1 complex f32 bins.
+    let bytes = 2 * (fft_len / 2 + 1) * 8;
+    Ok(config.rir_cache_entries.min(config.rir_cache_mb.saturating_mul(1 << 20) / bytes.max(1)).max(1))
 }
 
 /// Parses `replica-<seed>` / `mp3d-<seed>`.
