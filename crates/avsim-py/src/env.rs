@@ -5,7 +5,7 @@
 use crate::errors::IntoPyResult;
 use avsim::batch::{BatchEnv, BufferMut, Buffers, DType};
 use avsim::task::EnvConfig;
-use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadwriteArrayDyn};
+use numpy::{PyArray4, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadwriteArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -148,6 +148,29 @@ impl PyBatchEnv {
         let buffers = Buffers::from_named(named(&mut borrows)?).py()?;
         let inner = &mut self.inner;
         py.detach(|| inner.step(&actions, buffers)).py()
+    }
+
+    /// Shared-cache statistics: list of (name, hits, misses, entries) for the frame, RIR-spectrum,
+    /// goal (acoustic field) and source-segment caches.
+    fn cache_stats(&self) -> Vec<(&'static str, u64, u64, usize)> {
+        self.inner.world().cache_stats()
+    }
+
+    /// Hidden benchmark hook: the source-pool nodes of scene `scene` (a name such as
+    /// `replica-1000000`).
+    fn _source_nodes(&self, scene: &str) -> PyResult<Vec<u32>> {
+        let world = self.inner.world();
+        let assets = world.scene(world.scene_index(scene).py()?).py()?;
+        Ok(assets.source_nodes.clone())
+    }
+
+    /// Hidden benchmark hook: every binaural RIR of the source above `goal_node` in `scene`,
+    /// float32 of shape (num_nodes, 4 headings, 2 ears, L), the same RIRs the envs hear.
+    fn _goal_rirs<'py>(&self, py: Python<'py>, scene: &str, goal_node: u32) -> PyResult<Bound<'py, PyArray4<f32>>> {
+        let world = self.inner.world();
+        let index = world.scene_index(scene).py()?;
+        let (data, nodes, len) = py.detach(|| world.goal_rirs(index, goal_node)).py()?;
+        numpy::PyArray1::from_vec(py, data).reshape([nodes, 4, 2, len])
     }
 
     /// Closes the batch; later calls raise RuntimeError.

@@ -236,6 +236,31 @@ impl World {
         })
     }
 
+    /// Every binaural RIR of the source above `goal` in scene `scene`: `(num_nodes, 4 headings,
+    /// 2 ears, L)` float32 samples at the configured rate, each zero-padded to
+    /// `L = max_duration_s · sample_rate` (what SoundSpaces stores on disk per source; used by the
+    /// peer reference benchmark). Computed in parallel; needs an audio sensor.
+    pub fn goal_rirs(&self, scene: u32, goal: u32) -> Result<(Vec<f32>, usize, usize)> {
+        use rayon::prelude::*;
+        let assets = self.scene(scene)?;
+        let goal_data = self.goal(&assets, goal)?;
+        let field = goal_data.field.as_ref().ok_or_else(|| Error::State("no audio sensor is on".into()))?;
+        let sr = self.config.sample_rate;
+        let len = (self.acoustic.max_duration_s * sr as f32).ceil() as usize;
+        let nodes = assets.nav.num_nodes();
+        let mut out = vec![0.0f32; nodes * 4 * 2 * len];
+        out.par_chunks_mut(2 * len).enumerate().try_for_each(|(p, chunk)| -> Result<()> {
+            let heading = Heading::new((p % 4) as u8)?;
+            let rir = field.binaural_rir(p / 4, heading.yaw_deg(), sr)?;
+            let (left, right) = chunk.split_at_mut(len);
+            for (o, x) in left.iter_mut().zip(&rir.left).chain(right.iter_mut().zip(&rir.right)) {
+                *o = *x;
+            }
+            Ok(())
+        })?;
+        Ok((out, nodes, len))
+    }
+
     /// Samples of sound `sound` (index into [`World::sound_names`]) at the configured rate.
     pub fn sound(&self, sound: u32) -> Result<Arc<Arc<[f32]>>> {
         self.sounds.get_or_try_insert(&sound, || {

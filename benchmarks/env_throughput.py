@@ -1,0 +1,117 @@
+"""Steps/s of ``avsim.AudioGoalVectorEnv`` (issue 4's throughput figures), first visits included.
+
+For each configuration (batch size × sensors × sample rate × agent) the script builds a fresh
+vector env, times its first ``reset`` separately (the warm-up: with ``precompute`` on, the first
+reset into a scene traces the fields of its source pool and renders all its frames, in parallel),
+then steps for ``--seconds`` of wall time and reports steps/s over those steps, which include every
+reset with a new source and every first visit to a (goal, node, heading) RIR that training would
+pay. Agents:
+
+* ``oracle``: the oracle's action 90 % of the time, a random move otherwise (episodes of ~50 steps:
+  many resets, many new sources);
+* ``random``: uniform MOVE_FORWARD / TURN_LEFT / TURN_RIGHT, so episodes run the full 500 steps.
+
+Memory per env is the growth of the process's resident set over the configuration (caches
+included) divided by the number of envs. Cache hit rates come from ``BatchEnv.cache_stats()``.
+
+    python benchmarks/env_throughput.py                      # the full table (a few minutes)
+    python benchmarks/env_throughput.py --batch-sizes 16 --configs depth+spec16k --seconds 5
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import time
+
+import numpy as np
+
+import avsim
+
+CONFIGS = {
+    "depth+spec16k": {"sensors": ["depth", "spectrogram"], "sample_rate": 16000},
+    "depth+spec44k": {"sensors": ["depth", "spectrogram"], "sample_rate": 44100},
+    "depth+rgb+spec16k": {"sensors": ["depth", "rgb", "spectrogram"], "sample_rate": 16000},
+    "depth": {"sensors": ["depth"], "sample_rate": 16000},
+    "spec16k": {"sensors": ["spectrogram"], "sample_rate": 16000},
+}
+
+
+def rss_mb() -> float:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def run(num_envs: int, config: dict, agent: str, seconds: float, scenes: int, sources: int) -> dict:
+    gc.collect()
+    rss0 = rss_mb()
+    t0 = time.perf_counter()
+    env = avsim.AudioGoalVectorEnv(
+        num_envs, oracle_actions=True, num_scenes=scenes, sources_per_scene=sources, seed=0, **config
+    )
+    _, info = env.reset(seed=0)
+    warmup = time.perf_counter() - t0
+    rng = np.random.default_rng(0)
+    steps = episodes = 0
+    t1 = time.perf_counter()
+    while time.perf_counter() - t1 < seconds:
+        if agent == "oracle":
+            explore = rng.random(num_envs) < 0.1
+            actions = np.where(explore, rng.integers(1, 4, num_envs), info["oracle_action"])
+        else:
+            actions = rng.integers(1, 4, num_envs)
+        _, _, terminated, truncated, info = env.step(actions)
+        steps += num_envs
+        episodes += int(np.count_nonzero(terminated | truncated))
+    elapsed = time.perf_counter() - t1
+    stats = env._native.cache_stats()
+    rss = rss_mb() - rss0
+    env.close()
+    hit = {name: (h / (h + m) if h + m else float("nan")) for name, h, m, _ in stats}
+    return {
+        "steps_per_s": steps / elapsed,
+        "warmup_s": warmup,
+        "episodes": episodes,
+        "mean_len": steps / max(episodes, 1),
+        "mb_per_env": rss / num_envs,
+        "frames": hit.get("frames", float("nan")),
+        "rirs": hit.get("rirs", float("nan")),
+    }
+
+
+def main() -> None:
+    fmt = argparse.RawDescriptionHelpFormatter
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=fmt)
+    parser.add_argument("--batch-sizes", type=int, nargs="+", default=[1, 4, 16, 64])
+    default_configs = ["depth+spec16k", "depth+spec44k", "depth+rgb+spec16k"]
+    parser.add_argument("--configs", nargs="+", default=default_configs, choices=list(CONFIGS))
+    parser.add_argument("--agents", nargs="+", default=["oracle", "random"], choices=["oracle", "random"])
+    parser.add_argument("--seconds", type=float, default=3.0, help="stepping time per configuration")
+    parser.add_argument("--scenes", type=int, default=2, help="num_scenes of the env")
+    parser.add_argument("--sources", type=int, default=8, help="sources_per_scene of the env")
+    args = parser.parse_args()
+    print(
+        f"scenes={args.scenes} sources/scene={args.sources}, {args.seconds:.0f} s of stepping per row; "
+        "warm-up = first reset (scene precompute)"
+    )
+    header = (
+        "| sensors | envs | agent | steps/s | warm-up s | ep. len | MB/env | frame hit | RIR hit |\n"
+        "|---|---:|---|---:|---:|---:|---:|---:|---:|"
+    )
+    print(header)
+    for name in args.configs:
+        for n in args.batch_sizes:
+            for agent in args.agents:
+                r = run(n, CONFIGS[name], agent, args.seconds, args.scenes, args.sources)
+                print(
+                    f"| {name} | {n} | {agent} | {r['steps_per_s']:,.0f} | {r['warmup_s']:.1f} | "
+                    f"{r['mean_len']:.0f} | {r['mb_per_env']:.1f} | {r['frames']:.0%} | {r['rirs']:.0%} |",
+                    flush=True,
+                )
+
+
+if __name__ == "__main__":
+    main()
