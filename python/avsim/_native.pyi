@@ -1,7 +1,6 @@
 """Type stubs of the native module ``avsim._native`` (written by hand, checked by tests)."""
 
 import os
-
 from typing import Literal
 
 import numpy as np
@@ -32,6 +31,36 @@ class Scene:
     def name(self) -> str: ...
     @property
     def bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
+    def render(
+        self,
+        position: tuple[float, float, float],
+        yaw: float,
+        width: int = 128,
+        height: int = 128,
+        hfov: float = 90.0,
+    ) -> dict[str, np.ndarray]:
+        """``{"depth": (H, W) float32 z-depth in metres (0 where nothing is hit), "rgb": (H, W, 3) uint8}``
+        seen from ``position`` (the eye, metres) facing ``yaw`` degrees (0 faces -z, +90 faces -x)."""
+        ...
+
+# Hidden benchmark/test hooks of the render binding (not in __all__).
+def _cast_rays(
+    scene: Scene,
+    origins: np.ndarray,
+    dirs: np.ndarray,
+    num_threads: int = 1,
+    max_distance: float = ...,
+) -> np.ndarray:
+    """Hit distances (N,) float32 in metres, inf for a miss, of rays (N, 3) float32 origins / unit dirs."""
+    ...
+
+def _scene_from_arrays(vertices: np.ndarray, triangles: np.ndarray) -> Scene:
+    """A scene from (N, 3) float32 vertices in metres and (M, 3) uint32 triangles."""
+    ...
+
+def _box_apartment_arrays(seed: int = 0, furniture_per_room: int = 7) -> tuple[np.ndarray, np.ndarray]:
+    """The 12 m x 12 m box apartment fixture as (vertices (N, 3) float32, triangles (M, 3) uint32)."""
+    ...
 
 class NavGraph:
     """The 4-connected navigation grid of a scene (metres; headings 0: -z, 1: -x, 2: +z, 3: +x)."""
@@ -89,3 +118,55 @@ def _step_audio_loop(
     sample_rate: int,
 ) -> npt.NDArray[np.float32]:
     """Benchmark hook: steps 0 … num_steps−1 with cached spectra → the last (65, T, 2) spectrogram."""
+
+# --- acoustics -------------------------------------------------------------------------------
+
+
+def binaural_rir(
+    scene: Scene,
+    source: tuple[float, float, float],
+    receiver: tuple[float, float, float],
+    yaw: float,
+    sample_rate: int = 16000,
+    quality: str = "accurate",
+) -> npt.NDArray[np.float32]:
+    """Binaural RIR (2, L) float32, channel 0 the left ear, for a listener at `receiver` (ear
+    height, metres) facing `yaw` degrees (0 faces −z, 90 faces −x); quality "accurate" or "fast"."""
+    ...
+
+def _acoustic_field_stats(
+    scene: Scene,
+    source: tuple[float, float, float],
+    receivers: list[tuple[float, float, float]],
+    quality: str = "fast",
+    num_rays: int | None = None,
+    yaws: list[float] = ...,
+    sample_rate: int = 16000,
+    seed: int | None = None,
+    rt60_receivers: int = 0,
+) -> dict[str, object]: ...
+
+# --- environment (avsim::batch) ---------------------------------------------------------------
+
+class BatchEnv:
+    """N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
+
+    ``config`` keys: task, preset, split, sounds, sensors, width, height, hfov, sample_rate,
+    max_steps, seed, oracle_actions, num_scenes, sources_per_scene, dataset, acoustic_quality,
+    autoreset_mode, frame_cache_frames, rir_cache_entries, field_cache_entries; unknown keys raise.
+    """
+
+    def __init__(self, num_envs: int, config: dict[str, object]) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def observation_spec(self) -> dict[str, tuple[list[int], str, float, float]]: ...
+    @property
+    def buffers(self) -> dict[str, np.ndarray]: ...
+    def reset(self, seeds: list[int] | None = None, mask: list[bool] | None = None) -> None: ...
+    def step(self, actions: npt.NDArray[np.int64]) -> None: ...
+    def close(self) -> None: ...
+    def current_episodes(self) -> list[dict[str, object]]: ...
+    def map_data(self, i: int) -> tuple[list[list[float]], list[tuple[int, int]], int]: ...
+    def agent_and_goal_positions(self) -> tuple[list[list[float]], list[list[float]]]: ...
+    def render_rgb(self, i: int, width: int = 256, height: int = 256) -> npt.NDArray[np.uint8]: ...

@@ -17,6 +17,8 @@ pub struct ReceiverGrid {
     dims: [usize; 2],
     cell_start: Vec<u32>,
     items: Vec<u32>,
+    /// Lowest and highest receiver centre height (y) in metres.
+    y_range: [f32; 2],
 }
 
 /// One receiver sphere crossed by a segment.
@@ -77,7 +79,17 @@ impl ReceiverGrid {
                 }
             }
         }
-        ReceiverGrid { positions: positions.to_vec(), radius, origin: lo, cell, dims, cell_start: counts, items }
+        let y_range = positions.iter().fold([f32::INFINITY, f32::NEG_INFINITY], |[a, b], p| [a.min(p.y), b.max(p.y)]);
+        ReceiverGrid {
+            positions: positions.to_vec(),
+            radius,
+            origin: lo,
+            cell,
+            dims,
+            cell_start: counts,
+            items,
+            y_range,
+        }
     }
 
     /// Sphere radius in metres.
@@ -105,6 +117,18 @@ impl ReceiverGrid {
                 t0 = t0.max(a.min(b));
                 t1 = t1.min(a.max(b));
             }
+        }
+        // …and to the horizontal slab holding every sphere (receivers usually share one ear height,
+        // so steep segments only walk the few cells where they pass through it).
+        let (ylo, yhi) = (self.y_range[0] - self.radius, self.y_range[1] + self.radius);
+        if dir.y.abs() < 1e-12 {
+            if origin.y < ylo || origin.y > yhi {
+                return;
+            }
+        } else {
+            let (a, b) = ((ylo - origin.y) / dir.y, (yhi - origin.y) / dir.y);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
         }
         if t0 > t1 {
             return;

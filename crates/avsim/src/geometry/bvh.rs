@@ -1,16 +1,20 @@
 //! A bounding volume hierarchy over triangles, built for ray queries.
 //!
-//! - **Build**: binned surface-area heuristic (12 bins per axis), iterative (no recursion), leaves of
-//!   at most [`MAX_LEAF`] triangles unless the SAH prefers fewer, depth capped at [`MAX_DEPTH`] so the
-//!   fixed traversal stack can never overflow.
-//! - **Layout**: flattened 32-byte nodes, the two children of an inner node stored side by side;
-//!   triangles reordered into leaf order with their data precomputed (vertex 0, two edges and the
-//!   unnormalised normal: 48 bytes each).
-//! - **Traversal**: iterative with a small stack of (node, entry distance), near child first,
-//!   far entries skipped once a closer hit is known, early exit for any-hit (occlusion) queries.
+//! - **Build**: binned surface-area heuristic (12 bins on each axis) into a binary tree of
+//!   32-byte nodes, iterative (no recursion), leaves of at most 4 triangles unless the
+//!   SAH prefers up to 16, depth capped at 56 levels so the fixed traversal stack
+//!   can never overflow; then collapsed into 4-wide nodes (the largest inner child opened first).
+//! - **Layout**: 4-wide nodes of 128 bytes with SoA child bounds; triangles reordered into leaf
+//!   order and packed in blocks of four with precomputed data (vertex 0, two edges, unnormalised
+//!   normal, SoA), so one block test handles four triangles.
+//! - **Traversal**: iterative with a small stack of (child, entry distance); the four child boxes
+//!   tested at once, hit children visited nearest first, entries skipped once a closer hit is
+//!   known, early exit for any-hit (occlusion) queries.
 //! - **Triangle test**: Möller–Trumbore rearranged around the precomputed normal (one cross product
-//!   per candidate), with a relative tolerance of [`BARY_EPS`] on the barycentric bounds so that rays
-//!   through a shared edge never slip between its two triangles.
+//!   per lane), with a tolerance of 1e-6 on the barycentric bounds so that rays through a
+//!   shared edge never slip between its two triangles.
+//! - **Slab test**: node boxes padded by a few ulps, zero direction components replaced by a tiny
+//!   value: no NaN, and rays parallel to a face are handled exactly.
 //!
 //! No `unsafe`: every index comes from the build and is in range by construction.
 
@@ -24,8 +28,11 @@ const MAX_LEAF: usize = 4;
 const MAX_SAH_LEAF: usize = 16;
 /// Deepest node level; deeper ranges become (possibly large) leaves.
 const MAX_DEPTH: usize = 56;
-/// Traversal stack size; must exceed [`MAX_DEPTH`].
-const STACK_SIZE: usize = 64;
+/// Traversal stack size of the 4-wide hierarchy: at most three entries per level, and its depth
+/// is at most the binary depth [`MAX_DEPTH`].
+const STACK4_SIZE: usize = 3 * MAX_DEPTH + 8;
+/// Stack size used when the hierarchy is shallow enough (most scenes): less to initialise per ray.
+const SMALL_STACK_SIZE: usize = 48;
 /// Cost of one node traversal relative to one triangle test (SAH).
 const TRAVERSAL_COST: f32 = 1.0;
 /// Tolerance on barycentric coordinates (watertight enough for shared edges).
@@ -44,14 +51,119 @@ struct Node {
     count: u32,
 }
 
-/// Precomputed triangle: `v0`, `e1 = v1 - v0`, `e2 = v2 - v0`, `n = e1 × e2`.
+/// A 4-wide node: bounds of up to four children in SoA rows `[min x, min y, min z, max x, max y,
+/// max z]`, and per child either an inner node index (`count == 0`) or a leaf's first block and
+/// number of 4-triangle blocks. Unused lanes hold inverted boxes. 128 bytes, cache-line aligned.
 #[derive(Clone, Copy, Debug)]
-#[repr(C)]
-struct Tri {
-    v0: [f32; 3],
-    e1: [f32; 3],
-    e2: [f32; 3],
-    n: [f32; 3],
+#[repr(C, align(64))]
+struct Node4 {
+    b: [[f32; 4]; 6],
+    child: [u32; 4],
+    count: [u32; 4],
+}
+
+impl Node4 {
+    fn set(&mut self, lane: usize, n: &Node) {
+        for a in 0..3 {
+            self.b[a][lane] = n.min[a];
+            self.b[a + 3][lane] = n.max[a];
+        }
+        self.child[lane] = n.first;
+        self.count[lane] = n.count;
+    }
+}
+
+/// `(b - o) · inv` per lane: slab plane distances along the ray.
+#[inline(always)]
+fn slab(b: &[f32; 4], o: f32, inv: f32) -> [f32; 4] {
+    [(b[0] - o) * inv, (b[1] - o) * inv, (b[2] - o) * inv, (b[3] - o) * inv]
+}
+
+#[inline(always)]
+fn vmax(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
+    [fmax(a[0], b[0]), fmax(a[1], b[1]), fmax(a[2], b[2]), fmax(a[3], b[3])]
+}
+
+#[inline(always)]
+fn vmin(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
+    [fmin(a[0], b[0]), fmin(a[1], b[1]), fmin(a[2], b[2]), fmin(a[3], b[3])]
+}
+
+/// Max/min by comparison: one instruction each (`f32::max` also orders NaN, which costs more);
+/// the slab test produces no NaN because inverse directions are finite.
+#[inline(always)]
+fn fmax(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn fmin(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// Four precomputed triangles in SoA rows: `v0` (x, y, z), `e1 = v1 - v0`, `e2 = v2 - v0`,
+/// `n = e1 × e2`. Unused lanes have `n = 0` and never hit.
+#[derive(Clone, Copy, Debug, Default)]
+struct Tri4 {
+    v0: [[f32; 4]; 3],
+    e1: [[f32; 4]; 3],
+    e2: [[f32; 4]; 3],
+    n: [[f32; 4]; 3],
+}
+
+impl Tri4 {
+    fn set(&mut self, lane: usize, a: Vec3, b: Vec3, c: Vec3) {
+        let (e1, e2) = (b - a, c - a);
+        let n = e1.cross(e2);
+        for k in 0..3 {
+            self.v0[k][lane] = a[k];
+            self.e1[k][lane] = e1[k];
+            self.e2[k][lane] = e2[k];
+            self.n[k][lane] = n[k];
+        }
+    }
+
+    /// Ray against the four triangles at once: the nearest `(lane, t, u, v)` with `0 ≤ t < t_max`.
+    ///
+    /// Solves `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `s = o - v0`,
+    /// `q = d × s`: `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`. Branch-free over
+    /// plain arrays so the lanes auto-vectorise.
+    #[inline(always)]
+    fn intersect(&self, o: [f32; 3], d: [f32; 3], t_max: f32) -> Option<(usize, f32, f32, f32)> {
+        let mut t = [f32::INFINITY; 4];
+        let mut u = [0.0f32; 4];
+        let mut v = [0.0f32; 4];
+        for i in 0..4 {
+            let (nx, ny, nz) = (self.n[0][i], self.n[1][i], self.n[2][i]);
+            let den = d[0] * nx + d[1] * ny + d[2] * nz;
+            let (sx, sy, sz) = (o[0] - self.v0[0][i], o[1] - self.v0[1][i], o[2] - self.v0[2][i]);
+            let (qx, qy, qz) = (d[1] * sz - d[2] * sy, d[2] * sx - d[0] * sz, d[0] * sy - d[1] * sx);
+            let inv = 1.0 / den;
+            let ti = -(sx * nx + sy * ny + sz * nz) * inv;
+            let ui = (self.e2[0][i] * qx + self.e2[1][i] * qy + self.e2[2][i] * qz) * inv;
+            let vi = -(self.e1[0][i] * qx + self.e1[1][i] * qy + self.e1[2][i] * qz) * inv;
+            // Comparisons are false for NaN (den = 0: parallel or degenerate), so those miss.
+            let ok = ti >= 0.0 && ti < t_max && ui >= -BARY_EPS && vi >= -BARY_EPS && ui + vi <= 1.0 + BARY_EPS;
+            t[i] = if ok { ti } else { f32::INFINITY };
+            u[i] = ui;
+            v[i] = vi;
+        }
+        let mut best = 0;
+        for i in 1..4 {
+            if t[i] < t[best] {
+                best = i;
+            }
+        }
+        (t[best] < t_max).then(|| (best, t[best], u[best], v[best]))
+    }
 }
 
 /// A ray's intersection with the hierarchy.
@@ -72,10 +184,13 @@ pub struct BvhHit {
 /// Bounding volume hierarchy over a triangle soup.
 #[derive(Clone, Debug)]
 pub struct Bvh {
-    nodes: Vec<Node>,
-    tris: Vec<Tri>,
-    /// Source triangle index of each entry of `tris`.
-    ids: Vec<u32>,
+    nodes4: Vec<Node4>,
+    /// Levels of 4-wide nodes (chooses the traversal stack size).
+    depth4: usize,
+    /// Triangle blocks in leaf order.
+    tris: Vec<Tri4>,
+    /// Source triangle index of each lane of `tris` (`u32::MAX` for unused lanes).
+    ids: Vec<[u32; 4]>,
 }
 
 #[derive(Clone, Copy)]
@@ -88,13 +203,14 @@ impl Bounds {
     const EMPTY: Bounds = Bounds { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
 
     fn grow(&mut self, p: Vec3) {
-        self.min = self.min.min(p);
-        self.max = self.max.max(p);
+        self.join(&Bounds { min: p, max: p });
     }
 
+    /// Comparison-based min/max (vertices are finite: no NaN to order).
+    #[inline(always)]
     fn join(&mut self, b: &Bounds) {
-        self.min = self.min.min(b.min);
-        self.max = self.max.max(b.max);
+        self.min = Vec3::new(fmin(self.min.x, b.min.x), fmin(self.min.y, b.min.y), fmin(self.min.z, b.min.z));
+        self.max = Vec3::new(fmax(self.max.x, b.max.x), fmax(self.max.y, b.max.y), fmax(self.max.z, b.max.z));
     }
 
     /// Half the surface area (the constant factor does not matter for the SAH).
@@ -104,71 +220,20 @@ impl Bounds {
     }
 }
 
-/// Precomputed per-ray values of the slab test.
-struct RayData {
-    origin: [f32; 3],
-    inv_dir: [f32; 3],
+/// Inverse ray direction for the slab test. A zero component would give 0·∞ = NaN on a slab
+/// boundary; a huge finite inverse instead makes that axis non-constraining from inside the slab
+/// and culling from outside (boxes are padded, see the build).
+fn inverse_direction(dir: Vec3) -> [f32; 3] {
+    let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { 1.0 / d };
+    [inv(dir.x), inv(dir.y), inv(dir.z)]
 }
 
-impl RayData {
-    fn new(origin: Vec3, dir: Vec3) -> Self {
-        // A zero component would give 0·∞ = NaN on a slab boundary; a huge finite inverse instead
-        // makes that axis non-constraining from inside the slab and culling from outside.
-        let inv = |d: f32| if d.abs() < 1e-30 { 1e30f32.copysign(d) } else { 1.0 / d };
-        RayData { origin: origin.to_array(), inv_dir: [inv(dir.x), inv(dir.y), inv(dir.z)] }
-    }
-
-    /// Entry distance of the ray into the node's box within `[0, t_max]`, if it enters.
-    #[inline(always)]
-    fn enter(&self, n: &Node, t_max: f32) -> Option<f32> {
-        let mut t0 = 0.0f32;
-        let mut t1 = t_max;
-        for a in 0..3 {
-            let ta = (n.min[a] - self.origin[a]) * self.inv_dir[a];
-            let tb = (n.max[a] - self.origin[a]) * self.inv_dir[a];
-            t0 = t0.max(ta.min(tb));
-            t1 = t1.min(ta.max(tb) * SLAB_WIDEN);
-        }
-        (t0 <= t1).then_some(t0)
-    }
-}
-
-#[inline(always)]
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline(always)]
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-impl Tri {
-    /// Ray–triangle test: `(t, u, v)` when the ray hits within `[0, t_max)`.
-    ///
-    /// Solves `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `s = o - v0`,
-    /// `q = d × s`: `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`.
-    #[inline(always)]
-    fn intersect(&self, o: [f32; 3], d: [f32; 3], t_max: f32) -> Option<(f32, f32, f32)> {
-        let den = dot(d, self.n);
-        if den == 0.0 || !den.is_finite() {
-            return None; // parallel to the plane, or degenerate
-        }
-        let inv = 1.0 / den;
-        let s = [o[0] - self.v0[0], o[1] - self.v0[1], o[2] - self.v0[2]];
-        let t = -dot(s, self.n) * inv;
-        if !(t >= 0.0 && t < t_max) {
-            return None;
-        }
-        let q = cross(d, s);
-        let u = dot(self.e2, q) * inv;
-        let v = -dot(self.e1, q) * inv;
-        if u >= -BARY_EPS && v >= -BARY_EPS && u + v <= 1.0 + BARY_EPS {
-            Some((t, u, v))
-        } else {
-            None
-        }
-    }
+/// A triangle reference during the build.
+#[derive(Clone, Copy)]
+struct Item {
+    bounds: Bounds,
+    centroid: Vec3,
+    id: u32,
 }
 
 /// A range of triangle references awaiting a decision (split or leaf).
@@ -187,18 +252,19 @@ impl Bvh {
     pub fn build(positions: &[Vec3], triangles: &[[u32; 3]]) -> Bvh {
         let vertex = |i: u32| positions.get(i as usize).copied().unwrap_or(Vec3::ZERO);
         let n = triangles.len();
-        let mut boxes = Vec::with_capacity(n);
-        let mut centroids = Vec::with_capacity(n);
+        if n == 0 {
+            return Bvh { nodes4: Vec::new(), depth4: 0, tris: Vec::new(), ids: Vec::new() };
+        }
+        // Build items hold their bounds inline (sequential access while binning and partitioning).
+        let mut refs: Vec<Item> = Vec::with_capacity(n);
         for t in triangles {
             let (a, b, c) = (vertex(t[0]), vertex(t[1]), vertex(t[2]));
             let mut bb = Bounds::EMPTY;
             bb.grow(a);
             bb.grow(b);
             bb.grow(c);
-            centroids.push((bb.min + bb.max) * 0.5);
-            boxes.push(bb);
+            refs.push(Item { bounds: bb, centroid: (bb.min + bb.max) * 0.5, id: refs.len() as u32 });
         }
-        let mut refs: Vec<u32> = (0..n as u32).collect();
         let mut nodes = Vec::with_capacity(2 * n.max(1));
         nodes.push(Node { min: [0.0; 3], first: 0, max: [0.0; 3], count: 0 });
         let mut tasks = vec![Task { node: 0, start: 0, end: n, depth: 0 }];
@@ -206,15 +272,15 @@ impl Bvh {
             let range = &mut refs[task.start..task.end];
             let mut bounds = Bounds::EMPTY;
             let mut cbounds = Bounds::EMPTY;
-            for &r in range.iter() {
-                bounds.join(&boxes[r as usize]);
-                cbounds.grow(centroids[r as usize]);
+            for item in range.iter() {
+                bounds.join(&item.bounds);
+                cbounds.grow(item.centroid);
             }
             let count = range.len();
             let split = if count <= MAX_LEAF || task.depth >= MAX_DEPTH {
                 None
             } else {
-                Self::choose_split(range, &boxes, &centroids, &bounds, &cbounds)
+                Self::choose_split(range, &bounds, &cbounds)
             };
             let left = nodes.len();
             let node = &mut nodes[task.node];
@@ -244,40 +310,52 @@ impl Bvh {
             tasks.push(Task { node: left, start: task.start, end: mid, depth: task.depth + 1 });
             tasks.push(Task { node: left + 1, start: mid, end: task.end, depth: task.depth + 1 });
         }
-        let mut tris = Vec::with_capacity(n);
-        for &r in &refs {
-            let t = triangles[r as usize];
-            let (a, b, c) = (vertex(t[0]), vertex(t[1]), vertex(t[2]));
-            let (e1, e2) = (b - a, c - a);
-            tris.push(Tri { v0: a.to_array(), e1: e1.to_array(), e2: e2.to_array(), n: e1.cross(e2).to_array() });
-        }
-        Bvh { nodes, tris, ids: refs }
+        let mut bvh = Bvh {
+            nodes4: Vec::new(),
+            depth4: 0,
+            tris: Vec::with_capacity(n / 2 + 1),
+            ids: Vec::with_capacity(n / 2 + 1),
+        };
+        // Leaf ranges of `refs` become runs of 4-triangle blocks.
+        let mut leaf = |first: u32, count: u32| -> (u32, u32) {
+            let start = bvh.tris.len() as u32;
+            let range = refs.get(first as usize..(first + count) as usize).unwrap_or(&[]);
+            for chunk in range.chunks(4) {
+                let mut block = Tri4::default();
+                let mut ids = [u32::MAX; 4];
+                for (lane, item) in chunk.iter().enumerate() {
+                    let r = item.id;
+                    let t = triangles[r as usize];
+                    block.set(lane, vertex(t[0]), vertex(t[1]), vertex(t[2]));
+                    ids[lane] = r;
+                }
+                bvh.tris.push(block);
+                bvh.ids.push(ids);
+            }
+            (start, bvh.tris.len() as u32 - start)
+        };
+        (bvh.nodes4, bvh.depth4) = Self::collapse(&nodes, &mut leaf);
+        bvh
     }
 
     /// Picks a split of `range` by binned SAH and partitions it in place; returns the size of
     /// the left part, or `None` when a leaf is cheaper.
-    fn choose_split(
-        range: &mut [u32],
-        boxes: &[Bounds],
-        centroids: &[Vec3],
-        bounds: &Bounds,
-        cbounds: &Bounds,
-    ) -> Option<usize> {
+    fn choose_split(range: &mut [Item], bounds: &Bounds, cbounds: &Bounds) -> Option<usize> {
         let count = range.len();
         let extent = cbounds.max - cbounds.min;
         let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin boundary)
         for axis in 0..3 {
-            if !(extent[axis] > 0.0) {
+            if extent[axis].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 continue;
             }
             let scale = BINS as f32 / extent[axis];
             let bin_of = |c: Vec3| (((c[axis] - cbounds.min[axis]) * scale) as usize).min(BINS - 1);
             let mut bin_bounds = [Bounds::EMPTY; BINS];
             let mut bin_count = [0usize; BINS];
-            for &r in range.iter() {
-                let b = bin_of(centroids[r as usize]);
+            for item in range.iter() {
+                let b = bin_of(item.centroid);
                 bin_count[b] += 1;
-                bin_bounds[b].join(&boxes[r as usize]);
+                bin_bounds[b].join(&item.bounds);
             }
             // Sweep from the right to get the right-side areas, then from the left.
             let mut right_area = [0.0f32; BINS];
@@ -316,15 +394,15 @@ impl Bvh {
         }
         let scale = BINS as f32 / extent[axis];
         let min = cbounds.min[axis];
-        let goes_left = |r: u32| {
-            let c = centroids[r as usize][axis];
+        let goes_left = |item: &Item| {
+            let c = item.centroid[axis];
             ((((c - min) * scale) as usize).min(BINS - 1)) < boundary
         };
         // In-place partition.
         let mut i = 0;
         let mut j = count;
         while i < j {
-            if goes_left(range[i]) {
+            if goes_left(&range[i]) {
                 i += 1;
             } else {
                 j -= 1;
@@ -334,72 +412,96 @@ impl Bvh {
         (i > 0 && i < count).then_some(i).or(Some(count / 2))
     }
 
-    /// Number of nodes (for tests and statistics).
+    /// Number of 4-wide nodes (for tests and statistics).
     pub fn num_nodes(&self) -> usize {
-        self.nodes.len()
+        self.nodes4.len()
     }
 
     /// Nearest hit of `origin + t·dir` with `0 ≤ t < t_max`.
     pub fn closest(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
-        self.traverse::<false>(origin, dir, t_max)
+        if self.depth4 * 3 < SMALL_STACK_SIZE {
+            self.traverse::<false, SMALL_STACK_SIZE>(origin, dir, t_max)
+        } else {
+            self.traverse::<false, STACK4_SIZE>(origin, dir, t_max)
+        }
     }
 
     /// Whether any triangle is hit with `0 ≤ t < t_max` (stops at the first one found).
     pub fn any_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
-        self.traverse::<true>(origin, dir, t_max).is_some()
+        if self.depth4 * 3 < SMALL_STACK_SIZE {
+            self.traverse::<true, SMALL_STACK_SIZE>(origin, dir, t_max).is_some()
+        } else {
+            self.traverse::<true, STACK4_SIZE>(origin, dir, t_max).is_some()
+        }
     }
 
     #[inline(always)]
-    fn traverse<const ANY: bool>(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
-        if !(t_max > 0.0) || !origin.is_finite() || !dir.is_finite() || self.tris.is_empty() {
+    /// Traversal with a stack of `STACK` entries, which must exceed `3 × depth4` (the stack holds
+    /// at most three entries per level of the current path).
+    fn traverse<const ANY: bool, const STACK: usize>(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
+        if t_max.is_nan() || t_max <= 0.0 || !origin.is_finite() || !dir.is_finite() || self.tris.is_empty() {
             return None;
         }
-        let ray = RayData::new(origin, dir);
         let (o, d) = (origin.to_array(), dir.to_array());
+        let inv = inverse_direction(dir);
+        // Near/far plane rows of `Node4::b` per axis, chosen once by the direction's signs.
+        let nx = if inv[0] >= 0.0 { 0 } else { 3 };
+        let ny = if inv[1] >= 0.0 { 1 } else { 4 };
+        let nz = if inv[2] >= 0.0 { 2 } else { 5 };
+        let (fx, fy, fz) = (3 - nx, 5 - ny, 7 - nz);
         let mut best_t = t_max;
-        let mut best: Option<(usize, f32, f32)> = None;
-        let mut stack = [(0u32, 0.0f32); STACK_SIZE];
+        let mut best: Option<(usize, usize, f32, f32)> = None;
+        // Entries (child, block count, entry distance); at most 3 per level.
+        let mut stack = [(0u32, 0u32, 0.0f32); STACK];
         let mut sp = 0usize;
-        let Some(root) = self.nodes.first() else { return None };
-        if ray.enter(root, best_t).is_none() {
-            return None;
-        }
-        let mut idx = 0usize;
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let node = &self.nodes[idx];
-            if node.count > 0 {
-                let first = node.first as usize;
-                for k in first..first + node.count as usize {
-                    if let Some((t, u, v)) = self.tris[k].intersect(o, d, best_t) {
+            if count > 0 {
+                let first = child as usize;
+                for k in first..first + count as usize {
+                    if let Some((lane, t, u, v)) = self.tris[k].intersect(o, d, best_t) {
                         best_t = t;
-                        best = Some((k, u, v));
+                        best = Some((k, lane, u, v));
                         if ANY {
                             return self.hit(best_t, best);
                         }
                     }
                 }
             } else {
-                let left = node.first as usize;
-                let tl = ray.enter(&self.nodes[left], best_t);
-                let tr = ray.enter(&self.nodes[left + 1], best_t);
-                match (tl, tr) {
-                    (Some(a), Some(b)) => {
-                        let (near, far, t_far) = if a <= b { (left, left + 1, b) } else { (left + 1, left, a) };
-                        // The stack holds at most one entry per level (depth ≤ MAX_DEPTH < STACK_SIZE).
-                        stack[sp] = (far as u32, t_far);
+                let node = &self.nodes4[child as usize];
+                // Slab test of the four children at once, written lane-wise on plain arrays so that it
+                // compiles to packed SSE. Unused lanes hold inverted boxes that never pass.
+                let x0 = slab(&node.b[nx], o[0], inv[0]);
+                let x1 = slab(&node.b[fx], o[0], inv[0]);
+                let y0 = slab(&node.b[ny], o[1], inv[1]);
+                let y1 = slab(&node.b[fy], o[1], inv[1]);
+                let z0 = slab(&node.b[nz], o[2], inv[2]);
+                let z1 = slab(&node.b[fz], o[2], inv[2]);
+                let t_near = vmax(vmax(x0, y0), vmax(z0, [0.0; 4]));
+                let t_far = vmin(vmin(vmin(x1, y1), z1), [best_t; 4]);
+                let t_far =
+                    [t_far[0] * SLAB_WIDEN, t_far[1] * SLAB_WIDEN, t_far[2] * SLAB_WIDEN, t_far[3] * SLAB_WIDEN];
+                // Hit children sorted by entry distance (insertion sort of at most four).
+                let mut hits = [(0.0f32, 0u32, 0u32); 4];
+                let mut n_hits = 0;
+                for i in 0..4 {
+                    if t_near[i] <= t_far[i] {
+                        let mut j = n_hits;
+                        while j > 0 && hits[j - 1].0 > t_near[i] {
+                            hits[j] = hits[j - 1];
+                            j -= 1;
+                        }
+                        hits[j] = (t_near[i], node.child[i], node.count[i]);
+                        n_hits += 1;
+                    }
+                }
+                if n_hits > 0 {
+                    for &(t, c, n) in hits[1..n_hits].iter().rev() {
+                        stack[sp] = (c, n, t);
                         sp += 1;
-                        idx = near;
-                        continue;
                     }
-                    (Some(_), None) => {
-                        idx = left;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        idx = left + 1;
-                        continue;
-                    }
-                    (None, None) => {}
+                    (child, count) = (hits[0].1, hits[0].2);
+                    continue;
                 }
             }
             // Pop the next entry that can still beat the best hit.
@@ -408,142 +510,76 @@ impl Bvh {
                     return self.hit(best_t, best);
                 }
                 sp -= 1;
-                let (next, t_enter) = stack[sp];
+                let (c, n, t_enter) = stack[sp];
                 if t_enter <= best_t {
-                    idx = next as usize;
+                    (child, count) = (c, n);
                     break;
                 }
             }
         }
     }
 
-    #[cfg(test)]
-    fn count(&self, origin: Vec3, dir: Vec3, t_max: f32) -> (usize, usize) {
-        let ray = RayData::new(origin, dir);
-        let (o, d) = (origin.to_array(), dir.to_array());
-        let mut best_t = t_max;
-        let mut stack = vec![(0usize, 0.0f32)];
-        let (mut nv, mut tv) = (0, 0);
-        while let Some((idx, te)) = stack.pop() {
-            if te > best_t {
-                continue;
-            }
-            let node = &self.nodes[idx];
-            nv += 1;
-            if node.count > 0 {
-                for k in node.first as usize..(node.first + node.count) as usize {
-                    tv += 1;
-                    if let Some((t, _, _)) = self.tris[k].intersect(o, d, best_t) {
-                        best_t = t;
-                    }
-                }
-            } else {
-                let l = node.first as usize;
-                let a = ray.enter(&self.nodes[l], best_t);
-                let b = ray.enter(&self.nodes[l + 1], best_t);
-                let mut v = vec![];
-                if let Some(a) = a {
-                    v.push((l, a));
-                }
-                if let Some(b) = b {
-                    v.push((l + 1, b));
-                }
-                v.sort_by(|x, y| y.1.total_cmp(&x.1));
-                stack.extend(v);
-            }
+    /// Collapses the binary hierarchy into 4-wide nodes: each 4-wide node takes the children of
+    /// a binary node, repeatedly opening the inner child of largest area until it has four.
+    /// Returns the nodes and the depth (levels of 4-wide nodes).
+    fn collapse(bin: &[Node], leaf: &mut impl FnMut(u32, u32) -> (u32, u32)) -> (Vec<Node4>, usize) {
+        // Unused lanes: min = +1e30, max = −1e30, so their entry distance always exceeds their exit
+        // (finite values: no NaN even with the 1e30 inverse of a zero direction component).
+        let empty = Node4 {
+            b: [[1e30; 4], [1e30; 4], [1e30; 4], [-1e30; 4], [-1e30; 4], [-1e30; 4]],
+            child: [0; 4],
+            count: [0; 4],
+        };
+        let mut out = vec![empty];
+        let Some(root) = bin.first() else { return (out, 1) };
+        if root.count > 0 {
+            let mut node = empty;
+            node.set(0, root);
+            (node.child[0], node.count[0]) = leaf(root.first, root.count);
+            out[0] = node;
+            return (out, 1);
         }
-        (nv, tv)
+        let area = |n: &Node| {
+            let e = [n.max[0] - n.min[0], n.max[1] - n.min[1], n.max[2] - n.min[2]];
+            e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
+        };
+        let mut work = vec![(0usize, 0usize, 1usize)]; // (binary inner node, 4-wide node, depth)
+        let mut depth = 1;
+        while let Some((b, o, level)) = work.pop() {
+            depth = depth.max(level);
+            let first = bin[b].first as usize;
+            let mut kids = [first, first + 1, 0, 0];
+            let mut n = 2;
+            while n < 4 {
+                let open = (0..n)
+                    .filter(|&i| bin[kids[i]].count == 0)
+                    .max_by(|&i, &j| area(&bin[kids[i]]).total_cmp(&area(&bin[kids[j]])));
+                let Some(i) = open else { break };
+                let f = bin[kids[i]].first as usize;
+                kids[i] = f;
+                kids[n] = f + 1;
+                n += 1;
+            }
+            let mut node = empty;
+            for (lane, &k) in kids[..n].iter().enumerate() {
+                node.set(lane, &bin[k]);
+                if bin[k].count > 0 {
+                    (node.child[lane], node.count[lane]) = leaf(bin[k].first, bin[k].count);
+                } else {
+                    node.child[lane] = out.len() as u32;
+                    work.push((k, out.len(), level + 1));
+                    out.push(empty);
+                }
+            }
+            out[o] = node;
+        }
+        (out, depth)
     }
 
-    fn hit(&self, t: f32, best: Option<(usize, f32, f32)>) -> Option<BvhHit> {
-        let (k, u, v) = best?;
-        let tri = self.tris.get(k)?;
-        Some(BvhHit { t, triangle: *self.ids.get(k)?, u, v, normal: Vec3::from_array(tri.n) })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn print_stats() {
-        let mesh = crate::render::fixture::box_apartment(0, 7);
-        let t0 = std::time::Instant::now();
-        let bvh = Bvh::build(&mesh.positions, &mesh.triangles);
-        let dt = t0.elapsed();
-        let leaves: Vec<&Node> = bvh.nodes.iter().filter(|n| n.count > 0).collect();
-        let max_leaf = leaves.iter().map(|n| n.count).max().unwrap();
-        let mean_leaf = leaves.iter().map(|n| n.count).sum::<u32>() as f32 / leaves.len() as f32;
-        // depth
-        let mut depth = vec![0usize; bvh.nodes.len()];
-        let mut maxd = 0;
-        for i in 0..bvh.nodes.len() {
-            let n = bvh.nodes[i];
-            if n.count == 0 {
-                depth[n.first as usize] = depth[i] + 1;
-                depth[n.first as usize + 1] = depth[i] + 1;
-                maxd = maxd.max(depth[i] + 1);
-            }
-        }
-        // Count work per random ray.
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let b = mesh.bounds();
-        let (mut nodes_v, mut tris_v) = (0usize, 0usize);
-        let n = 20000;
-        let t0 = std::time::Instant::now();
-        for _ in 0..n {
-            let o = Vec3::new(
-                rng.random_range(b.min.x..b.max.x),
-                rng.random_range(b.min.y..b.max.y),
-                rng.random_range(b.min.z..b.max.z),
-            );
-            let d = Vec3::new(
-                rng.random_range(-1.0..1.0f32),
-                rng.random_range(-1.0..1.0f32),
-                rng.random_range(-1.0..1.0f32),
-            )
-            .normalize();
-            let (nv, tv) = bvh.count(o, d, f32::INFINITY);
-            nodes_v += nv;
-            tris_v += tv;
-        }
-        eprintln!(
-            "per ray: nodes {} tris {} time {:?}",
-            nodes_v as f32 / n as f32,
-            tris_v as f32 / n as f32,
-            t0.elapsed() / n
-        );
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let rays: Vec<(Vec3, Vec3)> = (0..n)
-            .map(|_| {
-                let o = Vec3::new(
-                    rng.random_range(b.min.x..b.max.x),
-                    rng.random_range(b.min.y..b.max.y),
-                    rng.random_range(b.min.z..b.max.z),
-                );
-                let d = Vec3::new(
-                    rng.random_range(-1.0..1.0f32),
-                    rng.random_range(-1.0..1.0f32),
-                    rng.random_range(-1.0..1.0f32),
-                )
-                .normalize();
-                (o, d)
-            })
-            .collect();
-        let t0 = std::time::Instant::now();
-        let mut hits = 0;
-        for _ in 0..10 {
-            for &(o, d) in &rays {
-                hits += bvh.closest(o, d, f32::INFINITY).is_some() as usize;
-            }
-        }
-        eprintln!("closest: {:?} per ray, hits {hits}", t0.elapsed() / (10 * n));
-        eprintln!(
-            "build {dt:?} nodes {} leaves {} max_leaf {max_leaf} mean_leaf {mean_leaf} depth {maxd}",
-            bvh.nodes.len(),
-            leaves.len()
-        );
+    fn hit(&self, t: f32, best: Option<(usize, usize, f32, f32)>) -> Option<BvhHit> {
+        let (k, lane, u, v) = best?;
+        let block = self.tris.get(k)?;
+        let normal = Vec3::new(block.n[0][lane], block.n[1][lane], block.n[2][lane]);
+        Some(BvhHit { t, triangle: *self.ids.get(k)?.get(lane)?, u, v, normal })
     }
 }
