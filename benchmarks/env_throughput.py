@@ -11,8 +11,11 @@ pay. Agents:
   many resets, many new sources);
 * ``random``: uniform MOVE_FORWARD / TURN_LEFT / TURN_RIGHT, so episodes run the full 500 steps.
 
-Memory per env is the growth of the process's resident set over the configuration (caches
-included) divided by the number of envs. Cache hit rates come from ``BatchEnv.cache_stats()``.
+"steps per CPU-s" divides by the process's CPU time instead of wall time: on a shared machine it
+is the fair measure (two idle cores would give about twice it). Memory per env is the growth of the
+process's resident set over the configuration (caches included) divided by the number of envs; freed
+memory of earlier rows may be reused, so later rows can read low. Cache hit rates (while stepping)
+come from ``BatchEnv.cache_stats()``.
 
     python benchmarks/env_throughput.py                      # the full table (a few minutes)
     python benchmarks/env_throughput.py --batch-sizes 16 --configs depth+spec16k --seconds 5
@@ -54,9 +57,10 @@ def run(num_envs: int, config: dict, agent: str, seconds: float, scenes: int, so
     )
     _, info = env.reset(seed=0)
     warmup = time.perf_counter() - t0
+    before = {name: (h, m) for name, h, m, _ in env._native.cache_stats()}
     rng = np.random.default_rng(0)
     steps = episodes = 0
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     while time.perf_counter() - t1 < seconds:
         if agent == "oracle":
             explore = rng.random(num_envs) < 0.1
@@ -66,16 +70,21 @@ def run(num_envs: int, config: dict, agent: str, seconds: float, scenes: int, so
         _, _, terminated, truncated, info = env.step(actions)
         steps += num_envs
         episodes += int(np.count_nonzero(terminated | truncated))
-    elapsed = time.perf_counter() - t1
+    elapsed, cpu = time.perf_counter() - t1, time.process_time() - c1
     stats = env._native.cache_stats()
     rss = rss_mb() - rss0
     env.close()
-    hit = {name: (h / (h + m) if h + m else float("nan")) for name, h, m, _ in stats}
+    # Hit rates while stepping (the warm-up's precompute misses are not counted).
+    hit = {}
+    for name, h, m, _ in stats:
+        h, m = h - before[name][0], m - before[name][1]
+        hit[name] = h / (h + m) if h + m else float("nan")
     return {
         "steps_per_s": steps / elapsed,
+        "steps_per_cpu_s": steps / cpu,
         "warmup_s": warmup,
         "episodes": episodes,
-        "mean_len": steps / max(episodes, 1),
+        "mean_len": steps / episodes if episodes else float("nan"),
         "mb_per_env": rss / num_envs,
         "frames": hit.get("frames", float("nan")),
         "rirs": hit.get("rirs", float("nan")),
@@ -98,8 +107,9 @@ def main() -> None:
         "warm-up = first reset (scene precompute)"
     )
     header = (
-        "| sensors | envs | agent | steps/s | warm-up s | ep. len | MB/env | frame hit | RIR hit |\n"
-        "|---|---:|---|---:|---:|---:|---:|---:|---:|"
+        "| sensors | envs | agent | steps/s | steps per CPU-s | warm-up s | ep. len | MB/env "
+        "| frame hit | RIR hit |\n"
+        "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"
     )
     print(header)
     for name in args.configs:
@@ -107,7 +117,8 @@ def main() -> None:
             for agent in args.agents:
                 r = run(n, CONFIGS[name], agent, args.seconds, args.scenes, args.sources)
                 print(
-                    f"| {name} | {n} | {agent} | {r['steps_per_s']:,.0f} | {r['warmup_s']:.1f} | "
+                    f"| {name} | {n} | {agent} | {r['steps_per_s']:,.0f} | {r['steps_per_cpu_s']:,.0f} | "
+                    f"{r['warmup_s']:.1f} | "
                     f"{r['mean_len']:.0f} | {r['mb_per_env']:.1f} | {r['frames']:.0%} | {r['rirs']:.0%} |",
                     flush=True,
                 )

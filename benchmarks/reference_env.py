@@ -211,7 +211,8 @@ def main() -> None:
         return lambda: ReferenceAudioGoalEnv(seed, preset, rir_dir, goals, sound_path, seed=i)
 
     t0 = time.perf_counter()
-    theirs = gym.vector.AsyncVectorEnv([make(i) for i in range(args.num_envs)])
+    # "spawn": forked workers would inherit the parent's rayon pool without its threads and hang.
+    theirs = gym.vector.AsyncVectorEnv([make(i) for i in range(args.num_envs)], context="spawn")
     start = time.perf_counter() - t0
     ref_sps, ref_warm = time_env(theirs, args.seconds)
     theirs.close()

@@ -3,7 +3,8 @@
 //! `cargo bench -p avsim --bench env` prints two tables: per-component costs (render miss, field
 //! trace, binaural synthesis, RIR FFT, convolution, spectrogram) on one `replica` scene, and
 //! steps/s of a 16-env batch (depth + 16 kHz spectrogram) for the two agent regimes of issue 4
-//! (~50-step mostly-oracle episodes, 500-step random episodes), first visits included.
+//! (~50-step mostly-oracle episodes, 500-step random episodes) over 2 scenes × 8 sources, first
+//! visits included (the first reset precomputes the scenes: its time is the "reset" column).
 //! Plain `std::time` timing (a few seconds in all), not criterion: the point is the breakdown.
 
 use avsim::acoustics::{AcousticConfig, AcousticField};
@@ -83,7 +84,7 @@ fn components() -> avsim::Result<()> {
 }
 
 fn throughput(label: &str, num_envs: usize, oracle: bool, extra: &str, steps: usize) -> avsim::Result<()> {
-    let json = format!(r#"{{"oracle_actions": {oracle}{extra}}}"#);
+    let json = format!(r#"{{"oracle_actions": {oracle}, "num_scenes": 2, "sources_per_scene": 8{extra}}}"#);
     let config = EnvConfig::from_json(&json)?;
     let t0 = Instant::now();
     let mut batch = BatchEnv::new(num_envs, config)?;
@@ -126,6 +127,7 @@ fn main() -> avsim::Result<()> {
     println!("\n| batch (depth + spectrogram 16 kHz)        | envs | reset    | steps/s   | caches");
     println!("|------------------------------------------|------|----------|-----------|-------");
     throughput("~50-step episodes (90 % oracle)", 16, true, "", 300)?;
+    throughput("~50-step episodes, 44.1 kHz", 16, true, r#", "sample_rate": 44100"#, 150)?;
     throughput("500-step random episodes", 16, false, "", 300)?;
     throughput("depth only, random", 16, false, r#", "sensors": ["depth"]"#, 300)?;
     throughput("spectrogram only, random", 16, false, r#", "sensors": ["spectrogram"]"#, 300)?;
