@@ -306,12 +306,18 @@ impl BatchEnv {
     /// Prepares (see [`World::prepare_scene`]) every scene an env's next reset may enter, one scene
     /// at a time with all threads, before the per-env parallel loop: first visits to a scene are
     /// then computed at full parallelism, and no env job blocks on another's computation.
-    fn prepare_upcoming_scenes(&self) -> Result<()> {
+    /// `which` selects the envs whose next episode may start in this call.
+    fn prepare_upcoming_scenes(&self, which: impl Fn(usize, &Env) -> bool) -> Result<()> {
         if !self.world.config.precompute {
             return Ok(());
         }
-        let mut scenes: Vec<u32> =
-            self.envs.iter().map(|e| e.upcoming_scene(&self.world)).collect::<Result<Vec<_>>>()?;
+        let mut scenes: Vec<u32> = self
+            .envs
+            .iter()
+            .enumerate()
+            .filter(|&(i, e)| which(i, e))
+            .map(|(_, e)| e.upcoming_scene(&self.world))
+            .collect::<Result<Vec<_>>>()?;
         scenes.sort_unstable();
         scenes.dedup();
         scenes.into_iter().try_for_each(|s| self.world.prepare_scene(s))
@@ -420,7 +426,7 @@ impl BatchEnv {
                 }
             }
         }
-        self.prepare_upcoming_scenes()?;
+        self.prepare_upcoming_scenes(|i, _| mask.is_none_or(|m| m[i]))?;
         let world = &*self.world;
         let slots = env_slots(buffers, n);
         self.envs.par_iter_mut().zip(slots).enumerate().try_for_each(|(i, (env, mut slot))| {
@@ -469,7 +475,12 @@ impl BatchEnv {
                 )));
             }
         }
-        self.prepare_upcoming_scenes()?;
+        // NEXT_STEP resets the envs that are done; SAME_STEP may reset any env whose step ends it.
+        match mode {
+            AutoresetMode::NextStep => self.prepare_upcoming_scenes(|_, e| e.is_done())?,
+            AutoresetMode::SameStep => self.prepare_upcoming_scenes(|_, _| true)?,
+            AutoresetMode::Disabled => {}
+        }
         let world = &*self.world;
         let slots = env_slots(buffers, n);
         self.envs.par_iter_mut().zip(slots).zip(actions).try_for_each(|((env, mut slot), action)| {
