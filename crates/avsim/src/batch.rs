@@ -303,6 +303,26 @@ impl BatchEnv {
         Ok(BatchEnv { world, envs, specs, closed: false })
     }
 
+    /// Prepares (see [`World::prepare_scene`]) every scene an env's next reset may enter, one scene
+    /// at a time with all threads, before the per-env parallel loop: first visits to a scene are
+    /// then computed at full parallelism, and no env job blocks on another's computation.
+    /// `which` selects the envs whose next episode may start in this call.
+    fn prepare_upcoming_scenes(&self, which: impl Fn(usize, &Env) -> bool) -> Result<()> {
+        if !self.world.config.precompute {
+            return Ok(());
+        }
+        let mut scenes: Vec<u32> = self
+            .envs
+            .iter()
+            .enumerate()
+            .filter(|&(i, e)| which(i, e))
+            .map(|(_, e)| e.upcoming_scene(&self.world))
+            .collect::<Result<Vec<_>>>()?;
+        scenes.sort_unstable();
+        scenes.dedup();
+        scenes.into_iter().try_for_each(|s| self.world.prepare_scene(s))
+    }
+
     /// Number of envs.
     pub fn num_envs(&self) -> usize {
         self.envs.len()
@@ -399,14 +419,19 @@ impl BatchEnv {
                 return Err(Error::invalid("reset_mask", mask.len(), format!("expected {n} entries")));
             }
         }
+        if let Some(seeds) = seeds {
+            for (i, env) in self.envs.iter_mut().enumerate() {
+                if mask.is_none_or(|m| m[i]) {
+                    env.seed(seeds[i]);
+                }
+            }
+        }
+        self.prepare_upcoming_scenes(|i, _| mask.is_none_or(|m| m[i]))?;
         let world = &*self.world;
         let slots = env_slots(buffers, n);
         self.envs.par_iter_mut().zip(slots).enumerate().try_for_each(|(i, (env, mut slot))| {
             if mask.is_some_and(|m| !m[i]) {
                 return Ok(());
-            }
-            if let Some(seeds) = seeds {
-                env.seed(seeds[i]);
             }
             env.reset(world)?;
             write_fresh(world, env, &mut slot)
@@ -449,6 +474,12 @@ impl BatchEnv {
                     "env {i}'s episode has ended and autoreset is disabled: reset it with reset_mask first"
                 )));
             }
+        }
+        // NEXT_STEP resets the envs that are done; SAME_STEP may reset any env whose step ends it.
+        match mode {
+            AutoresetMode::NextStep => self.prepare_upcoming_scenes(|_, e| e.is_done())?,
+            AutoresetMode::SameStep => self.prepare_upcoming_scenes(|_, _| true)?,
+            AutoresetMode::Disabled => {}
         }
         let world = &*self.world;
         let slots = env_slots(buffers, n);
