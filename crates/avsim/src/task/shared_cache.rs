@@ -1,21 +1,21 @@
-//! A bounded LRU map shared by the envs of a batch, computing each missing value once.
+//! A bounded LRU map shared by the envs of a batch.
 //!
-//! Values are computed outside the map's lock, so a slow computation (tracing an acoustic field,
-//! building a scene) blocks only the threads that need that same key; a second thread asking for a
-//! key already being computed waits for the first instead of doing the work again.
+//! Values are computed with no lock held. A computation may itself run rayon work (tracing an
+//! acoustic field, rendering a scene's frames), and while it waits the thread may pick up another
+//! env's job asking for the same key: holding a lock or a once-cell across the computation would
+//! deadlock there. Instead two threads may compute the same value at once; every value is a pure
+//! function of its key, so the first one stored is kept and the other is dropped, and what an env
+//! observes never depends on which thread won.
 
 use lru::LruCache;
 use parking_lot::Mutex;
 use std::hash::Hash;
 use std::num::NonZeroUsize;
-use std::sync::{Arc, OnceLock};
-
-/// A value being computed or computed: `None` inside once the computation failed.
-type Slot<V> = Arc<OnceLock<Option<Arc<V>>>>;
+use std::sync::Arc;
 
 /// LRU of `Arc<V>` keyed by `K`, with at most `capacity` entries.
 pub struct SharedCache<K: Hash + Eq, V> {
-    entries: Mutex<LruCache<K, Slot<V>>>,
+    entries: Mutex<LruCache<K, Arc<V>>>,
     hits: std::sync::atomic::AtomicU64,
     misses: std::sync::atomic::AtomicU64,
 }
@@ -34,45 +34,18 @@ impl<K: Hash + Eq + Clone, V> SharedCache<K, V> {
     /// The value for `key`, computed by `compute` if absent. Errors are not cached.
     pub fn get_or_try_insert<E>(&self, key: &K, compute: impl FnOnce() -> Result<V, E>) -> Result<Arc<V>, E> {
         use std::sync::atomic::Ordering::Relaxed;
-        let cell = {
-            let mut entries = self.entries.lock();
-            match entries.get(key) {
-                Some(cell) => cell.clone(),
-                None => {
-                    let cell = Arc::new(OnceLock::new());
-                    entries.put(key.clone(), cell.clone());
-                    cell
-                }
-            }
-        };
-        // One thread runs `compute` for this cell; others asking meanwhile block until it is set.
-        let mut compute = Some(compute);
-        let mut error = None;
-        let value = cell.get_or_init(|| match compute.take().map(|f| f()) {
-            Some(Ok(v)) => Some(Arc::new(v)),
-            Some(Err(e)) => {
-                error = Some(e);
-                None
-            }
-            None => None,
-        });
-        if let Some(e) = error {
-            self.entries.lock().pop(key);
-            return Err(e);
+        if let Some(value) = self.entries.lock().get(key) {
+            self.hits.fetch_add(1, Relaxed);
+            return Ok(value.clone());
         }
-        match (value.as_ref(), compute) {
-            (Some(v), None) => {
-                self.misses.fetch_add(1, Relaxed);
-                Ok(v.clone())
-            }
-            (Some(v), Some(_)) => {
-                self.hits.fetch_add(1, Relaxed);
-                Ok(v.clone())
-            }
-            // Another thread's computation failed: try ourselves, uncached.
-            (None, Some(f)) => f().map(Arc::new),
-            (None, None) => unreachable!("a failed computation of this thread returned above"),
+        let value = Arc::new(compute()?);
+        self.misses.fetch_add(1, Relaxed);
+        let mut entries = self.entries.lock();
+        if let Some(first) = entries.get(key) {
+            return Ok(first.clone());
         }
+        entries.put(key.clone(), value.clone());
+        Ok(value)
     }
 
     /// (hits, misses) since creation.

@@ -115,6 +115,7 @@ impl World {
             }
         }
         let rir_entries = rir_capacity(&config, &acoustic)?;
+        let num_scenes = scene_names.len();
         let world = World {
             sensors: config.active_sensors(),
             camera,
@@ -124,7 +125,7 @@ impl World {
             scene_names,
             prepared: Default::default(),
             sound_bank,
-            scenes: SharedCache::new(64),
+            scenes: SharedCache::new(num_scenes),
             goals: SharedCache::new(config.field_cache_entries),
             frames: FrameCache::new(config.frame_cache_frames.max(1), config.frame_cache_mb.saturating_mul(1 << 20))?,
             rirs: SharedCache::new(rir_entries),
