@@ -6,7 +6,7 @@
 //! and a 6 × 3 × 8 m shoebox. Poses are spread over the apartment's floor at ear height.
 
 use avsim::geometry::{Bvh, RayMesh};
-use avsim::render::fixture::box_apartment;
+use avsim::render::fixture::{box_apartment, random_rays};
 use avsim::render::{render_into, CameraSpec, Frame, FrameCache, Sensors};
 use avsim::scene::{Scene, SceneSource};
 use avsim::Vec3;
@@ -103,23 +103,10 @@ fn bench_build(c: &mut Criterion) {
 }
 
 fn bench_rays(c: &mut Criterion) {
-    use rand::{RngExt, SeedableRng};
     let mesh = box_apartment(0, 7);
     let rays = RayMesh::new(&mesh).unwrap();
-    let b = mesh.bounds();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let n = 100_000;
-    let origins: Vec<[f32; 3]> = (0..n)
-        .map(|_| {
-            [rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z)]
-        })
-        .collect();
-    let dirs: Vec<[f32; 3]> = (0..n)
-        .map(|_| {
-            let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-            v.normalize_or(Vec3::Y).to_array()
-        })
-        .collect();
+    let (origins, dirs) = random_rays(&mesh, n, 1);
     let mut out = vec![0.0f32; n];
     let mut group = c.benchmark_group("rays");
     group.throughput(Throughput::Elements(n as u64));

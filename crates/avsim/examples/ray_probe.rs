@@ -2,11 +2,10 @@
 //! CPU time (user) of the ray work on a busy machine: `cargo run --release -p avsim --example ray_probe`.
 
 use avsim::geometry::RayMesh;
-use avsim::render::fixture::box_apartment;
+use avsim::render::fixture::{box_apartment, random_rays};
 use avsim::render::{render_into, CameraSpec};
 use avsim::scene::{Scene, SceneSource};
 use avsim::Vec3;
-use rand::{RngExt, SeedableRng};
 
 /// CPU time (user + system) of the calling thread in seconds, from `/proc/thread-self/stat`
 /// (10 ms resolution), so busy machines do not distort the figure.
@@ -20,20 +19,8 @@ fn cpu_seconds() -> f64 {
 fn main() {
     let mesh = box_apartment(0, 7);
     let rays = RayMesh::new(&mesh).unwrap();
-    let b = mesh.bounds();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let n = 200_000;
-    let origins: Vec<[f32; 3]> = (0..n)
-        .map(|_| {
-            [rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z)]
-        })
-        .collect();
-    let dirs: Vec<[f32; 3]> = (0..n)
-        .map(|_| {
-            let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-            v.normalize_or(Vec3::Y).to_array()
-        })
-        .collect();
+    let (origins, dirs) = random_rays(&mesh, n, 1);
     let mut out = vec![0.0f32; n];
     let (t0, c0) = (std::time::Instant::now(), cpu_seconds());
     let mut sum = 0.0;

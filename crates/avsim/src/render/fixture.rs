@@ -61,6 +61,25 @@ pub fn box_apartment(seed: u64, furniture_per_room: usize) -> TriangleMesh {
     mesh
 }
 
+/// `n` seeded rays with origins uniform in `mesh`'s bounding box and uniform random unit
+/// directions: the incoherent-ray workload of the ray benchmarks.
+pub fn random_rays(mesh: &TriangleMesh, n: usize, seed: u64) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
+    let b = mesh.bounds();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let origins = (0..n)
+        .map(|_| {
+            [rng.random_range(b.min.x..b.max.x), rng.random_range(b.min.y..b.max.y), rng.random_range(b.min.z..b.max.z)]
+        })
+        .collect();
+    let dirs = (0..n)
+        .map(|_| {
+            let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            v.normalize_or(Vec3::Y).to_array()
+        })
+        .collect();
+    (origins, dirs)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
