@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import tempfile
 import time
 
@@ -224,6 +225,7 @@ def main() -> None:
     print(f"| reference (AsyncVectorEnv, Open3D + scipy + librosa) | {ref_sps:,.0f} | "
           f"{start + ref_warm:.1f} (worker start + reset) |")
     print(f"| ratio | {avsim_sps / ref_sps:.1f}× | |")
+    shutil.rmtree(rir_dir, ignore_errors=True)  # ~600 MB of .npy RIRs
 
 
 if __name__ == "__main__":

@@ -25,6 +25,12 @@ mkdir -p .stamps
 stamp=".stamps/deps-$(sha256sum pyproject.toml | cut -c1-16)"
 if [ ! -f "$stamp" ]; then
   echo "[bootstrap] installing Python dependencies (torch is large: a few minutes the first time)"
+  # No wheel cache: torch's CUDA wheels are several GB, and caching them doubles the disk needed.
+  export PIP_NO_CACHE_DIR=1
+  free_kb=$(df -Pk . | awk 'NR==2 {print $4}')
+  if [ "${free_kb:-0}" -lt 8000000 ]; then
+    echo "[bootstrap] warning: $((free_kb / 1024)) MB free here; torch and its dependencies need about 8 GB" >&2
+  fi
   python -m pip install --quiet --upgrade pip
   python -m pip install --quiet "maturin>=1.7,<2"
   deps=$(python - <<'PY'

@@ -79,6 +79,26 @@ def test_masks_reset_the_hidden_state_inside_a_sequence() -> None:
     assert not torch.allclose(values[1:, 1], fresh[:, 1], atol=1e-5)  # env 1 carried its state
 
 
+def test_sequence_replay_equals_stepwise_act() -> None:
+    """evaluate_actions (GRU runs split at episode starts) reproduces act() step by step."""
+    torch.manual_seed(0)
+    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
+    policy = build_policy("av-nav", spec, SMALL)
+    steps, n = 12, 3
+    obs = {k: v for k, v in _obs(steps, n, 48, 26, torch.Generator().manual_seed(4)).items() if k in spec.sensors}
+    masks = torch.ones(steps, n)
+    masks[0] = 0.0
+    masks[3, 0] = masks[7, 0] = masks[7, 2] = masks[11, 1] = 0.0  # episode starts inside the rollout
+    actions = torch.randint(0, 4, (steps, n), generator=torch.Generator().manual_seed(5))
+    log_probs, values, _ = policy.evaluate_actions(obs, policy.initial_hidden(n), masks, actions)
+    hidden = policy.initial_hidden(n)
+    for t in range(steps):
+        x, hidden = policy._step({k: v[t] for k, v in obs.items()}, hidden, masks[t])
+        dist = torch.distributions.Categorical(logits=policy.actor(x))
+        assert torch.allclose(log_probs[t], dist.log_prob(actions[t]), atol=1e-5), t
+        assert torch.allclose(values[t], policy.critic(x).squeeze(-1), atol=1e-5), t
+
+
 @pytest.mark.parametrize("variant", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"])
 def test_dmtf_attention_shares_sum_to_one(variant: str) -> None:
     spec = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26, 16000)
