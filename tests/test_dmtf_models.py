@@ -85,7 +85,9 @@ def test_sequence_replay_equals_stepwise_act() -> None:
     spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
     policy = build_policy("av-nav", spec, SMALL)
     steps, n = 12, 3
-    obs = {k: v for k, v in _obs(steps, n, 48, 26, torch.Generator().manual_seed(4)).items() if k in spec.sensors}
+    obs = {
+        k: v for k, v in _obs(steps, n, 48, 26, torch.Generator().manual_seed(4)).items() if k in spec.sensors
+    }
     masks = torch.ones(steps, n)
     masks[0] = 0.0
     masks[3, 0] = masks[7, 0] = masks[7, 2] = masks[11, 1] = 0.0  # episode starts inside the rollout
