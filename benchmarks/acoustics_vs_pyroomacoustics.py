@@ -89,9 +89,7 @@ def grid_150m2():
 
 
 def cost_table():
-    print(
-        "\n## One source → every receiver of a 150 m² floor (12.5 × 3 × 12 m, α = 0.2, 600 receivers)"
-    )
+    print("\n## One source → every receiver of a 150 m² floor (12.5 × 3 × 12 m, α = 0.2, 600 receivers)")
     scene = avsim.Scene.shoebox((12.5, 3.0, 12.0), [0.2])
     receivers = grid_150m2()
     print(
@@ -111,8 +109,10 @@ def cost_table():
             f"| {st['bytes'] / 1e6:.1f} | {st['bytes_per_receiver']} |"
         )
     _, t_pra = pra_rir((12.5, 3.0, 12.0), 0.2, (3.0, 1.25, 4.0), (9.0, 1.25, 8.0))
-    print(f"\npyroomacoustics, same room, one source–receiver pair: {t_pra:.2f} s per RIR "
-          f"(600 receivers ≈ {600 * t_pra:.0f} s)")
+    print(
+        f"\npyroomacoustics, same room, one source–receiver pair: {t_pra:.2f} s per RIR "
+        f"(600 receivers ≈ {600 * t_pra:.0f} s)"
+    )
 
 
 def fidelity_table():

@@ -5,10 +5,14 @@ Every learner trains ``--frames`` frames from a fresh env (cold caches for all) 
 length, epochs, minibatches and one torch thread. Reported: frames/s over the whole run (rollouts and
 updates) and the share of wall time spent inside ``env.step``.
 
-SB3 runs ``stable_baselines3.PPO`` with ``MultiInputPolicy`` whose features extractor is the same
-AV-Nav visual and audio CNNs dmtf uses (SB3's NatureCNN cannot take a 65×26 spectrogram) and SB3's
-default MLP heads (no GRU), over :class:`AvsimVecEnv`, a thin adapter from avsim's Gymnasium
-``VectorEnv`` to SB3's ``VecEnv``.
+Two SB3 peers, both with the same AV-Nav visual and audio CNNs dmtf uses as features extractor (SB3's
+NatureCNN cannot take a 65×26 spectrogram), over :class:`AvsimVecEnv`, a thin adapter from avsim's
+Gymnasium ``VectorEnv`` to SB3's ``VecEnv``:
+
+- ``stable_baselines3.PPO`` with ``MultiInputPolicy`` and one hidden layer of ``hidden_size``
+  (feed-forward: no recurrent state, so less work per frame than any dmtf policy);
+- ``sb3_contrib.RecurrentPPO`` with ``MultiInputLstmPolicy``, one shared LSTM of ``hidden_size``
+  (the like-for-like recurrent peer of dmtf's GRU policies). Skipped when sb3-contrib is missing.
 
     python benchmarks/learner_vs_sb3.py [--frames 4096] [--num-envs 8] [--size 64]
 """
@@ -143,7 +147,7 @@ def run_dmtf(args, variant: str, reference: bool, out: Path) -> dict:
     }
 
 
-def run_sb3(args, reference: bool) -> dict:
+def run_sb3(args, reference: bool, recurrent: bool = False) -> dict:
     cfg = _cfg(args, "av-nav", reference)
     env = gymnasium.make_vec(
         cfg.env.id, num_envs=cfg.env.num_envs, vectorization_mode="vector_entry_point", **env_kwargs(cfg)
@@ -151,8 +155,28 @@ def run_sb3(args, reference: bool) -> dict:
     spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), cfg.env.sample_rate)
     venv = AvsimVecEnv(env)
     p = cfg.ppo
-    model = PPO(
-        "MultiInputPolicy",
+    extractor = {
+        "features_extractor_class": AvNavExtractor,
+        "features_extractor_kwargs": {"spec": spec, "feature_size": cfg.model.feature_size},
+        "share_features_extractor": True,
+    }
+    if recurrent:
+        from sb3_contrib import RecurrentPPO
+
+        algo, policy, arch = (
+            RecurrentPPO,
+            "MultiInputLstmPolicy",
+            {
+                "lstm_hidden_size": cfg.model.hidden_size,
+                "shared_lstm": True,
+                "enable_critic_lstm": False,
+                "net_arch": [],
+            },
+        )
+    else:
+        algo, policy, arch = PPO, "MultiInputPolicy", {"net_arch": [cfg.model.hidden_size]}
+    model = algo(
+        policy,
         venv,
         n_steps=p.num_steps,
         batch_size=p.num_steps * cfg.env.num_envs // p.num_minibatches,
@@ -164,12 +188,7 @@ def run_sb3(args, reference: bool) -> dict:
         max_grad_norm=p.max_grad_norm,
         gamma=p.gamma,
         gae_lambda=p.gae_lambda,
-        policy_kwargs={
-            "features_extractor_class": AvNavExtractor,
-            "features_extractor_kwargs": {"spec": spec, "feature_size": cfg.model.feature_size},
-            "net_arch": [cfg.model.hidden_size],
-            "share_features_extractor": True,
-        },
+        policy_kwargs=extractor | arch,
         device="cpu",
         seed=cfg.train.seed,
         verbose=0,
@@ -180,8 +199,9 @@ def run_sb3(args, reference: bool) -> dict:
     wall = time.perf_counter() - tic
     frames = model.num_timesteps
     venv.close()
+    name = "sb3-contrib RecurrentPPO, LSTM" if recurrent else "SB3 PPO MultiInputPolicy, MLP"
     return {
-        "learner": f"SB3 PPO MultiInputPolicy, AV-Nav CNNs ({'reference' if reference else 'small'})",
+        "learner": f"{name} + AV-Nav CNNs ({'reference' if reference else 'small'})",
         "parameters": params,
         "fps": frames / wall,
         "env_share": venv.env_time / wall,
@@ -197,14 +217,22 @@ def main() -> None:
     ap.add_argument("--json", help="also write the rows here")
     args = ap.parse_args()
     torch.set_num_threads(1)
+    try:
+        import sb3_contrib  # noqa: F401
+    except ImportError:
+        print("sb3-contrib not installed: the RecurrentPPO row is skipped (pip install sb3-contrib)")
+        recurrent_peers: tuple[bool, ...] = (False,)
+    else:
+        recurrent_peers = (False, True)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for reference in (False, True):
-            rows.append(run_sb3(args, reference))
+            for recurrent in recurrent_peers:
+                rows.append(run_sb3(args, reference, recurrent))
+                print(rows[-1], flush=True)
             for variant in ("av-nav", "dmtf"):
                 rows.append(run_dmtf(args, variant, reference, Path(tmp)))
                 print(rows[-1], flush=True)
-            print(rows[-3], flush=True)
     print(
         f"\n{args.frames} frames each, {args.num_envs} envs × {args.num_steps} steps, "
         f"{args.size}×{args.size} depth + 16 kHz spectrogram, 1 torch thread\n"

@@ -40,8 +40,18 @@ MAX_DEPTH_M = 10.0
 class ReferenceAudioGoalEnv(gym.Env):
     """AudioGoal over Open3D depth + scipy/librosa/skimage audio, RIRs read from disk."""
 
-    def __init__(self, scene_seed: int, preset: str, rir_dir: str, goals: list[int], sound_path: str,
-                 sample_rate: int = 16000, size: int = 128, max_steps: int = 500, seed: int = 0) -> None:
+    def __init__(
+        self,
+        scene_seed: int,
+        preset: str,
+        rir_dir: str,
+        goals: list[int],
+        sound_path: str,
+        sample_rate: int = 16000,
+        size: int = 128,
+        max_steps: int = 500,
+        seed: int = 0,
+    ) -> None:
         import open3d as o3d
 
         import avsim
@@ -222,8 +232,10 @@ def main() -> None:
     print(f"\n{args.num_envs} envs, {what}, {args.seconds:.0f} s each")
     print("| env | steps/s | warm-up s |\n|---|---:|---:|")
     print(f"| avsim.AudioGoalVectorEnv | {avsim_sps:,.0f} | {avsim_warm:.1f} (first reset: precompute) |")
-    print(f"| reference (AsyncVectorEnv, Open3D + scipy + librosa) | {ref_sps:,.0f} | "
-          f"{start + ref_warm:.1f} (worker start + reset) |")
+    print(
+        f"| reference (AsyncVectorEnv, Open3D + scipy + librosa) | {ref_sps:,.0f} | "
+        f"{start + ref_warm:.1f} (worker start + reset) |"
+    )
     print(f"| ratio | {avsim_sps / ref_sps:.1f}× | |")
     shutil.rmtree(rir_dir, ignore_errors=True)  # ~600 MB of .npy RIRs
 

@@ -112,5 +112,6 @@ def main() -> None:
             cells += [f"{results[4] / results[0]:.1f}x", f"{results[5] / results[1]:.1f}x"]
             print(" ".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True)))
 
+
 if __name__ == "__main__":
     main()

@@ -15,6 +15,7 @@ cargo test -p avsim --quiet
 
 echo "[test] ruff"
 ruff check python tests benchmarks
+ruff format --check python tests benchmarks
 
 echo "[test] pytest"
 python -m pytest -q "$@"

@@ -100,7 +100,7 @@ def test_bad_files_are_rejected(tmp_path: Path, text: str, pattern: str) -> None
         ("ppo.num_minibatches=3", r"'ppo.num_minibatches' \(3\) must divide env.num_envs"),
         ("model.num_heads=3", r"'model.d_model' \(64\) must be divisible"),
         ("ppo.lr=0", r"'ppo.lr' must be > 0"),
-    ("model.num_decoder_layers=0", r"'model.num_decoder_layers' must be >= 1 for 'dmtf'"),
+        ("model.num_decoder_layers=0", r"'model.num_decoder_layers' must be >= 1 for 'dmtf'"),
     ],
 )
 def test_bad_values_are_rejected(item: str, pattern: str) -> None:

@@ -32,8 +32,15 @@ TINY = [
 
 
 def _args(*extra: str, out: Path, steps: int) -> list[str]:
-    sets = [*TINY, "env.num_envs=2", "ppo.num_steps=8", "ppo.num_minibatches=1", "ppo.lr=2.5e-4",
-            "train.eval_episodes=0", *extra]
+    sets = [
+        *TINY,
+        "env.num_envs=2",
+        "ppo.num_steps=8",
+        "ppo.num_minibatches=1",
+        "ppo.lr=2.5e-4",
+        "train.eval_episodes=0",
+        *extra,
+    ]
     return [a for s in sets for a in ("--set", s)] + ["--out", str(out), "--total-steps", str(steps)]
 
 
@@ -41,9 +48,19 @@ def test_short_training_run_improves_reward(tmp_path: Path) -> None:
     # AV-Nav learns the fake task within a few thousand frames (DMTF needs ~15k, too slow for a unit test).
     cfg = C.apply_overrides(
         C.preset("cpu-default"),
-        [*TINY, "model.variant=av-nav", "env.num_envs=8", "ppo.num_steps=32", "ppo.lr=1e-3",
-         "ppo.normalize_advantages=true", "ppo.entropy_coef=0.01", "ppo.num_minibatches=2",
-         "train.eval_episodes=0", f"train.out={tmp_path}", "train.total_steps=6144"],
+        [
+            *TINY,
+            "model.variant=av-nav",
+            "env.num_envs=8",
+            "ppo.num_steps=32",
+            "ppo.lr=1e-3",
+            "ppo.normalize_advantages=true",
+            "ppo.entropy_coef=0.01",
+            "ppo.num_minibatches=2",
+            "train.eval_episodes=0",
+            f"train.out={tmp_path}",
+            "train.total_steps=6144",
+        ],
     )
     trainer = Trainer(C.validate(cfg))
     eval_cfg = C.apply_overrides(C.from_dict(cfg.to_dict()), ["env.num_envs=8"])

@@ -127,14 +127,26 @@ def _trimesh_file(tmp_path: Path, ext: str) -> bytes:
         ("noise.glb", lambda d: b"glTF" + bytes(range(256)) * 4, "GLB"),
         ("text.gltf", lambda d: b"this is not json", "JSON"),
         ("nan.obj", lambda d: b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "not finite"),
-        ("inf.ply", lambda d: b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-         b"property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
-         b"0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n", "not finite"),
+        (
+            "inf.ply",
+            lambda d: (
+                b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                b"property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                b"0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n"
+            ),
+            "not finite",
+        ),
         ("bad_index.obj", lambda d: b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "vertex 4"),
         ("garbage.obj", lambda d: b"\x00\x01\x02\xff" * 100, "binary"),
         ("empty.obj", lambda d: b"", "no triangles"),
-        ("lie.ply", lambda d: b"ply\nformat binary_little_endian 1.0\nelement vertex 99999999999\n"
-         b"property float x\nproperty float y\nproperty float z\nend_header\n\x00\x00", "99999999999"),
+        (
+            "lie.ply",
+            lambda d: (
+                b"ply\nformat binary_little_endian 1.0\nelement vertex 99999999999\n"
+                b"property float x\nproperty float y\nproperty float z\nend_header\n\x00\x00"
+            ),
+            "99999999999",
+        ),
     ],
 )
 def test_malformed_files_raise_value_error(tmp_path: Path, name: str, make, message: str) -> None:

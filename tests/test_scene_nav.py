@@ -126,8 +126,18 @@ def test_no_walkable_floor_is_a_value_error() -> None:
 
 def test_viz_scene_writes_a_png(tmp_path: Path) -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "avsim.viz", "scene", "--seed", "0", "--preset", "replica",
-         "--out", str(tmp_path)],
+        [
+            sys.executable,
+            "-m",
+            "avsim.viz",
+            "scene",
+            "--seed",
+            "0",
+            "--preset",
+            "replica",
+            "--out",
+            str(tmp_path),
+        ],
         capture_output=True,
         text=True,
         check=False,

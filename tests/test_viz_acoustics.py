@@ -19,8 +19,18 @@ def _rms(path: Path) -> float:
 
 def test_viz_acoustics_writes_wavs_whose_levels_follow_the_geometry(tmp_path: Path) -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "avsim.viz", "acoustics", "--seed", "0", "--seconds", "2",
-         "--out", str(tmp_path)],
+        [
+            sys.executable,
+            "-m",
+            "avsim.viz",
+            "acoustics",
+            "--seed",
+            "0",
+            "--seconds",
+            "2",
+            "--out",
+            str(tmp_path),
+        ],
         capture_output=True,
         text=True,
         check=False,

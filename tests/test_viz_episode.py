@@ -12,8 +12,18 @@ from PIL import Image
 
 def test_viz_episode_writes_trajectory_and_gif(tmp_path: Path) -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "avsim.viz", "episode", "--agent", "oracle", "--size", "64",
-         "--out", str(tmp_path)],
+        [
+            sys.executable,
+            "-m",
+            "avsim.viz",
+            "episode",
+            "--agent",
+            "oracle",
+            "--size",
+            "64",
+            "--out",
+            str(tmp_path),
+        ],
         capture_output=True,
         text=True,
         check=False,

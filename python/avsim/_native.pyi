@@ -121,7 +121,6 @@ def _step_audio_loop(
 
 # --- acoustics -------------------------------------------------------------------------------
 
-
 def binaural_rir(
     scene: Scene,
     source: tuple[float, float, float],

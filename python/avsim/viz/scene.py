@@ -75,8 +75,16 @@ def draw_map(scene: avsim.Scene, graph: avsim.NavGraph | None, path: Path, title
         (x0, z0), (x1, z1) = room["min_xz"], room["max_xz"]
         color = ROOM_COLORS.get(room["kind"], "#dddddd")
         ax.add_patch(Rectangle((x0, z0), x1 - x0, z1 - z0, facecolor=color, edgecolor="none", zorder=0))
-        ax.text((x0 + x1) / 2, (z0 + z1) / 2, room["kind"].replace("_", " "), ha="center", va="center",
-                fontsize=8, color="#555555", zorder=5)
+        ax.text(
+            (x0 + x1) / 2,
+            (z0 + z1) / 2,
+            room["kind"].replace("_", " "),
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="#555555",
+            zorder=5,
+        )
         kinds.append(room["kind"])
 
     up = ny > 0.9
@@ -103,10 +111,15 @@ def draw_map(scene: avsim.Scene, graph: avsim.NavGraph | None, path: Path, title
 
     area = sum((r["max_xz"][0] - r["min_xz"][0]) * (r["max_xz"][1] - r["min_xz"][1]) for r in scene.rooms)
     ax.set_title(f"{title} — {len(scene.rooms)} rooms, {area:.1f} m², {num_nodes} nav nodes")
-    handles = [Patch(facecolor=ROOM_COLORS.get(k, "#dddddd"), label=k.replace("_", " "))
-               for k in dict.fromkeys(kinds)]
-    handles += [Patch(facecolor=WALL_COLOR, label="wall"), Patch(facecolor="#8a5a33", label="furniture"),
-                Patch(facecolor="#2e8b57", label="nav graph")]
+    handles = [
+        Patch(facecolor=ROOM_COLORS.get(k, "#dddddd"), label=k.replace("_", " "))
+        for k in dict.fromkeys(kinds)
+    ]
+    handles += [
+        Patch(facecolor=WALL_COLOR, label="wall"),
+        Patch(facecolor="#8a5a33", label="furniture"),
+        Patch(facecolor="#2e8b57", label="nav graph"),
+    ]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.set_xlim(lo_x - 0.3, hi_x + 0.3)
     ax.set_ylim(hi_z + 0.3, lo_z - 0.3)  # z grows downwards: looking down the −y axis with x right
@@ -131,6 +144,7 @@ def render_views(scene: avsim.Scene, graph: avsim.NavGraph, out: Path, stem: str
         node = (k * graph.num_nodes) // max(count, 1)
         x, y, z = (float(c) for c in pos[node])
         eye = (x, y + 1.25, z)
+
         # Face the most open of the four headings, so the view shows a room rather than a wall.
         def openness(yaw: float, eye: tuple[float, float, float] = eye) -> float:
             return float(scene.render(eye, yaw, 32, 32)["depth"].mean())
