@@ -2,9 +2,10 @@
 test split with heard and unheard sounds, tabulated in the DMTF paper's layout.
 
 Each variant trains ``--frames`` frames per seed from the ``cpu-default`` preset (plus ``--set``
-overrides) on the train split with the heard sound, then runs ``--episodes`` test episodes per setting:
-``test/heard`` (``sounds="heard"``) and ``test/unheard`` (``sounds="multiple"``, test-split sounds never
-heard in training). The random agent is the untrained baseline. Tables:
+overrides) on the train split with the heard sound, then runs ``--episodes`` episodes per setting:
+``train/heard`` (new episodes in the training scenes: what a CPU budget can show), ``test/heard``
+(unseen test scenes, ``sounds="heard"``) and ``test/unheard`` (unseen scenes, ``sounds="multiple"``:
+test-split sounds never heard in training). The random agent is the untrained baseline. Tables:
 
 - Table 1: Random, AV-Nav, DMTF
 - Table 2 (fusion): EM (mean), EMul (product), Concat (AV-Nav), SA (self-attention), DMTF
@@ -58,7 +59,8 @@ TABLES = [
     ("Table 2: fusion strategies", ["mean", "product", "av-nav", "self-attention", "dmtf"]),
     ("Tables 3-4: ablations", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"]),
 ]
-SETTINGS = ["test/heard", "test/unheard"]
+SETTINGS = ["train/heard", "test/heard", "test/unheard"]
+SETTING_LABELS = {"train/heard": "seen scenes", "test/heard": "heard", "test/unheard": "unheard"}
 
 
 def _config(args, variant: str, seed: int) -> C.Config:
@@ -79,7 +81,8 @@ def _config(args, variant: str, seed: int) -> C.Config:
 
 
 def _test(cfg: C.Config, make_agent, episodes: int, seed: int) -> dict:
-    return evaluate(cfg, make_agent, ["test"], ["heard", "multiple"], episodes, seed=seed + 1000)
+    results = evaluate(cfg, make_agent, ["train"], ["heard"], episodes, seed=seed + 1000)
+    return results | evaluate(cfg, make_agent, ["test"], ["heard", "multiple"], episodes, seed=seed + 1000)
 
 
 def run(args) -> dict:
@@ -120,15 +123,17 @@ def markdown(results: dict, args) -> str:
         f"Budget: {args.frames:,} training frames per variant and seed, seeds {args.seeds}, "
         f"{args.episodes} test episodes per setting; preset `{args.preset}` "
         f"with {args.set or 'no overrides'}. "
-        "SR / SPL / SNA in %, test split.",
+        "SR / SPL / SNA in %; *seen scenes*: new episodes in the training scenes, heard sound; "
+        "*heard* / *unheard*: the unseen test scenes.",
         "",
     ]
     for title, rows in TABLES:
+        header = [f"{SETTING_LABELS[s]} {m}" for s in SETTINGS for m in ("SR", "SPL", "SNA")]
         lines += [
             f"#### {title}",
             "",
-            "| method | heard SR | heard SPL | heard SNA | unheard SR | unheard SPL | unheard SNA |",
-            "|---|---|---|---|---|---|---|",
+            "| method | " + " | ".join(header) + " |",
+            "|---" * (len(header) + 1) + "|",
         ]
         for name in rows:
             if name not in results:

@@ -190,8 +190,12 @@ def _preset_cpu_default() -> Config:
     cfg.ppo.normalize_advantages = True
     # One intra-op thread: measured 10x faster than 2 on a loaded 2-core machine, and it leaves the
     # other core to the env's rayon workers.
-    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 100_000, "runs/cpu-default", 1
-    cfg.train.eval_episodes = 20
+    # 600k frames: about 25 minutes at the ~420 frames/s measured on an idle 2-core machine; success
+    # starts to appear after ~200k frames (docs/BENCHMARKS.md).
+    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 600_000, "runs/cpu-default", 1
+    # Evaluated on the training scenes (new episodes) and on unseen val scenes: two scenes cannot teach
+    # a policy that generalises, so the seen-scene row is the one that shows what was learned.
+    cfg.train.eval_episodes, cfg.train.eval_splits = 20, ("train", "val")
     return cfg
 
 
