@@ -147,3 +147,38 @@ def test_reference_dmtf_is_larger_than_the_small_one() -> None:
     small = count_parameters(build_policy("dmtf", spec, SMALL))
     # reference: d_model 256, 4 queries → GRU input 1024 → GRU 512 alone has 3·512·(1024+512+2) weights
     assert ref > 3 * 512 * (1024 + 512 + 2) > small
+
+
+def test_policy_agent_samples_reproducibly_and_greedy_is_argmax() -> None:
+    import numpy as np
+
+    from dmtf.agents import PolicyAgent
+
+    torch.manual_seed(0)
+    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
+    policy = build_policy("av-nav", spec, SMALL)
+    with torch.no_grad():  # a policy far from uniform, so samples and argmax are distinguishable
+        policy.actor.bias.copy_(torch.tensor([0.0, 1.5, 0.5, 0.0]))
+    n = 64
+    obs = {
+        k: v[0].numpy()
+        for k, v in _obs(1, n, 48, 26, torch.Generator().manual_seed(6)).items()
+        if k in spec.sensors
+    }
+    starts = np.ones(n, bool)
+
+    def actions(agent: PolicyAgent) -> np.ndarray:
+        return agent.act(obs, {}, starts)
+
+    cpu = torch.device("cpu")
+    a, b, c = (actions(PolicyAgent(policy, cpu, seed=s)) for s in (7, 7, 8))
+    assert np.array_equal(a, b), "same seed, same samples"
+    assert not np.array_equal(a, c), "another seed, other samples"
+    assert len(set(a.tolist())) > 1, "sampling, not argmax"
+    greedy = actions(PolicyAgent(policy, cpu, deterministic=True))
+    logits = policy.actor(
+        policy._step(
+            {k: torch.as_tensor(v) for k, v in obs.items()}, policy.initial_hidden(n), torch.zeros(n)
+        )[0]
+    )
+    assert np.array_equal(greedy, logits.argmax(dim=-1).numpy())

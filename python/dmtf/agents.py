@@ -92,12 +92,20 @@ class OracleAgent:
 
 
 class PolicyAgent:
-    """A trained :class:`ActorCritic`, carrying its GRU state across steps (argmax by default)."""
+    """A trained :class:`ActorCritic`, carrying its GRU state across steps.
+
+    Actions are sampled from the policy, seeded by ``seed``, as habitat-baselines and SoundSpaces
+    evaluate (``deterministic=False``); ``deterministic=True`` takes the argmax instead, which early in
+    training often repeats one action (STOP on the first step, or a wall) forever.
+    """
 
     needs_oracle = False
 
-    def __init__(self, policy: ActorCritic, device: torch.device, deterministic: bool = True) -> None:
+    def __init__(
+        self, policy: ActorCritic, device: torch.device, deterministic: bool = False, seed: int = 0
+    ) -> None:
         self.policy, self.device, self.deterministic = policy.eval(), device, deterministic
+        self.generator = torch.Generator(device=device).manual_seed(seed)
         self.hidden: torch.Tensor | None = None
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
@@ -106,7 +114,7 @@ class PolicyAgent:
             self.hidden = self.policy.initial_hidden(n, self.device)
         masks = torch.as_tensor(~np.asarray(starts, bool), dtype=torch.float32, device=self.device)
         action, _, _, self.hidden = self.policy.act(
-            obs_to_torch(obs, self.device), self.hidden, masks, self.deterministic
+            obs_to_torch(obs, self.device), self.hidden, masks, self.deterministic, self.generator
         )
         return action.cpu().numpy()
 

@@ -204,15 +204,16 @@ def evaluate(
     return results
 
 
-def _policy_agent_factory(
-    ck: dict[str, Any], cfg: Config, device: torch.device, path: str, deterministic: bool
+def checkpoint_agent_factory(
+    ck: dict[str, Any], cfg: Config, device: torch.device, path: str, deterministic: bool, seed: int
 ):
+    """A factory of :class:`PolicyAgent` for the policy in checkpoint ``ck`` (loaded from ``path``)."""
     env = make_vector_env(cfg, num_envs=1)
     spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), cfg.env.sample_rate)
     env.close()
     policy = build_policy(cfg.model.variant, spec, cfg.model).to(device)
     load_policy_state(policy, ck, path)
-    return lambda: PolicyAgent(policy, device, deterministic)
+    return lambda: PolicyAgent(policy, device, deterministic, seed)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -238,7 +239,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--device", default="cpu", choices=["auto", "cpu", "cuda"])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--plots", type=int, default=4, help="episodes drawn per setting (0: none)")
-    parser.add_argument("--stochastic", action="store_true", help="sample policy actions instead of argmax")
+    parser.add_argument(
+        "--greedy", action="store_true", help="argmax actions instead of sampling (SoundSpaces samples)"
+    )
     args = parser.parse_args(argv)
     try:
         device = torch.device(
@@ -257,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg.train.seed = args.seed
         config_mod.validate(cfg)
         if args.checkpoint:
-            factory = _policy_agent_factory(ck, cfg, device, args.checkpoint, not args.stochastic)
+            factory = checkpoint_agent_factory(ck, cfg, device, args.checkpoint, args.greedy, args.seed)
             name, needs_oracle = f"{cfg.model.variant} ({Path(args.checkpoint).name})", False
             out = Path(args.out) if args.out else Path(args.checkpoint).parent / "eval"
         else:

@@ -117,7 +117,7 @@ def _final_evaluation(trainer) -> None:
     cfg = trainer.cfg
     results = evaluate(
         cfg,
-        lambda: PolicyAgent(trainer.policy, trainer.device),
+        lambda: PolicyAgent(trainer.policy, trainer.device, seed=cfg.train.seed + 1),
         list(cfg.train.eval_splits),
         [cfg.env.sounds],
         cfg.train.eval_episodes,

@@ -57,11 +57,21 @@ class ActorCritic(nn.Module):
         hidden: torch.Tensor,
         masks: torch.Tensor,
         deterministic: bool = False,
+        generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-        """One step for N envs → (action (N,), log_prob (N,), value (N,), new hidden (1,N,H))."""
+        """One step for N envs → (action (N,), log_prob (N,), value (N,), new hidden (1,N,H)).
+
+        Actions are sampled (from ``generator`` when given, else torch's global RNG), or the argmax
+        with ``deterministic``.
+        """
         x, hidden = self._step(obs, hidden, masks)
         dist = Categorical(logits=self.actor(x).float())
-        action = dist.probs.argmax(dim=-1) if deterministic else dist.sample()
+        if deterministic:
+            action = dist.probs.argmax(dim=-1)
+        elif generator is not None:
+            action = torch.multinomial(dist.probs, 1, generator=generator).squeeze(-1)
+        else:
+            action = dist.sample()
         return action, dist.log_prob(action), self.critic(x).float().squeeze(-1), hidden
 
     @torch.no_grad()
