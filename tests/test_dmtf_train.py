@@ -89,6 +89,7 @@ def test_resume_continues_the_step_count_and_lr_schedule(tmp_path: Path) -> None
     assert half["step"] == 32 and half["update"] == 2
     assert half["optimizer"]["param_groups"][0]["lr"] == pytest.approx(2.5e-4 * (1 - 1 / 4))
     assert main([*_args(out=split, steps=64), "--resume"]) == 0
+    assert (straight / "learning_curves.png").stat().st_size > 10_000
     a = json.loads((straight / "summary.json").read_text())
     b = json.loads((split / "summary.json").read_text())
     assert (b["step"], b["update"]) == (a["step"], a["update"]) == (64, 4)
@@ -98,6 +99,27 @@ def test_resume_continues_the_step_count_and_lr_schedule(tmp_path: Path) -> None
     assert (
         ca["optimizer"]["state"][0]["step"] == cb["optimizer"]["state"][0]["step"] == 4 * 4
     )  # Adam steps: 4 epochs
+
+
+def test_learning_curves_are_read_back_and_drawn(tmp_path: Path) -> None:
+    from torch.utils.tensorboard import SummaryWriter
+
+    from dmtf.curves import plot_learning_curves, read_scalars
+
+    writer = SummaryWriter(str(tmp_path / "tb"))
+    for step in range(5):
+        writer.add_scalar("metrics/r", 0.5 * step, 512 * step)
+        writer.add_scalar("metrics/success", 0.1 * step, 512 * step)
+    writer.close()
+    steps, values = read_scalars(tmp_path / "tb")["metrics/r"]
+    assert steps == [0, 512, 1024, 1536, 2048] and values == pytest.approx([0.0, 0.5, 1.0, 1.5, 2.0])
+    png = plot_learning_curves(tmp_path / "tb", tmp_path / "curves.png", "test")
+    import imageio.v3 as iio
+
+    image = iio.imread(png)
+    assert image.shape[:2] == (288, 612)  # two panels (return, SR) of 3.4 × 3.2 inches at 90 dpi
+    assert plot_learning_curves(tmp_path / "empty", tmp_path / "none.png") is None
+    assert not (tmp_path / "none.png").exists()
 
 
 def test_resume_rejects_bad_checkpoints(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

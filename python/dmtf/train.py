@@ -98,6 +98,13 @@ def main(argv: list[str] | None = None) -> int:
                 f"step {summary['step']:,}, "
                 f"{summary['fps']:.0f} frames/s, env time share {summary['env_time_share']:.0%}"
             )
+            from dmtf.curves import plot_learning_curves
+
+            curves = plot_learning_curves(
+                trainer.out / "tb", trainer.out / "learning_curves.png", f"{cfg.model.variant}, {trainer.out}"
+            )
+            if curves is not None:
+                print(f"learning curves: {curves}")
             if cfg.train.eval_episodes > 0:
                 _final_evaluation(trainer)
     except KeyboardInterrupt:
