@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import avsim
+from viz_cli import run_viz
 
 
 @pytest.fixture(scope="module")
@@ -125,24 +126,7 @@ def test_no_walkable_floor_is_a_value_error() -> None:
 
 
 def test_viz_scene_writes_a_png(tmp_path: Path) -> None:
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "avsim.viz",
-            "scene",
-            "--seed",
-            "0",
-            "--preset",
-            "replica",
-            "--out",
-            str(tmp_path),
-        ],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert result.returncode == 0, result.stderr
+    result = run_viz("scene", "--seed", "0", "--preset", "replica", "--out", str(tmp_path))
     pngs = sorted(tmp_path.glob("*.png"))
     assert pngs, result.stdout
     from PIL import Image

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import wave
 from pathlib import Path
 
 import numpy as np
+
+from viz_cli import run_viz
 
 
 def _rms(path: Path) -> float:
@@ -18,24 +18,7 @@ def _rms(path: Path) -> float:
 
 
 def test_viz_acoustics_writes_wavs_whose_levels_follow_the_geometry(tmp_path: Path) -> None:
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "avsim.viz",
-            "acoustics",
-            "--seed",
-            "0",
-            "--seconds",
-            "2",
-            "--out",
-            str(tmp_path),
-        ],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert result.returncode == 0, result.stderr
+    run_viz("acoustics", "--seed", "0", "--seconds", "2", "--out", str(tmp_path))
     for name in ("rirs.png", "drr_map.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     level = {p.stem.removeprefix("telephone_"): _rms(p) for p in tmp_path.glob("telephone_*.wav")}

@@ -2,33 +2,16 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
+from viz_cli import run_viz
+
 
 def test_viz_episode_writes_trajectory_and_gif(tmp_path: Path) -> None:
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "avsim.viz",
-            "episode",
-            "--agent",
-            "oracle",
-            "--size",
-            "64",
-            "--out",
-            str(tmp_path),
-        ],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert result.returncode == 0, result.stderr
+    result = run_viz("episode", "--agent", "oracle", "--size", "64", "--out", str(tmp_path))
     assert "success=True" in result.stdout, result.stdout
     gif = Image.open(tmp_path / "episode.gif")
     assert gif.n_frames > 2 and gif.size == (96, 64)
