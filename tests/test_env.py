@@ -21,6 +21,7 @@ SMALL: dict[str, Any] = {
     "sources_per_scene": 2,
     "max_steps": 12,
     "oracle_actions": True,
+    "goal_info": True,
 }
 
 
@@ -172,4 +173,19 @@ def test_render_returns_first_person_view_beside_a_map() -> None:
     frame = env.render()
     assert frame is not None and frame.dtype == np.uint8 and frame.shape == (256, 512, 3)
     assert frame[:, :256].std() > 1 and frame[:, 256:].std() > 1
+    env.close()
+
+
+def test_goal_info_is_the_agent_frame_goal_and_a_distance_range_bounds_new_episodes() -> None:
+    env = avsim.AudioGoalVectorEnv(4, task="audiopointgoal", **SMALL)
+    obs, infos = env.reset(seed=0)
+    np.testing.assert_array_equal(infos["goal_vector"], obs["pointgoal"])
+    env.set_distance_range(1.0, 2.0)
+    env.reset(seed=1)
+    assert all(1.0 <= e["geodesic_distance_m"] <= 2.0 for e in env.episodes())
+    with pytest.raises(ValueError, match="min"):
+        env.set_distance_range(3.0, 2.0)
+    with pytest.raises(ValueError, match="both"):
+        env.set_distance_range(3.0)
+    env.set_distance_range()
     env.close()

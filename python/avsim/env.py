@@ -79,4 +79,6 @@ def _single_info(infos: dict[str, Any]) -> dict[str, Any]:
     info: dict[str, Any] = {"distance_to_goal": float(infos["distance_to_goal"][0])}
     if "oracle_action" in infos:
         info["oracle_action"] = int(infos["oracle_action"][0])
+    if "goal_vector" in infos:
+        info["goal_vector"] = infos["goal_vector"][0].copy()
     return info

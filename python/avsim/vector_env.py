@@ -54,7 +54,10 @@ class AudioGoalVectorEnv(VectorEnv):
 
     Keyword arguments other than those below configure the task and go to the native ``BatchEnv``
     (``preset``, ``split``, ``sounds``, ``sensors``, ``width``, ``height``, ``hfov``, ``sample_rate``,
-    ``max_steps``, ``seed``, ``oracle_actions``, ``num_scenes``, ``dataset``, …; see ``avsim.BatchEnv``).
+    ``max_steps``, ``seed``, ``oracle_actions``, ``goal_info``, ``num_scenes``, ``dataset``, …; see
+    ``avsim.BatchEnv``). ``goal_info=True`` adds ``infos["goal_vector"]`` (num_envs, 2): the goal's
+    distance (m) and angle (rad, positive to the left) from the agent — privileged ground truth for
+    auxiliary losses, not an observation.
 
     Args:
         num_envs: number of parallel environments.
@@ -96,6 +99,7 @@ class AudioGoalVectorEnv(VectorEnv):
         self._buffers: dict[str, np.ndarray] = self._native.buffers
         self._obs_keys = list(self.single_observation_space.spaces)
         self._oracle = "oracle_action" in self._buffers
+        self._goal_info = "goal_vector" in self._buffers
         self._closed = False
 
     # ------------------------------------------------------------------ Gymnasium API
@@ -126,7 +130,8 @@ class AudioGoalVectorEnv(VectorEnv):
         if mask is not None:
             # As SyncVectorEnv: only the envs that were reset report an info.
             for key in [k for k in infos if not k.startswith("_")]:
-                infos[key] = np.where(mask, infos[key], 0).astype(infos[key].dtype)
+                rows = mask.reshape(-1, *([1] * (infos[key].ndim - 1)))
+                infos[key] = np.where(rows, infos[key], 0).astype(infos[key].dtype)
                 infos["_" + key] = mask.copy()
         return self._observations(), infos
 
@@ -165,6 +170,14 @@ class AudioGoalVectorEnv(VectorEnv):
             self._closed = True
 
     # ------------------------------------------------------------------ extras
+
+    def set_distance_range(self, min_m: float | None = None, max_m: float | None = None) -> None:
+        """Episodes from each env's next reset on start ``min_m``–``max_m`` metres (geodesic) from
+        the goal: a distance curriculum. With no arguments SoundSpaces' filter is back."""
+        self._check_open()
+        if (min_m is None) != (max_m is None):
+            raise ValueError(f"give both min_m and max_m or neither, got min_m={min_m!r}, max_m={max_m!r}")
+        self._native.set_distance_range(None if min_m is None else (float(min_m), float(max_m)))
 
     def episodes(self) -> list[dict[str, Any]]:
         """The current episode of each env (scene, start, goal, sound, geodesic distance, …)."""
@@ -207,6 +220,9 @@ class AudioGoalVectorEnv(VectorEnv):
         if self._oracle:
             infos["oracle_action"] = b["oracle_action"].astype(np.int64)
             infos["_oracle_action"] = everyone.copy()
+        if self._goal_info:
+            infos["goal_vector"] = b["goal_vector"].copy()
+            infos["_goal_vector"] = everyone.copy()
         if reset:
             return infos
         done = b["episode_done"].copy()
@@ -224,6 +240,9 @@ class AudioGoalVectorEnv(VectorEnv):
             if self._oracle:
                 final_info["oracle_action"] = np.where(done, b["final_oracle_action"], 0).astype(np.int64)
                 final_info["_oracle_action"] = done.copy()
+            if self._goal_info:
+                final_info["goal_vector"] = np.where(done[:, None], b["final_goal_vector"], 0.0)
+                final_info["_goal_vector"] = done.copy()
             final_info["episode"] = episode
             final_info["_episode"] = done.copy()
             final = self._observations(prefix="final_")

@@ -153,6 +153,16 @@ impl PyBatchEnv {
         py.detach(|| inner.step(&actions, buffers)).py()
     }
 
+    /// Start–goal geodesic distances (min_m, max_m) of the episodes generated from each env's
+    /// next reset on — a distance curriculum; None restores SoundSpaces' filter. ValueError unless
+    /// 0 < min_m ≤ max_m.
+    #[pyo3(signature = (range=None))]
+    fn set_distance_range(&mut self, range: Option<(f32, f32)>) -> PyResult<()> {
+        let range = range.map(|(lo, hi)| avsim::task::DistanceRange::new(lo, hi)).transpose().py()?;
+        self.inner.set_distance_range(range);
+        Ok(())
+    }
+
     /// Shared-cache statistics: list of (name, hits, misses, entries) for the frame, RIR-spectrum,
     /// goal (acoustic field) and source-segment caches.
     fn cache_stats(&self) -> Vec<(&'static str, u64, u64, usize)> {

@@ -7,7 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::nav::Action;
-use crate::task::{AutoresetMode, EnvConfig, EpisodeMetrics, Sensor, World};
+use crate::task::{AutoresetMode, DistanceRange, EnvConfig, EpisodeMetrics, Sensor, World};
 use crate::task::{Env, ObsSlots, StepOutcome};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -116,6 +116,8 @@ pub struct Buffers<'a> {
     final_distance_to_goal: Option<&'a mut [f32]>,
     oracle_action: Option<&'a mut [i64]>,
     final_oracle_action: Option<&'a mut [i64]>,
+    goal_vector: Option<&'a mut [f32]>,
+    final_goal_vector: Option<&'a mut [f32]>,
     node: &'a mut [i64],
     heading: &'a mut [i64],
     episode: EpisodeBuffers<'a>,
@@ -170,6 +172,8 @@ impl<'a> Buffers<'a> {
             final_distance_to_goal: take!(named, "final_distance_to_goal", F32),
             oracle_action: take!(named, "oracle_action", I64),
             final_oracle_action: take!(named, "final_oracle_action", I64),
+            goal_vector: take!(named, "goal_vector", F32),
+            final_goal_vector: take!(named, "final_goal_vector", F32),
             node: required(take!(named, "node", I64), "node")?,
             heading: required(take!(named, "heading", I64), "heading")?,
             episode,
@@ -192,6 +196,8 @@ struct EnvSlots<'a> {
     final_distance_to_goal: Option<&'a mut f32>,
     oracle_action: Option<&'a mut i64>,
     final_oracle_action: Option<&'a mut i64>,
+    goal_vector: Option<&'a mut [f32]>,
+    final_goal_vector: Option<&'a mut [f32]>,
     node: &'a mut i64,
     heading: &'a mut i64,
     episode_done: &'a mut bool,
@@ -230,6 +236,8 @@ fn env_slots(b: Buffers<'_>, n: usize) -> Vec<EnvSlots<'_>> {
     let mut final_distance = chunks(b.final_distance_to_goal, n).into_iter();
     let mut oracle = chunks(b.oracle_action, n).into_iter();
     let mut final_oracle = chunks(b.final_oracle_action, n).into_iter();
+    let mut goal_vector = chunks(b.goal_vector, n).into_iter();
+    let mut final_goal_vector = chunks(b.final_goal_vector, n).into_iter();
     let e = b.episode;
     let mut reward = b.reward.iter_mut();
     let mut terminated = b.terminated.iter_mut();
@@ -269,6 +277,8 @@ fn env_slots(b: Buffers<'_>, n: usize) -> Vec<EnvSlots<'_>> {
             final_distance_to_goal: final_distance.next().flatten().and_then(|s| s.first_mut()),
             oracle_action: oracle.next().flatten().and_then(|s| s.first_mut()),
             final_oracle_action: final_oracle.next().flatten().and_then(|s| s.first_mut()),
+            goal_vector: goal_vector.next().flatten(),
+            final_goal_vector: final_goal_vector.next().flatten(),
             node,
             heading,
             episode_done: done,
@@ -321,6 +331,12 @@ impl BatchEnv {
         scenes.sort_unstable();
         scenes.dedup();
         scenes.into_iter().try_for_each(|s| self.world.prepare_scene(s))
+    }
+
+    /// Start–goal geodesic distances, metres, of the episodes every env generates from its next
+    /// reset on (a distance curriculum); `None` restores SoundSpaces' filter.
+    pub fn set_distance_range(&mut self, range: Option<DistanceRange>) {
+        self.envs.iter_mut().for_each(|e| e.set_distance_range(range));
     }
 
     /// Number of envs.
@@ -380,6 +396,8 @@ impl BatchEnv {
         check("final_distance_to_goal", buffers.final_distance_to_goal.as_ref().map(|s| s.len()))?;
         check("oracle_action", buffers.oracle_action.as_ref().map(|s| s.len()))?;
         check("final_oracle_action", buffers.final_oracle_action.as_ref().map(|s| s.len()))?;
+        check("goal_vector", buffers.goal_vector.as_ref().map(|s| s.len()))?;
+        check("final_goal_vector", buffers.final_goal_vector.as_ref().map(|s| s.len()))?;
         let e = &buffers.episode;
         for (name, len) in [
             ("reward", buffers.reward.len()),
@@ -498,16 +516,17 @@ impl BatchEnv {
                 if let Some(a) = slot.final_oracle_action.as_deref_mut() {
                     *a = env.oracle_action() as i64;
                 }
+                if let Some(g) = slot.final_goal_vector.as_deref_mut() {
+                    g.copy_from_slice(&env.goal_vector()?);
+                }
                 write_outcome(&outcome, &mut slot);
                 env.reset(world)?;
                 env.observe(world, &mut slot.obs)?;
-                write_state(env, &mut slot);
-                return Ok(());
+                return write_state(env, &mut slot);
             }
             env.observe(world, &mut slot.obs)?;
             write_outcome(&outcome, &mut slot);
-            write_state(env, &mut slot);
-            Ok(())
+            write_state(env, &mut slot)
         })
     }
 }
@@ -516,8 +535,7 @@ impl BatchEnv {
 fn write_fresh(world: &World, env: &mut Env, slot: &mut EnvSlots<'_>) -> Result<()> {
     env.observe(world, &mut slot.obs)?;
     write_outcome(&StepOutcome::default(), slot);
-    write_state(env, slot);
-    Ok(())
+    write_state(env, slot)
 }
 
 fn write_outcome(outcome: &StepOutcome, slot: &mut EnvSlots<'_>) {
@@ -535,7 +553,7 @@ fn write_outcome(outcome: &StepOutcome, slot: &mut EnvSlots<'_>) {
     *slot.episode_success = success;
 }
 
-fn write_state(env: &Env, slot: &mut EnvSlots<'_>) {
+fn write_state(env: &Env, slot: &mut EnvSlots<'_>) -> Result<()> {
     let (node, heading) = env.pose();
     *slot.node = node as i64;
     *slot.heading = heading.index() as i64;
@@ -543,6 +561,10 @@ fn write_state(env: &Env, slot: &mut EnvSlots<'_>) {
     if let Some(a) = slot.oracle_action.as_deref_mut() {
         *a = env.oracle_action() as i64;
     }
+    if let Some(g) = slot.goal_vector.as_deref_mut() {
+        g.copy_from_slice(&env.goal_vector()?);
+    }
+    Ok(())
 }
 
 fn buffer_specs(world: &World) -> Vec<BufferSpec> {
@@ -598,6 +620,12 @@ fn buffer_specs(world: &World) -> Vec<BufferSpec> {
         specs.push(BufferSpec::new("oracle_action", &[], DType::I64));
         if same_step {
             specs.push(BufferSpec::new("final_oracle_action", &[], DType::I64));
+        }
+    }
+    if c.goal_info {
+        specs.push(BufferSpec::new("goal_vector", &[2], DType::F32));
+        if same_step {
+            specs.push(BufferSpec::new("final_goal_vector", &[2], DType::F32));
         }
     }
     specs

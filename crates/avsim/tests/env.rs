@@ -209,3 +209,47 @@ fn datasets_round_trip_and_bad_datasets_are_named() {
     let e = env.reset(None, None, buffers.buffers().unwrap()).unwrap_err().to_string();
     assert!(e.contains("goal_node"), "{e}");
 }
+
+#[test]
+fn goal_info_equals_the_pointgoal_observation_and_follows_same_step_resets() {
+    let json = r#"{"task": "audiopointgoal", "sensors": [], "goal_info": true, "autoreset_mode": "same_step", "max_steps": 5}"#;
+    let (mut env, mut buffers) = batch(3, json);
+    env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut ended = 0;
+    for _ in 0..40 {
+        let actions: Vec<i64> = (0..3).map(|_| rng.random_range(1..4)).collect();
+        env.step(&actions, buffers.buffers().unwrap()).unwrap();
+        // The info describes the observation returned with it, before and after an autoreset.
+        assert_eq!(buffers.f32s["goal_vector"], buffers.f32s["pointgoal"]);
+        let done = &buffers.bools["episode_done"];
+        for i in (0..3).filter(|&i| done[i]) {
+            ended += 1;
+            assert_eq!(
+                buffers.f32s["final_goal_vector"][2 * i..2 * i + 2],
+                buffers.f32s["final_pointgoal"][2 * i..2 * i + 2]
+            );
+        }
+    }
+    assert!(ended >= 3, "5-step episodes end");
+}
+
+#[test]
+fn a_distance_range_bounds_the_start_goal_geodesic_and_none_restores_the_filter() {
+    let (mut env, mut buffers) = batch(8, r#"{"task": "audiopointgoal", "sensors": [], "num_scenes": 2}"#);
+    let starts = |env: &BatchEnv| -> Vec<f32> {
+        (0..8).map(|i| env.env(i).unwrap().episode().unwrap().geodesic_distance_m).collect()
+    };
+    env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    let default = starts(&env);
+    env.set_distance_range(Some(avsim::task::DistanceRange::new(1.0, 2.0).unwrap()));
+    env.reset(Some(&[0, 1, 2, 3, 4, 5, 6, 7]), None, buffers.buffers().unwrap()).unwrap();
+    let near = starts(&env);
+    assert!(near.iter().all(|&d| (1.0..=2.0).contains(&d)), "{near:?}");
+    env.set_distance_range(None);
+    env.reset(Some(&[0, 1, 2, 3, 4, 5, 6, 7]), None, buffers.buffers().unwrap()).unwrap();
+    assert_eq!(starts(&env), default, "without a range the episode stream is SoundSpaces' again");
+    assert!(avsim::task::DistanceRange::new(2.0, 1.0).is_err());
+    assert!(avsim::task::DistanceRange::new(0.0, 1.0).is_err());
+    assert!(avsim::task::DistanceRange::new(1.0, f32::NAN).is_err());
+}

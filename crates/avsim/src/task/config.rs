@@ -116,6 +116,9 @@ pub struct EnvConfig {
     pub seed: u64,
     /// Report the oracle's next action in the info.
     pub oracle_actions: bool,
+    /// Report the goal relative to the agent in the info (`goal_vector`: distance m, angle rad
+    /// positive to the left): privileged ground truth for auxiliary losses, not an observation.
+    pub goal_info: bool,
     /// Number of procedural scenes of the split that episodes are drawn from.
     pub num_scenes: u32,
     /// Candidate sound-source nodes per scene: acoustic fields are traced once per source and
@@ -159,6 +162,7 @@ impl Default for EnvConfig {
             max_steps: 500,
             seed: 0,
             oracle_actions: false,
+            goal_info: false,
             num_scenes: 8,
             sources_per_scene: 16,
             dataset: None,

@@ -1,7 +1,7 @@
 //! One AudioGoal environment: episode state, transitions, reward, metrics, and observation writing.
 //! It owns no shared data: scenes and caches come from the [`World`].
 
-use super::episode::{sample_episode, Episode};
+use super::episode::{sample_episode, DistanceRange, Episode};
 use super::metrics::{sna, spl, EpisodeMetrics};
 use super::world::{GoalData, SceneAssets, World};
 use crate::audio::{Spectrogram, StepConvolver};
@@ -71,6 +71,7 @@ pub struct Env {
     left: Vec<f32>,
     right: Vec<f32>,
     trajectory: Vec<(u32, u8)>,
+    distance_range: Option<DistanceRange>,
 }
 
 impl Env {
@@ -100,6 +101,7 @@ impl Env {
             left: vec![0.0; sr as usize],
             right: vec![0.0; sr as usize],
             trajectory: Vec::new(),
+            distance_range: None,
         })
     }
 
@@ -107,6 +109,12 @@ impl Env {
     pub fn seed(&mut self, seed: u64) {
         self.stream_seed = seed;
         self.episodes_started = 0;
+    }
+
+    /// Start–goal distances of the episodes generated from the next reset on (a curriculum);
+    /// `None` restores SoundSpaces' filter. Dataset episodes are replayed as stored.
+    pub fn set_distance_range(&mut self, range: Option<DistanceRange>) {
+        self.distance_range = range;
     }
 
     /// Whether the current episode has ended (or none has started).
@@ -167,7 +175,8 @@ impl Env {
                 let goal = scene.source_nodes[rng.random_range(0..scene.source_nodes.len())];
                 let goal_data = world.goal(&scene, goal)?;
                 let sound = &world.sound_names[rng.random_range(0..world.sound_names.len())];
-                sample_episode(&mut rng, k, &scene.name, &scene.nav, goal, &goal_data.distances, sound)?
+                let range = self.distance_range;
+                sample_episode(&mut rng, k, &scene.name, &scene.nav, goal, &goal_data.distances, sound, range)?
             }
         };
         let assets = world.scene(world.scene_index(&episode.scene)?)?;
@@ -304,18 +313,27 @@ impl Env {
             }
         }
         if let Some(pointgoal) = slots.pointgoal.as_deref_mut() {
-            let here = assets.nav.position(self.node)?;
-            let there = assets.nav.position(episode.goal_node)?;
-            let delta = there - here;
-            let distance = (delta.x * delta.x + delta.z * delta.z).sqrt();
-            let forward = self.heading.forward();
-            // Left of the facing direction (y up, right-handed): forward × up … rotated +90° about y.
-            let left_dir = crate::math::Vec3::new(forward.z, 0.0, -forward.x);
-            let angle = (delta.dot(left_dir)).atan2(delta.dot(forward));
-            pointgoal[0] = distance;
-            pointgoal[1] = if distance > 0.0 { angle } else { 0.0 };
+            pointgoal.copy_from_slice(&self.goal_vector()?);
         }
         Ok(())
+    }
+
+    /// The goal in the agent's frame: [euclidean floor distance (m), angle (rad, positive to the
+    /// left, 0 straight ahead, 0 on the goal)]. The `pointgoal` observation and the `goal_vector`
+    /// info both come from here.
+    pub fn goal_vector(&self) -> Result<[f32; 2]> {
+        let (Some(assets), Some(episode)) = (&self.assets, &self.episode) else {
+            return Err(Error::State("goal_vector before reset".into()));
+        };
+        let here = assets.nav.position(self.node)?;
+        let there = assets.nav.position(episode.goal_node)?;
+        let delta = there - here;
+        let distance = (delta.x * delta.x + delta.z * delta.z).sqrt();
+        let forward = self.heading.forward();
+        // Left of the facing direction (y up, right-handed): forward rotated +90° about y.
+        let left_dir = crate::math::Vec3::new(forward.z, 0.0, -forward.x);
+        let angle = (delta.dot(left_dir)).atan2(delta.dot(forward));
+        Ok([distance, if distance > 0.0 { angle } else { 0.0 }])
     }
 }
 

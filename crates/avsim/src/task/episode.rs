@@ -37,11 +37,41 @@ pub const MIN_DISTANCE_RATIO: f32 = 1.1;
 /// Share of too-straight episodes that are kept anyway (Habitat's ratio sample rate).
 pub const STRAIGHT_EPISODE_KEEP_RATE: f32 = 0.2;
 
+/// Start–goal geodesic distances a curriculum allows instead of SoundSpaces' filter, metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DistanceRange {
+    /// Shortest geodesic start–goal distance, metres (> 0).
+    pub min_m: f32,
+    /// Longest geodesic start–goal distance, metres (≥ `min_m`).
+    pub max_m: f32,
+}
+
+impl DistanceRange {
+    /// A range `[min_m, max_m]`; errors unless 0 < min_m ≤ max_m and both are finite.
+    pub fn new(min_m: f32, max_m: f32) -> Result<DistanceRange> {
+        if !(min_m.is_finite() && max_m.is_finite() && min_m > 0.0 && min_m <= max_m) {
+            return Err(Error::invalid(
+                "distance range",
+                format!("({min_m}, {max_m})"),
+                "expected finite metres with 0 < min ≤ max",
+            ));
+        }
+        Ok(DistanceRange { min_m, max_m })
+    }
+
+    /// How far `d` lies outside the range, metres (0 inside).
+    fn miss_m(&self, d: f32) -> f32 {
+        (self.min_m - d).max(d - self.max_m).max(0.0)
+    }
+}
+
 /// Draws an episode with goal `goal_node`, `goal_distances` its geodesic distance field.
 ///
-/// Filters as SoundSpaces did: geodesic distance above [`MIN_GEODESIC_M`] (scaled down to half the
-/// farthest reachable node in scenes too small for it), and geodesic/euclidean ratio above
-/// [`MIN_DISTANCE_RATIO`] except for a share [`STRAIGHT_EPISODE_KEEP_RATE`] of episodes.
+/// Without `range`, filters as SoundSpaces did: geodesic distance above [`MIN_GEODESIC_M`] (scaled
+/// down to half the farthest reachable node in scenes too small for it), and geodesic/euclidean
+/// ratio above [`MIN_DISTANCE_RATIO`] except for a share [`STRAIGHT_EPISODE_KEEP_RATE`] of
+/// episodes. With `range` (a distance curriculum), the start lies at a geodesic distance inside it,
+/// or as close to it as the scene allows.
 #[allow(clippy::too_many_arguments)]
 pub fn sample_episode(
     rng: &mut impl Rng,
@@ -51,14 +81,35 @@ pub fn sample_episode(
     goal_node: u32,
     goal_distances: &[f32],
     sound: &str,
+    range: Option<DistanceRange>,
 ) -> Result<Episode> {
     let farthest = goal_distances.iter().copied().filter(|d| d.is_finite()).fold(0.0f32, f32::max);
     if farthest <= 0.0 {
         return Err(Error::invalid("goal_node", goal_node, format!("no other node of scene '{scene}' reaches it")));
     }
+    let n = nav.num_nodes() as u32;
+    if let Some(range) = range {
+        let mut best: Option<(u32, f32)> = None;
+        for _ in 0..256 {
+            let start = rng.random_range(0..n);
+            let d = goal_distances[start as usize];
+            if !d.is_finite() || d <= 0.0 {
+                continue;
+            }
+            if best.is_none_or(|(_, bd)| range.miss_m(d) < range.miss_m(bd)) {
+                best = Some((start, d));
+            }
+            if range.miss_m(d) == 0.0 {
+                break;
+            }
+        }
+        let (start_node, d) = best.ok_or_else(|| {
+            Error::invalid("goal_node", goal_node, format!("no start node reaches it in scene '{scene}'"))
+        })?;
+        return finish_episode(rng, episode_id, scene, nav, goal_node, sound, start_node, d);
+    }
     let min_distance = MIN_GEODESIC_M.min(0.5 * farthest);
     let goal = nav.position(goal_node)?;
-    let n = nav.num_nodes() as u32;
     let mut best: Option<(u32, f32)> = None;
     for _ in 0..256 {
         let start = rng.random_range(0..n);
@@ -80,6 +131,21 @@ pub fn sample_episode(
     let (start_node, geodesic_distance_m) = best.ok_or_else(|| {
         Error::invalid("goal_node", goal_node, format!("no start node at ≥ {min_distance} m in scene '{scene}'"))
     })?;
+    finish_episode(rng, episode_id, scene, nav, goal_node, sound, start_node, geodesic_distance_m)
+}
+
+/// The episode from `start_node`: a random start heading and the oracle's action count.
+#[allow(clippy::too_many_arguments)]
+fn finish_episode(
+    rng: &mut impl Rng,
+    episode_id: u64,
+    scene: &str,
+    nav: &NavGraph,
+    goal_node: u32,
+    sound: &str,
+    start_node: u32,
+    geodesic_distance_m: f32,
+) -> Result<Episode> {
     let start_heading = rng.random_range(0..4u8);
     let oracle_action_count = nav
         .oracle_action_count(start_node, Heading::new(start_heading)?, goal_node)?

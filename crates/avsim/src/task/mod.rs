@@ -11,6 +11,6 @@ pub mod world;
 
 pub use config::{AutoresetMode, EnvConfig, Sensor, SoundSetting, Split, TaskKind};
 pub use env::{Env, ObsSlots, StepOutcome};
-pub use episode::{load_dataset, save_dataset, Episode};
+pub use episode::{load_dataset, save_dataset, DistanceRange, Episode};
 pub use metrics::EpisodeMetrics;
 pub use world::World;
