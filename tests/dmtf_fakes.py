@@ -2,7 +2,9 @@
 
 The agent lives on an open ``grid × grid`` lattice (``spacing_m`` apart, no obstacles, geodesic =
 Manhattan distance) with four headings; the goal is a random node. Rewards, actions, episode metrics,
-``_key`` info masks and the NEXT_STEP / SAME_STEP autoreset semantics follow DESIGN.md §4 and §7.
+``_key`` info masks and Gymnasium's SAME_STEP autoreset (``final_obs`` / ``final_info``) follow
+avsim's vector env; ``goal_info=True`` adds ``infos["goal_vector"]`` and ``set_distance_range``
+bounds the start–goal distance of new episodes, as avsim's do.
 Observations are cheap but informative:
 
 - ``spectrogram``: the lower half of the frequency bins carries the left/right ear levels
@@ -34,17 +36,6 @@ REPO = Path(__file__).resolve().parents[1]
 HEADINGS = np.array([[0, -1], [-1, 0], [0, 1], [1, 0]])  # (dx, dz) for yaw 0, 90, 180, 270 degrees
 
 
-def _mode(value) -> AutoresetMode:
-    if isinstance(value, AutoresetMode):
-        return value
-    key = str(value).replace("_", "").lower()
-    return {
-        "nextstep": AutoresetMode.NEXT_STEP,
-        "samestep": AutoresetMode.SAME_STEP,
-        "disabled": AutoresetMode.DISABLED,
-    }[key]
-
-
 class FakeAudioGoalVectorEnv(VectorEnv):
     """N fake AudioGoal envs stepped together (see the module docstring)."""
 
@@ -57,7 +48,8 @@ class FakeAudioGoalVectorEnv(VectorEnv):
         height: int = 128,
         seed: int | None = None,
         oracle_actions: bool = False,
-        autoreset_mode="next_step",
+        goal_info: bool = False,
+        autoreset_mode="same_step",
         grid: int = 3,
         max_steps: int = 20,
         spacing_m: float = 0.5,
@@ -65,8 +57,11 @@ class FakeAudioGoalVectorEnv(VectorEnv):
         **_ignored,
     ) -> None:
         self.num_envs, self.grid, self.max_steps, self.spacing = num_envs, grid, max_steps, spacing_m
-        self.sensors, self.oracle = tuple(sensors), oracle_actions
-        self.autoreset_mode = _mode(autoreset_mode)
+        self.sensors, self.oracle, self.goal_info = tuple(sensors), oracle_actions, goal_info
+        if str(autoreset_mode).replace("_", "").lower() not in ("samestep", "autoresetmode.samestep"):
+            raise ValueError(f"the fake env only autoresets in SAME_STEP mode, got {autoreset_mode!r}")
+        self.autoreset_mode = AutoresetMode.SAME_STEP
+        self.distance_range: tuple[float, float] | None = None
         self.metadata = {"autoreset_mode": self.autoreset_mode, "render_modes": []}
         t = 26 if sample_rate == 16000 else 69
         all_spaces = {
@@ -90,14 +85,18 @@ class FakeAudioGoalVectorEnv(VectorEnv):
         self.collisions = np.zeros(num_envs, np.int64)
         self.shortest = np.zeros(num_envs)
         self.oracle_len = np.zeros(num_envs, np.int64)
-        self._pending = np.zeros(num_envs, bool)
 
     # ------------------------------------------------------------------ task helpers
+    def set_distance_range(self, min_m: float | None = None, max_m: float | None = None) -> None:
+        """New episodes start min_m–max_m metres (Manhattan) from the goal; no arguments: anywhere."""
+        self.distance_range = None if min_m is None else (float(min_m), float(max_m))
+
     def _reset_env(self, i: int) -> None:
-        while True:
+        lo, hi = self.distance_range or (1e-6, np.inf)
+        for _ in range(1000):
             self.pos[i] = self._rng.integers(0, self.grid, 2)
             self.goal[i] = self._rng.integers(0, self.grid, 2)
-            if np.abs(self.pos[i] - self.goal[i]).sum() > 0:
+            if lo <= self._dist(i) <= hi:
                 break
         self.head[i] = self._rng.integers(0, 4)
         self.steps[i] = 0
@@ -171,11 +170,20 @@ class FakeAudioGoalVectorEnv(VectorEnv):
                 out["pointgoal"][i] = (d, th)
         return out
 
-    def _infos(self, episode_rows: dict[int, dict[str, float]]) -> dict:
+    def _state_infos(self) -> dict:
         infos: dict = {}
         if self.oracle:
             infos["oracle_action"] = np.array([self._oracle_action(i) for i in range(self.num_envs)])
             infos["_oracle_action"] = np.ones(self.num_envs, bool)
+        if self.goal_info:
+            infos["goal_vector"] = np.array(
+                [(self._dist(i), self._angle(i)) for i in range(self.num_envs)], np.float32
+            )
+            infos["_goal_vector"] = np.ones(self.num_envs, bool)
+        return infos
+
+    def _infos(self, episode_rows: dict[int, dict[str, float]]) -> dict:
+        infos = self._state_infos()
         if episode_rows:
             keys = ("r", "l", "success", "spl", "sna", "distance_to_goal", "num_actions", "collisions")
             ep = {k: np.zeros(self.num_envs) for k in keys}
@@ -205,8 +213,7 @@ class FakeAudioGoalVectorEnv(VectorEnv):
             self._rng = np.random.default_rng(seed)
         for i in range(self.num_envs):
             self._reset_env(i)
-        self._pending[:] = False
-        return self._obs(), self._infos({})
+        return self._obs(), self._state_infos()
 
     def step(self, actions):
         actions = np.asarray(actions).reshape(self.num_envs)
@@ -217,10 +224,6 @@ class FakeAudioGoalVectorEnv(VectorEnv):
         trunc = np.zeros(self.num_envs, bool)
         rows: dict[int, dict[str, float]] = {}
         for i in range(self.num_envs):
-            if self._pending[i]:  # NEXT_STEP: this call only resets env i
-                self._reset_env(i)
-                self._pending[i] = False
-                continue
             before = self._dist(i)
             a = int(actions[i])
             self.steps[i] += 1
@@ -249,20 +252,116 @@ class FakeAudioGoalVectorEnv(VectorEnv):
                     "collisions": self.collisions[i],
                 }
         done = term | trunc
-        final_obs = None
-        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
-            final_obs = self._obs()
-            for i in np.flatnonzero(done):
-                self._reset_env(i)
-        elif self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            self._pending |= done
-        obs = self._obs()
-        infos = self._infos(rows)
-        if final_obs is not None:
-            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
-        return obs, reward, term, trunc, infos
+        if not done.any():
+            return self._obs(), reward, term, trunc, self._state_infos()
+        # SAME_STEP, as avsim: the last observation and info of a finished episode go to final_*,
+        # the top level describes the new episode's first step.
+        last, final_info = self._obs(), self._infos(rows)
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        for i in np.flatnonzero(done):
+            final_obs[i] = {k: v[i] for k, v in last.items()}
+            self._reset_env(i)
+        infos = self._state_infos()
+        infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
+        infos["final_info"], infos["_final_info"] = final_info, done.copy()
+        return self._obs(), reward, term, trunc, infos
+
+
+class ScriptedVectorEnv(VectorEnv):
+    """Two envs observing only ``pointgoal`` (step-dependent values), constant reward
+    :attr:`REWARD`; at step 1 env 0 is truncated and env 1 terminates (SAME_STEP autoreset)."""
+
+    REWARD = 0.25
+
+    def __init__(self, num_envs: int = 2, **_ignored) -> None:
+        self.num_envs, self.t = 2, 0
+        self.autoreset_mode = AutoresetMode.SAME_STEP
+        self.metadata = {"autoreset_mode": self.autoreset_mode, "render_modes": []}
+        self.single_observation_space = spaces.Dict(
+            {"pointgoal": spaces.Box(-np.inf, np.inf, (2,), np.float32)}
+        )
+        self.single_action_space = spaces.Discrete(4)
+        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, 2)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, 2)
+        self.final_obs: dict[str, np.ndarray] = {}
+
+    def _obs(self, shift: float = 0.0) -> dict[str, np.ndarray]:
+        return {
+            "pointgoal": np.array([[1.0 + self.t + shift, 0.5], [2.0, -0.3 * self.t - shift]], np.float32)
+        }
+
+    def reset(self, *, seed=None, options=None):
+        self.t = 0
+        return self._obs(), {}
+
+    def step(self, actions):
+        self.t += 1
+        reward = np.full(2, self.REWARD)
+        term, trunc = np.zeros(2, bool), np.zeros(2, bool)
+        if self.t != 2:
+            return self._obs(), reward, term, trunc, {}
+        trunc[0], term[1] = True, True
+        last = self._obs(shift=0.5)
+        self.final_obs = {"pointgoal": last["pointgoal"].copy()}
+        final_obs = np.array([{"pointgoal": last["pointgoal"][i]} for i in range(2)], dtype=object)
+        done = np.ones(2, bool)
+        keys = ("r", "l", "success", "spl", "sna", "distance_to_goal", "num_actions", "collisions")
+        episode = {k: np.zeros(2) for k in keys}
+        infos = {
+            "final_obs": final_obs,
+            "_final_obs": done,
+            "final_info": {"episode": episode, "_episode": done},
+            "_final_info": done,
+        }
+        return self._obs(), reward, term, trunc, infos
+
+
+def scripted_trainer(*, num_steps: int, gamma: float, gae_lambda: float):
+    """A :class:`Trainer` (tiny DMTF on ``pointgoal``) over :class:`ScriptedVectorEnv`, its env, and
+    ``value_of(which, env=0)``: V of env 0's final observation (``"final"``) or of the observation
+    after the rollout (``"next"``), recomputed by replaying the stored observations."""
+    import torch
+
+    from dmtf import config as C
+    from dmtf.trainer import Trainer
+
+    cfg = C.preset("cpu-default")
+    C.apply_overrides(
+        cfg,
+        [
+            "env.id=dmtf_fakes:ScriptedAudioGoal-v0",
+            "env.sensors=pointgoal",
+            "env.num_envs=2",
+            f"ppo.num_steps={num_steps}",
+            "ppo.sequence_length=0",
+            "ppo.num_minibatches=1",
+            f"ppo.gamma={gamma}",
+            f"ppo.gae_lambda={gae_lambda}",
+            "train.progress=false",
+            "train.out=/tmp/dmtf-scripted",
+        ],
+    )
+    trainer = Trainer(C.validate(cfg))
+    env = trainer.env.unwrapped if hasattr(trainer.env, "unwrapped") else trainer.env
+
+    def value_of(which: str, i: int = 0) -> float:
+        policy, ro = trainer.policy, trainer.rollout
+        with torch.no_grad():
+            h = policy.initial_hidden(2)
+            for t in range(ro.num_steps):
+                if which == "final" and t == 2:
+                    break
+                _, h = policy._step({"pointgoal": ro.obs["pointgoal"][t]}, h, ro.episode_starts[t])
+            if which == "final":
+                obs, starts = torch.from_numpy(env.final_obs["pointgoal"]), torch.zeros(2)
+            else:
+                obs, starts = torch.from_numpy(env._obs()["pointgoal"]), ro.dones[-1]
+            return float(policy.get_value({"pointgoal": obs}, h, starts)[i])
+
+    return trainer, env, value_of
 
 
 gymnasium.register("FakeAudioGoal-v0", vector_entry_point="dmtf_fakes:FakeAudioGoalVectorEnv")
+gymnasium.register("ScriptedAudioGoal-v0", vector_entry_point="dmtf_fakes:ScriptedVectorEnv")
 FAKE_ENV_ID = "dmtf_fakes:FakeAudioGoal-v0"
 """The id to put in ``env.id`` (gymnasium imports this module on ``make_vec``)."""

@@ -47,8 +47,8 @@ def _trained_policy_and_optimizer(variant: str = "dmtf"):
     opt = torch.optim.Adam(policy.parameters(), lr=1e-3, eps=1e-5)
     obs = {k: v.unsqueeze(0) for k, v in _obs(3).items()}
     for _ in range(2):  # give Adam some state
-        lp, v, _ = policy.evaluate_actions(
-            obs, policy.initial_hidden(3), torch.zeros(1, 3), torch.ones(1, 3).long()
+        lp, v, *_ = policy.evaluate_actions(
+            obs, policy.initial_hidden(3), torch.ones(1, 3), torch.ones(1, 3).long()
         )
         opt.zero_grad()
         (v.pow(2).mean() - lp.mean()).backward()
@@ -79,9 +79,9 @@ def test_round_trip_restores_identical_outputs_optimizer_and_rng(tmp_path: Path)
     opt2 = torch.optim.Adam(restored.parameters(), lr=1e-3, eps=1e-5)
     opt2.load_state_dict(ck["optimizer"])
     obs, hidden = _obs(4), torch.randn(1, 4, 32)
-    masks = torch.ones(4)
+    starts = torch.zeros(4)
     for a, b in zip(
-        policy.act(obs, hidden, masks, True), restored.act(obs, hidden, masks, True), strict=True
+        policy.act(obs, hidden, starts, True), restored.act(obs, hidden, starts, True), strict=True
     ):
         assert torch.equal(a, b)
     s1, s2 = opt.state_dict()["state"], opt2.state_dict()["state"]

@@ -23,6 +23,8 @@ def test_two_gloo_ranks_stay_in_sync(tmp_path: Path) -> None:
         "train.torch_threads=1",
         "env.num_envs=2",
         "ppo.num_steps=8",
+        "ppo.sequence_length=0",
+        "ppo.num_minibatches=1",
         "train.eval_episodes=0",
         "ppo.lr=1e-3",
         f"env.id={dmtf_fakes.FAKE_ENV_ID}",

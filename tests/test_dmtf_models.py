@@ -41,9 +41,12 @@ def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -
     gen = torch.Generator().manual_seed(1)
     steps, n = 3, 2
     obs = _obs(steps, n, 48, frames, gen)
-    masks = torch.tensor([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    starts = torch.tensor([[1.0, 1.0], [0.0, 1.0], [0.0, 0.0]])
     actions = torch.tensor([[0, 1], [2, 3], [1, 1]])
-    log_probs, values, entropy = policy.evaluate_actions(obs, policy.initial_hidden(n), masks, actions)
+    log_probs, values, entropy, states, _ = policy.evaluate_actions(
+        obs, policy.initial_hidden(n), starts, actions
+    )
+    assert states.shape == (steps, n, SMALL.hidden_size)
     assert log_probs.shape == values.shape == entropy.shape == (steps, n)
     assert torch.isfinite(log_probs).all() and torch.isfinite(values).all()
     # a near-uniform initial policy: actor gain 0.01 → entropy ≈ log 4
@@ -53,27 +56,27 @@ def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -
     assert grads and all(torch.isfinite(g).all() for g in grads)
     assert any(g.abs().sum() > 0 for g in grads), "no gradient reaches the fusion module"
     action, lp, value, hidden = policy.act(
-        {k: v[0] for k, v in obs.items()}, policy.initial_hidden(n), torch.zeros(n)
+        {k: v[0] for k, v in obs.items()}, policy.initial_hidden(n), torch.ones(n)
     )
     assert action.shape == (n,) and hidden.shape == (1, n, SMALL.hidden_size)
     # act() at a sequence start agrees with the first step of evaluate_actions
-    lp0, v0, _ = policy.evaluate_actions(
-        {k: v[:1] for k, v in obs.items()}, policy.initial_hidden(n), masks[:1], action.view(1, n)
+    lp0, v0, *_ = policy.evaluate_actions(
+        {k: v[:1] for k, v in obs.items()}, policy.initial_hidden(n), starts[:1], action.view(1, n)
     )
     assert torch.allclose(lp0[0], lp, atol=1e-5) and torch.allclose(v0[0], value, atol=1e-5)
 
 
-def test_masks_reset_the_hidden_state_inside_a_sequence() -> None:
+def test_episode_starts_reset_the_hidden_state_inside_a_sequence() -> None:
     torch.manual_seed(0)
     spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
     policy = build_policy("dmtf", spec, SMALL)
     obs = {k: v for k, v in _obs(3, 2, 48, 26, torch.Generator().manual_seed(2)).items() if k in spec.sensors}
     actions = torch.zeros(3, 2, dtype=torch.long)
-    masks = torch.tensor([[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]])  # env 0 starts a new episode at t=1
-    _, values, _ = policy.evaluate_actions(obs, policy.initial_hidden(2), masks, actions)
+    starts = torch.tensor([[1.0, 1.0], [1.0, 0.0], [0.0, 0.0]])  # env 0 starts a new episode at t=1
+    _, values, *_ = policy.evaluate_actions(obs, policy.initial_hidden(2), starts, actions)
     tail = {k: v[1:] for k, v in obs.items()}
-    _, fresh, _ = policy.evaluate_actions(
-        tail, policy.initial_hidden(2), torch.tensor([[0.0, 0.0], [1.0, 1.0]]), actions[1:]
+    _, fresh, *_ = policy.evaluate_actions(
+        tail, policy.initial_hidden(2), torch.tensor([[1.0, 1.0], [0.0, 0.0]]), actions[1:]
     )
     assert torch.allclose(values[1:, 0], fresh[:, 0], atol=1e-5)
     assert not torch.allclose(values[1:, 1], fresh[:, 1], atol=1e-5)  # env 1 carried its state
@@ -88,17 +91,21 @@ def test_sequence_replay_equals_stepwise_act() -> None:
     obs = {
         k: v for k, v in _obs(steps, n, 48, 26, torch.Generator().manual_seed(4)).items() if k in spec.sensors
     }
-    masks = torch.ones(steps, n)
-    masks[0] = 0.0
-    masks[3, 0] = masks[7, 0] = masks[7, 2] = masks[11, 1] = 0.0  # episode starts inside the rollout
+    starts = torch.zeros(steps, n)
+    starts[0] = 1.0
+    starts[3, 0] = starts[7, 0] = starts[7, 2] = starts[11, 1] = 1.0  # episode starts inside the rollout
     actions = torch.randint(0, 4, (steps, n), generator=torch.Generator().manual_seed(5))
-    log_probs, values, _ = policy.evaluate_actions(obs, policy.initial_hidden(n), masks, actions)
+    log_probs, values, *_ = policy.evaluate_actions(obs, policy.initial_hidden(n), starts, actions)
     hidden = policy.initial_hidden(n)
     for t in range(steps):
-        x, hidden = policy._step({k: v[t] for k, v in obs.items()}, hidden, masks[t])
+        x, hidden = policy._step({k: v[t] for k, v in obs.items()}, hidden, starts[t])
         dist = torch.distributions.Categorical(logits=policy.actor(x))
         assert torch.allclose(log_probs[t], dist.log_prob(actions[t]), atol=1e-5), t
         assert torch.allclose(values[t], policy.critic(x).squeeze(-1), atol=1e-5), t
+
+
+def fusion_queries(variant: str) -> int:
+    return 1 if variant == "dmtf-wo-mti" else SMALL.num_queries
 
 
 @pytest.mark.parametrize("variant", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"])
@@ -108,8 +115,9 @@ def test_dmtf_attention_shares_sum_to_one(variant: str) -> None:
     obs = {
         k: v[0] for k, v in _obs(1, 4, 64, 26, torch.Generator().manual_seed(3)).items() if k in spec.sensors
     }
-    policy.act(obs, policy.initial_hidden(4), torch.zeros(4))
+    policy.act(obs, policy.initial_hidden(4), torch.ones(4))
     shares = policy.last_extras
+    assert shares["queries"].shape == (4, fusion_queries(variant), SMALL.d_model)
     total = shares["attn_audio"] + shares["attn_visual"] + shares["attn_goal"]
     assert torch.allclose(total, torch.ones(4), atol=1e-5)
     assert (shares["attn_audio"] > 0).all() and (shares["attn_visual"] > 0).all()
@@ -182,3 +190,23 @@ def test_policy_agent_samples_reproducibly_and_greedy_is_argmax() -> None:
         )[0]
     )
     assert np.array_equal(greedy, logits.argmax(dim=-1).numpy())
+
+
+@pytest.mark.parametrize("variant", ["dmtf", "av-nav", "mean", "self-attention"])
+def test_pointgoal_alone_is_a_valid_sensor_set(variant: str) -> None:
+    policy = build_policy(variant, ObsSpec(("pointgoal",)), SMALL)
+    obs = {"pointgoal": torch.rand(5, 3, 2)}
+    log_probs, values, _entropy, _, _ = policy.evaluate_actions(
+        obs, policy.initial_hidden(3), torch.zeros(5, 3), torch.zeros(5, 3, dtype=torch.long)
+    )
+    assert log_probs.shape == (5, 3)
+    (values.sum() + log_probs.sum()).backward()
+
+
+def test_patch_embedding_equals_the_strided_convolution() -> None:
+    from dmtf.models.dmtf import PatchEmbedding
+
+    emb = PatchEmbedding(2, 65, 26, 16, 8)
+    x = torch.rand(3, 2, 65, 26)
+    reference = emb.proj(crop_or_pad(x, 64, 32)).flatten(2).transpose(1, 2) + emb.position
+    assert torch.allclose(emb(x), reference, atol=1e-5)

@@ -7,11 +7,10 @@ import torch
 
 import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
 from dmtf import config as C
-from dmtf.agents import OracleAgent, PolicyAgent, RandomAgent
+from dmtf.agents import OracleAgent, PolicyAgent, RandomAgent, obs_to_torch
 from dmtf.envs import make_vector_env
 from dmtf.evaluate import run_episodes, summarize
 from dmtf.models import VARIANTS, ObsSpec, build_policy
-from dmtf.rollout import obs_to_torch
 from dmtf.trainer import Trainer
 
 avsim = pytest.importorskip("avsim", reason="the avsim native module is not built (maturin develop)")
@@ -50,12 +49,14 @@ def test_every_variant_runs_on_real_observations(sample_rate: int, frames: int) 
     env.close()
     assert steps[0]["spectrogram"].shape == (2, 65, frames, 2) and spec.spec_time == frames
     batch = {k: torch.stack([s[k] for s in steps]) for k in steps[0]}  # (3, 2, ...)
-    masks = torch.tensor([[0.0, 0.0], [1.0, 1.0], [1.0, 1.0]])
+    starts = torch.tensor([[1.0, 1.0], [0.0, 0.0], [0.0, 0.0]])
     actions = torch.tensor([[1, 2], [2, 1], [3, 0]])
     for variant in VARIANTS:
         torch.manual_seed(0)
         policy = build_policy(variant, spec, cfg.model)
-        log_probs, values, entropy = policy.evaluate_actions(batch, policy.initial_hidden(2), masks, actions)
+        log_probs, values, entropy, *_ = policy.evaluate_actions(
+            batch, policy.initial_hidden(2), starts, actions
+        )
         assert log_probs.shape == values.shape == (3, 2), variant
         assert torch.isfinite(log_probs).all() and torch.isfinite(values).all(), variant
         (values.pow(2).mean() - log_probs.mean() - 0.01 * entropy.mean()).backward()
@@ -87,6 +88,7 @@ def test_short_training_run_on_a_tiny_real_scene_improves_return(tmp_path) -> No
         "env.num_envs=16",
         "ppo.num_steps=64",
         "ppo.num_minibatches=4",
+        "ppo.sequence_length=0",
         "ppo.lr=5e-4",
         "ppo.normalize_advantages=true",
         "ppo.entropy_coef=0.02",

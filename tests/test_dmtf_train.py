@@ -37,6 +37,7 @@ def _args(*extra: str, out: Path, steps: int) -> list[str]:
         "env.num_envs=2",
         "ppo.num_steps=8",
         "ppo.num_minibatches=1",
+        "ppo.sequence_length=0",
         "ppo.lr=2.5e-4",
         "train.eval_episodes=0",
         *extra,

@@ -12,9 +12,13 @@ import numpy as np
 import torch
 
 from dmtf.models.policy import ActorCritic
-from dmtf.rollout import obs_to_torch
 
 STOP, FORWARD, LEFT, RIGHT = 0, 1, 2, 3
+
+
+def obs_to_torch(obs: dict[str, np.ndarray], device: torch.device | str) -> dict[str, torch.Tensor]:
+    """Batched numpy observations → tensors on ``device`` (dtypes kept; uint8 RGB stays uint8)."""
+    return {k: torch.as_tensor(np.asarray(v)).to(device, non_blocking=True) for k, v in obs.items()}
 
 
 class RandomAgent:
@@ -112,9 +116,9 @@ class PolicyAgent:
         n = len(starts)
         if self.hidden is None or self.hidden.shape[1] != n:
             self.hidden = self.policy.initial_hidden(n, self.device)
-        masks = torch.as_tensor(~np.asarray(starts, bool), dtype=torch.float32, device=self.device)
+        episode_starts = torch.as_tensor(np.asarray(starts, bool), dtype=torch.float32, device=self.device)
         action, _, _, self.hidden = self.policy.act(
-            obs_to_torch(obs, self.device), self.hidden, masks, self.deterministic, self.generator
+            obs_to_torch(obs, self.device), self.hidden, episode_starts, self.deterministic, self.generator
         )
         return action.cpu().numpy()
 

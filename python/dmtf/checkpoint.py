@@ -1,8 +1,9 @@
 """Atomic checkpoints that load with ``torch.load(weights_only=True)``.
 
-A checkpoint is a dict ``{format, state_dict, optimizer, config, step, update, rng}``: ``config`` is
-the plain-dict :meth:`Config.to_dict`, ``step`` the environment frames done so far, ``update`` the PPO
-updates done, ``rng`` the torch / CUDA / numpy / python generator states as tensors and plain numbers.
+A checkpoint is a dict ``{format, state_dict, optimizer, config, step, update, rng, extra}``:
+``config`` is the plain-dict :meth:`Config.to_dict`, ``step`` the environment frames done so far,
+``update`` the PPO updates done, ``rng`` the torch / CUDA / numpy / python generator states as tensors
+and plain numbers, ``extra`` other training state in plain types (e.g. the curriculum's stage).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 import torch
 from gymnasium import error as gym_error
 
-FORMAT = "dmtf-checkpoint-v1"
+FORMAT = "dmtf-checkpoint-v2"
 """Value of the ``format`` key; other values are rejected."""
 REQUIRED = ("format", "state_dict", "optimizer", "config", "step", "update", "rng")
 
@@ -68,7 +69,14 @@ def set_rng_state(state: dict[str, Any]) -> None:
 
 
 def save_checkpoint(
-    path: str | Path, *, state_dict: dict, optimizer: dict, config: dict, step: int, update: int
+    path: str | Path,
+    *,
+    state_dict: dict,
+    optimizer: dict,
+    config: dict,
+    step: int,
+    update: int,
+    extra: dict | None = None,
 ) -> Path:
     """Write atomically: a temp file in the same folder, fsync, then ``os.replace``."""
     path = Path(path)
@@ -80,6 +88,7 @@ def save_checkpoint(
         "step": int(step),
         "update": int(update),
         "rng": rng_state(),
+        "extra": extra or {},
     }
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:

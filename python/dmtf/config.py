@@ -47,8 +47,6 @@ class EnvConfig:
     """Image height in pixels."""
     oracle_actions: bool = False
     """Ask the env for ``info["oracle_action"]`` (needed by the oracle agent)."""
-    autoreset_mode: str = "same_step"
-    """Autoreset mode requested from the env: ``same_step`` (preferred) or ``next_step`` (see rollout.py)."""
     max_steps: int = 0
     """Episode step limit passed to the env (0: the env's default, 500)."""
     num_scenes: int = 0
@@ -94,7 +92,10 @@ class PPOConfig:
     epochs: int = 4
     """PPO epochs over each rollout."""
     num_minibatches: int = 1
-    """Minibatches per epoch, split by environment so GRU sequences stay intact."""
+    """Minibatches per epoch, made of whole GRU sequences."""
+    sequence_length: int = 0
+    """Steps per replayed GRU sequence (backpropagation through time); each starts from the state
+    stored while acting. 0: the whole rollout (``num_steps``), as SoundSpaces; must divide it."""
     clip_coef: float = 0.1
     """Surrogate clipping range ε."""
     clip_value_loss: bool = True
@@ -118,9 +119,31 @@ class PPOConfig:
     linear_clip_decay: bool = True
     """Decay the clip range linearly to 0 over training."""
     normalize_advantages: bool = False
-    """Normalise advantages per minibatch (SoundSpaces AV-Nav: off)."""
+    """Normalise advantages per minibatch."""
+    bootstrap_truncated: bool = True
+    """Bootstrap V(final observation) where the time limit cut an episode (correct for a
+    time-unaware policy); False treats truncation as terminal, as SoundSpaces does."""
     amp: str = "bf16"
     """Mixed precision on CUDA: ``off``, ``bf16`` or ``fp16`` (with GradScaler). Ignored on CPU."""
+
+
+@dataclass
+class AidsConfig:
+    """Optional learning aids (each off by default; see :mod:`dmtf.auxiliary`, :mod:`dmtf.curriculum`)."""
+
+    goal_head_coef: float = 0.0
+    """Weight of the auxiliary goal-prediction loss (SAVi's goal descriptor); 0 disables it."""
+    set_matching_coef: float = 0.0
+    """Weight of the DMTF set-matching loss on the target queries (DMTF variants only); 0 disables it."""
+    curriculum: tuple[float, ...] = ()
+    """Longest start–goal geodesic distance (m) of each curriculum stage, increasing; empty: no
+    curriculum. After the last stage episodes follow the env's own distribution."""
+    curriculum_min_m: float = 1.0
+    """Shortest start–goal geodesic distance (m) during the curriculum."""
+    curriculum_threshold: float = 0.5
+    """Training success rate that moves the curriculum to the next stage."""
+    curriculum_window: int = 100
+    """Episodes of the current stage over which that success rate is measured."""
 
 
 @dataclass
@@ -161,6 +184,8 @@ class Config:
     """The policy network."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
     """PPO hyper-parameters."""
+    aids: AidsConfig = field(default_factory=AidsConfig)
+    """Optional learning aids."""
     train: TrainConfig = field(default_factory=TrainConfig)
     """The run itself."""
 
@@ -181,21 +206,18 @@ def _small_dmtf(cfg: Config) -> None:
 
 def _preset_cpu_default() -> Config:
     cfg = Config()
-    cfg.env.num_envs, cfg.env.width, cfg.env.height = 8, 64, 64
+    cfg.env.num_envs, cfg.env.width, cfg.env.height = 16, 64, 64
     cfg.env.num_scenes, cfg.env.max_steps = 2, 150
     _small_dmtf(cfg)
     # Short-run PPO settings (measured on AudioPointGoal: the SoundSpaces ones collapse onto STOP in the
-    # first 50k frames): higher lr, small entropy bonus, normalised advantages.
-    cfg.ppo.num_steps, cfg.ppo.num_minibatches, cfg.ppo.lr, cfg.ppo.entropy_coef = 64, 2, 5e-4, 0.02
-    cfg.ppo.normalize_advantages = True
-    # One intra-op thread: measured 10x faster than 2 on a loaded 2-core machine, and it leaves the
-    # other core to the env's rayon workers.
-    # 600k frames: about 25 minutes at the ~420 frames/s measured on an idle 2-core machine; success
-    # starts to appear after ~200k frames (docs/BENCHMARKS.md).
-    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 600_000, "runs/cpu-default", 1
+    # first 50k frames): higher lr, small entropy bonus, normalised advantages. 16 envs × 64 steps
+    # replayed as 16-step GRU sequences keep per-operation overhead small (docs/BENCHMARKS.md).
+    cfg.ppo.num_steps, cfg.ppo.sequence_length, cfg.ppo.num_minibatches = 64, 16, 2
+    cfg.ppo.lr, cfg.ppo.entropy_coef, cfg.ppo.normalize_advantages = 5e-4, 0.02, True
+    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 2_000_000, "runs/cpu-default", 2
     # Evaluated on the training scenes (new episodes) and on unseen val scenes: two scenes cannot teach
     # a policy that generalises, so the seen-scene row is the one that shows what was learned.
-    cfg.train.eval_episodes, cfg.train.eval_splits = 20, ("train", "val")
+    cfg.train.eval_episodes, cfg.train.eval_splits = 100, ("train", "val")
     return cfg
 
 
@@ -238,9 +260,9 @@ def _coerce(key: str, value: Any, tp: Any) -> Any:
     bad = ConfigError(f"config key {key!r} expects {_type_name(tp)}, got {value!r} ({type(value).__name__})")
     if typing.get_origin(tp) is tuple:
         (item,) = typing.get_args(tp)[:1]
-        if not isinstance(value, list | tuple) or not all(isinstance(v, item) for v in value):
+        if not isinstance(value, list | tuple):
             raise bad
-        return tuple(value)
+        return tuple(_coerce(key, v, item) for v in value)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise bad
@@ -256,7 +278,8 @@ def _parse_text(key: str, text: str, tp: Any) -> Any:
     """A command-line string parsed as type ``tp`` (``a,b`` for lists, true/false for bools)."""
     try:
         if typing.get_origin(tp) is tuple:
-            return tuple(s.strip() for s in text.split(",") if s.strip())
+            (item,) = typing.get_args(tp)[:1]
+            return tuple(_parse_text(key, s.strip(), item) for s in text.split(",") if s.strip())
         if tp is bool:
             low = text.strip().lower()
             if low not in ("true", "false", "1", "0", "yes", "no"):
@@ -396,15 +419,40 @@ def validate(cfg: Config) -> Config:
             f"config key 'model.d_model' ({cfg.model.d_model}) must be divisible by "
             f"model.num_heads ({cfg.model.num_heads})"
         )
-    if cfg.env.num_envs % cfg.ppo.num_minibatches:
-        raise ConfigError(
-            f"config key 'ppo.num_minibatches' ({cfg.ppo.num_minibatches}) must divide "
-            f"env.num_envs ({cfg.env.num_envs}): minibatches are split by environment"
-        )
     for dotted in ("env.max_steps", "env.num_scenes", "env.sources_per_scene"):
         sec, key = dotted.split(".")
         if getattr(getattr(cfg, sec), key) < 0:
             raise ConfigError(f"config key {dotted!r} must be >= 0 (0: the env's default)")
+    length = cfg.ppo.sequence_length
+    if length < 0 or (length and cfg.ppo.num_steps % length):
+        raise ConfigError(
+            f"config key 'ppo.sequence_length' ({length}) must divide ppo.num_steps ({cfg.ppo.num_steps}) "
+            "(0: the whole rollout)"
+        )
+    sequences = cfg.env.num_envs * (cfg.ppo.num_steps // (length or cfg.ppo.num_steps))
+    if sequences % cfg.ppo.num_minibatches:
+        raise ConfigError(
+            f"config key 'ppo.num_minibatches' ({cfg.ppo.num_minibatches}) must divide the {sequences} "
+            "GRU sequences of a rollout (env.num_envs × ppo.num_steps / ppo.sequence_length)"
+        )
+    a = cfg.aids
+    for dotted in ("aids.goal_head_coef", "aids.set_matching_coef"):
+        if getattr(a, dotted.split(".")[1]) < 0:
+            raise ConfigError(f"config key {dotted!r} must be >= 0 (0 disables the loss)")
+    if a.curriculum:
+        if any(d <= 0 for d in a.curriculum) or list(a.curriculum) != sorted(set(a.curriculum)):
+            raise ConfigError(
+                f"config key 'aids.curriculum' must increase and be > 0 m, got {list(a.curriculum)}"
+            )
+        if not 0 < a.curriculum_min_m <= a.curriculum[0]:
+            raise ConfigError(
+                f"config key 'aids.curriculum_min_m' ({a.curriculum_min_m}) must lie in "
+                f"(0, {a.curriculum[0]}]"
+            )
+        if not 0 < a.curriculum_threshold <= 1 or a.curriculum_window < 1:
+            raise ConfigError(
+                "config keys 'aids.curriculum_threshold' in (0, 1] and 'aids.curriculum_window' >= 1"
+            )
     for dotted in ("ppo.gamma", "ppo.gae_lambda"):
         sec, key = dotted.split(".")
         if not 0.0 <= getattr(getattr(cfg, sec), key) <= 1.0:

@@ -20,8 +20,10 @@ def env_kwargs(
     split: str | None = None,
     sounds: str | None = None,
     oracle_actions: bool | None = None,
+    goal_info: bool = False,
 ) -> dict[str, Any]:
-    """The keyword arguments passed to the env constructor (DESIGN.md §4, §7)."""
+    """The keyword arguments passed to the env constructor (always SAME_STEP autoreset: the one
+    path :mod:`dmtf.rollout` and :mod:`dmtf.evaluate` implement)."""
     e = cfg.env
     optional = {
         "max_steps": e.max_steps,
@@ -39,7 +41,8 @@ def env_kwargs(
         "height": e.height,
         "seed": cfg.train.seed + rank * RANK_SEED_STRIDE,
         "oracle_actions": e.oracle_actions if oracle_actions is None else oracle_actions,
-        "autoreset_mode": e.autoreset_mode,
+        "autoreset_mode": "same_step",
+        **({"goal_info": True} if goal_info else {}),
     }
 
 
@@ -51,8 +54,9 @@ def make_vector_env(
     split: str | None = None,
     sounds: str | None = None,
     oracle_actions: bool | None = None,
+    goal_info: bool = False,
 ) -> gymnasium.vector.VectorEnv:
-    """``gymnasium.make_vec(cfg.env.id, ...)`` with the config's env kwargs.
+    """``gymnasium.make_vec(cfg.env.id, ...)`` with the config's env kwargs (SAME_STEP autoreset).
 
     ``avsim/...`` ids import :mod:`avsim` first (it registers them); ``module:Id-v0`` ids make
     gymnasium import ``module``, which is how the tests register their fake env.
@@ -65,38 +69,33 @@ def make_vector_env(
                 f"env.id {cfg.env.id!r} needs the avsim package with its native module "
                 f"(run `maturin develop --release`): {exc}"
             ) from None
-    kwargs = env_kwargs(cfg, rank=rank, split=split, sounds=sounds, oracle_actions=oracle_actions)
-    return gymnasium.make_vec(
+    kwargs = env_kwargs(
+        cfg, rank=rank, split=split, sounds=sounds, oracle_actions=oracle_actions, goal_info=goal_info
+    )
+    env = gymnasium.make_vec(
         cfg.env.id, num_envs=num_envs or cfg.env.num_envs, vectorization_mode="vector_entry_point", **kwargs
     )
+    require_same_step(env)
+    return env
 
 
-def autoreset_mode_name(env: gymnasium.vector.VectorEnv) -> str:
-    """The env's autoreset mode normalised to ``next_step`` / ``same_step`` / ``disabled``."""
+def require_same_step(env: gymnasium.vector.VectorEnv) -> None:
+    """RuntimeError unless ``env`` autoresets in Gymnasium's SAME_STEP mode."""
     mode = getattr(env, "autoreset_mode", None) or env.metadata.get("autoreset_mode", "NextStep")
-    text = str(getattr(mode, "value", mode)).replace("_", "").lower()
-    return {"nextstep": "next_step", "samestep": "same_step", "disabled": "disabled"}.get(text, text)
-
-
-def require_autoreset(env: gymnasium.vector.VectorEnv) -> str:
-    """``same_step`` or ``next_step``; RuntimeError for envs that do not autoreset."""
-    mode = autoreset_mode_name(env)
-    if mode not in ("same_step", "next_step"):
-        raise RuntimeError(
-            f"the env autoresets in {mode!r} mode; dmtf needs 'same_step' (preferred) or 'next_step'"
-        )
-    return mode
+    name = str(getattr(mode, "value", mode)).replace("_", "").lower()
+    if name != "samestep":
+        raise RuntimeError(f"the env autoresets in {name!r} mode; dmtf needs Gymnasium's SAME_STEP")
 
 
 def finished_episodes(infos: dict[str, Any]) -> tuple[dict[str, np.ndarray], np.ndarray] | None:
     """The statistics of the episodes that ended this step and their env mask, or None.
 
-    Gymnasium's vector envs report them as ``infos["episode"]`` (NEXT_STEP) or, in SAME_STEP mode,
-    inside ``infos["final_info"]`` because the top-level infos already describe the new episode.
+    In SAME_STEP mode they arrive inside ``infos["final_info"]``, because the top-level infos
+    already describe the new episode.
     """
-    for source in (infos.get("final_info"), infos):
-        if isinstance(source, dict) and "episode" in source:
-            episode = source["episode"]
-            everyone = np.ones(len(next(iter(episode.values()))), bool)
-            return episode, np.asarray(source.get("_episode", everyone))
+    final = infos.get("final_info")
+    if isinstance(final, dict) and "episode" in final:
+        episode = final["episode"]
+        everyone = np.ones(len(next(iter(episode.values()))), bool)
+        return episode, np.asarray(final.get("_episode", everyone))
     return None

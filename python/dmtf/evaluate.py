@@ -26,7 +26,7 @@ from dmtf import config as config_mod
 from dmtf.agents import BASELINES, PolicyAgent, make_baseline
 from dmtf.checkpoint import USER_ERRORS, load_checkpoint, load_policy_state
 from dmtf.config import Config
-from dmtf.envs import finished_episodes, make_vector_env, require_autoreset
+from dmtf.envs import finished_episodes, make_vector_env, require_same_step
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
 
@@ -44,12 +44,11 @@ def run_episodes(
         (the first ``episodes`` episode rows, traces of the first episode of up to ``record`` envs: each
         ``{"positions": (L,3), "goal": (3,) or None, "attn_audio": [...], "attn_visual": [...]}``).
     """
-    mode = require_autoreset(env)
+    require_same_step(env)
     n = env.num_envs
     quota = math.ceil(episodes / n)
     obs, infos = env.reset(seed=seed)
     starts = np.ones(n, bool)
-    resetting = np.zeros(n, bool)
     counts = np.zeros(n, np.int64)
     rows: list[tuple[int, int, dict[str, float]]] = []
     has_pos = hasattr(env, "positions")
@@ -85,10 +84,7 @@ def run_episodes(
                         )
                     )
                 counts[i] += 1
-        if mode == "same_step":
-            starts = done  # obs is already the next episode's first observation
-        else:  # next_step: the step after an end only resets (its action is ignored)
-            starts, resetting = resetting, done
+        starts = done  # SAME_STEP: obs is already the next episode's first observation
     rows.sort(key=lambda r: (r[0], r[1]))
     return [r[2] for r in rows[:episodes]], traces
 
@@ -211,7 +207,7 @@ def checkpoint_agent_factory(
     env = make_vector_env(cfg, num_envs=1)
     spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), cfg.env.sample_rate)
     env.close()
-    policy = build_policy(cfg.model.variant, spec, cfg.model).to(device)
+    policy = build_policy(cfg.model.variant, spec, cfg.model, cfg.aids).to(device)
     load_policy_state(policy, ck, path)
     return lambda: PolicyAgent(policy, device, deterministic, seed)
 

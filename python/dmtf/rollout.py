@@ -1,148 +1,159 @@
-"""Rollout storage (preallocated tensors indexed [step, env]) and GAE.
+"""Rollout storage (preallocated tensors indexed ``[step, env]``), GAE, and recurrent minibatches.
 
-Autoreset: training asks for Gymnasium's **SAME_STEP** mode (preferred). When env i ends at step t, the
-observation returned by that same ``step`` call is already the next episode's first observation (so no
-transition is wasted and none needs masking), and ``infos["final_obs"]`` holds the episode's last
-observation, whose value V(final_obs) is bootstrapped when the episode was *truncated* (time limit)
-but not when it *terminated* (STOP).
-
-Envs that only do **NEXT_STEP** (Gymnasium's default) also work: the observation returned at the end
-step is the final one (its value, computed when acting on it, is the truncation bootstrap), and the
-next ``step`` only resets that env — its action is ignored, so that transition gets ``valid = 0`` and
-is left out of the PPO loss.
+One autoreset path: Gymnasium's **SAME_STEP** (avsim's vector env resets in the step that ends an
+episode). When env ``i`` ends at step ``t``, the observation returned by that ``step`` is already the
+next episode's first, so ``dones[t, i] = 1`` cuts the return there and ``episode_starts[t + 1, i] = 1``
+zeroes the GRU state before it. The episode's last observation arrives in ``infos["final_obs"]``;
+where the time limit cut the episode (truncated, not terminated) its value is bootstrapped by adding
+``γ·V(final_obs)`` to the step's reward, as Stable-Baselines3 does
+(``OnPolicyAlgorithm.collect_rollouts``), so GAE itself only needs ``dones``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import dataclass
 
 import numpy as np
 import torch
 
 
-def obs_to_torch(obs: dict[str, np.ndarray], device: torch.device | str) -> dict[str, torch.Tensor]:
-    """Batched numpy observations → tensors on ``device`` (dtypes kept; uint8 RGB stays uint8)."""
-    return {k: torch.as_tensor(np.asarray(v)).to(device, non_blocking=True) for k, v in obs.items()}
-
-
 def compute_gae(
+    *,
     rewards: torch.Tensor,
     values: torch.Tensor,
-    terminated: torch.Tensor,
-    truncated: torch.Tensor,
-    final_values: torch.Tensor,
+    dones: torch.Tensor,
     next_value: torch.Tensor,
     gamma: float,
     gae_lambda: float,
 ) -> tuple[torch.Tensor, torch.Tensor]:
-    """Generalised advantage estimation with separate terminated / truncated handling.
+    """Generalised advantage estimation (Schulman et al. 2016) over one rollout.
 
-    All inputs are (T, N) except ``next_value`` (N,), the value of the observation after the last step.
-    At a step that ends an episode the next stored value belongs to a new episode and is cut; a
-    truncated (not terminated) step bootstraps ``final_values[t]`` = V(final observation) instead::
-
-        δ_t = r_t + γ·[(1 − done_t)·V_{t+1} + trunc_t·(1 − term_t)·V_final,t] − V_t
-        A_t = δ_t + γλ·(1 − done_t)·A_{t+1}
+    Args:
+        rewards: (T, N) rewards, truncation bootstraps already added (see the module docstring).
+        values: (T, N) V(obs_t) computed while acting.
+        dones: (T, N) 1.0 where the episode ended at step t (obs_{t+1} belongs to a new episode).
+        next_value: (N,) V(obs_T), the observation after the last step.
+        gamma: discount γ.
+        gae_lambda: GAE λ.
 
     Returns:
-        (advantages (T, N), returns = advantages + values (T, N)).
+        (advantages (T, N), returns = advantages + values (T, N)), where
+        δ_t = r_t + γ·(1 − done_t)·V_{t+1} − V_t and A_t = δ_t + γλ·(1 − done_t)·A_{t+1}.
     """
     steps = rewards.shape[0]
-    term, trunc = terminated.float(), truncated.float()
-    done = torch.clamp(term + trunc, max=1.0)
-    bootstrap_final = trunc * (1.0 - term) * final_values
     advantages = torch.zeros_like(rewards)
-    last = torch.zeros_like(next_value)
+    running = torch.zeros_like(next_value)
     for t in reversed(range(steps)):
         following = next_value if t == steps - 1 else values[t + 1]
-        delta = rewards[t] + gamma * ((1.0 - done[t]) * following + bootstrap_final[t]) - values[t]
-        last = delta + gamma * gae_lambda * (1.0 - done[t]) * last
-        advantages[t] = last
+        carry = 1.0 - dones[t]
+        delta = rewards[t] + gamma * carry * following - values[t]
+        running = delta + gamma * gae_lambda * carry * running
+        advantages[t] = running
     return advantages, advantages + values
 
 
-class RolloutStorage:
+@dataclass
+class Minibatch:
+    """Whole sequences of ``L`` steps for ``B`` sequences (time first), for one PPO gradient step."""
+
+    obs: dict[str, torch.Tensor]
+    """Observations (L, B, ...)."""
+    episode_starts: torch.Tensor
+    """(L, B) 1.0 where the observation starts an episode (the GRU state is zeroed there)."""
+    hidden0: torch.Tensor
+    """(1, B, H) GRU state before each sequence's first step (stored while acting)."""
+    actions: torch.Tensor
+    """(L, B) actions taken."""
+    log_probs: torch.Tensor
+    """(L, B) log π_old(a|s)."""
+    values: torch.Tensor
+    """(L, B) V_old(s)."""
+    advantages: torch.Tensor
+    """(L, B) GAE advantages."""
+    returns: torch.Tensor
+    """(L, B) value targets."""
+    targets: dict[str, torch.Tensor]
+    """Ground truth for auxiliary losses, (L, B, ...) each (e.g. ``goal_vector``, ``oracle_action``)."""
+
+
+class Rollout:
     """One rollout of ``num_steps`` × ``num_envs`` transitions, preallocated on ``device``.
 
-    ``masks[t]`` is 0.0 where ``obs[t]`` starts an episode (the GRU state is reset there);
-    ``hidden0`` is the GRU state before step 0, so PPO can replay each env's sequence exactly.
+    ``hiddens[t]`` is the GRU state the policy had *before* acting on ``obs[t]``; PPO replays
+    sequences of ``sequence_length`` steps from those stored states (full backpropagation through
+    time over the whole rollout when ``sequence_length == num_steps``).
     """
 
     def __init__(
         self,
+        *,
         num_steps: int,
         num_envs: int,
-        observation_space,
-        sensors: tuple[str, ...],
+        obs_shapes: dict[str, tuple[tuple[int, ...], torch.dtype]],
+        target_shapes: dict[str, tuple[tuple[int, ...], torch.dtype]],
         hidden_size: int,
         device: torch.device | str,
     ) -> None:
         self.num_steps, self.num_envs = num_steps, num_envs
-        t, n = num_steps, num_envs
-        self.obs = {}
-        for key in sensors:
-            space = observation_space[key]
-            dtype = torch.uint8 if space.dtype == np.uint8 else torch.float32
-            self.obs[key] = torch.zeros((t, n, *space.shape), dtype=dtype, device=device)
-        self.actions = torch.zeros((t, n), dtype=torch.long, device=device)
-        self.log_probs = torch.zeros((t, n), device=device)
-        self.values = torch.zeros((t, n), device=device)
-        self.rewards = torch.zeros((t, n), device=device)
-        self.terminated = torch.zeros((t, n), device=device)
-        self.truncated = torch.zeros((t, n), device=device)
-        self.final_values = torch.zeros((t, n), device=device)
-        self.masks = torch.zeros((t, n), device=device)
-        self.valid = torch.ones((t, n), device=device)
-        self.hidden0 = torch.zeros((1, n, hidden_size), device=device)
+        shape = (num_steps, num_envs)
+        self.obs = {k: torch.zeros(shape + s, dtype=d, device=device) for k, (s, d) in obs_shapes.items()}
+        self.targets = {
+            k: torch.zeros(shape + s, dtype=d, device=device) for k, (s, d) in target_shapes.items()
+        }
+        self.hiddens = torch.zeros((*shape, hidden_size), device=device)
+        self.episode_starts = torch.zeros(shape, device=device)
+        self.actions = torch.zeros(shape, dtype=torch.long, device=device)
+        self.log_probs = torch.zeros(shape, device=device)
+        self.values = torch.zeros(shape, device=device)
+        self.rewards = torch.zeros(shape, device=device)
+        self.dones = torch.zeros(shape, device=device)
 
-    def insert(
-        self,
-        t: int,
-        obs: dict[str, torch.Tensor],
-        masks: torch.Tensor,
-        actions: torch.Tensor,
-        log_probs: torch.Tensor,
-        values: torch.Tensor,
-        rewards: torch.Tensor,
-        terminated: torch.Tensor,
-        truncated: torch.Tensor,
-        final_values: torch.Tensor,
-        valid: torch.Tensor | None = None,
-    ) -> None:
-        """Write step ``t`` for all envs."""
+    def write_obs(self, t: int, obs: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
+        """Copies the env's observation buffers into step ``t`` (one copy: avsim's buffers are
+        overwritten by the next step) and returns the stored tensors."""
         for key, buf in self.obs.items():
-            buf[t].copy_(obs[key])
-        self.masks[t] = masks
-        self.actions[t] = actions
-        self.log_probs[t] = log_probs
-        self.values[t] = values
-        self.rewards[t] = rewards
-        self.terminated[t] = terminated
-        self.truncated[t] = truncated
-        self.final_values[t] = final_values
-        self.valid[t] = 1.0 if valid is None else valid
+            buf[t].copy_(torch.from_numpy(np.asarray(obs[key])), non_blocking=True)
+        return {key: buf[t] for key, buf in self.obs.items()}
 
     def minibatches(
         self,
+        *,
         advantages: torch.Tensor,
         returns: torch.Tensor,
+        sequence_length: int,
         num_minibatches: int,
         generator: torch.Generator | None = None,
-    ) -> Iterator[dict[str, torch.Tensor]]:
-        """Shuffle envs and yield ``num_minibatches`` slices by environment (whole sequences)."""
-        order = torch.randperm(self.num_envs, generator=generator).to(self.actions.device)
-        per = self.num_envs // num_minibatches
+    ) -> Iterator[Minibatch]:
+        """Cut the rollout into sequences of ``sequence_length`` steps per env, shuffle them, and
+        yield ``num_minibatches`` minibatches of whole sequences."""
+        steps, n, length = self.num_steps, self.num_envs, sequence_length
+        chunks = steps // length
+
+        def sequences(x: torch.Tensor) -> torch.Tensor:
+            # (T, N, ...) → (L, chunks·N, ...): sequence c·N + i holds env i's steps c·L … c·L+L−1.
+            tail = x.shape[2:]
+            return x.reshape(chunks, length, n, *tail).transpose(0, 1).reshape(length, chunks * n, *tail)
+
+        total = chunks * n
+        obs = {k: sequences(v) for k, v in self.obs.items()}
+        targets = {k: sequences(v) for k, v in self.targets.items()}
+        episode_starts, actions = sequences(self.episode_starts), sequences(self.actions)
+        log_probs, values = sequences(self.log_probs), sequences(self.values)
+        advantages, returns = sequences(advantages), sequences(returns)
+        first_hidden = self.hiddens[::length].reshape(total, -1)  # the state before each sequence
+        order = torch.randperm(total, generator=generator).to(self.actions.device)
+        per = total // num_minibatches
         for start in range(0, per * num_minibatches, per):
             idx = order[start : start + per]
-            batch = {f"obs.{k}": v[:, idx] for k, v in self.obs.items()}
-            batch.update(
-                masks=self.masks[:, idx],
-                actions=self.actions[:, idx],
-                log_probs=self.log_probs[:, idx],
-                values=self.values[:, idx],
+            yield Minibatch(
+                obs={k: v[:, idx] for k, v in obs.items()},
+                episode_starts=episode_starts[:, idx],
+                hidden0=first_hidden[idx].unsqueeze(0),
+                actions=actions[:, idx],
+                log_probs=log_probs[:, idx],
+                values=values[:, idx],
                 advantages=advantages[:, idx],
                 returns=returns[:, idx],
-                valid=self.valid[:, idx],
-                hidden0=self.hidden0[:, idx],
+                targets={k: v[:, idx] for k, v in targets.items()},
             )
-            yield batch

@@ -2,7 +2,7 @@
 
 Reading order follows CleanRL's ``ppo.py``: set-up (seeding, env, policy, optimizer, storage), then per
 update: anneal lr and clip range, collect ``num_steps`` steps from every env (SAME_STEP autoreset, see
-:mod:`dmtf.rollout`), bootstrap, GAE, ``epochs`` × minibatches of recurrent PPO, logging, checkpoints.
+:mod:`dmtf.rollout`), GAE, ``epochs`` × minibatches of recurrent PPO, logging, checkpoints.
 """
 
 from __future__ import annotations
@@ -26,16 +26,18 @@ from dmtf.checkpoint import (
     set_rng_state,
 )
 from dmtf.config import Config
+from dmtf.curriculum import DistanceCurriculum
 from dmtf.distributed import DistContext, all_reduce_gradients, broadcast_parameters, parameter_digests
-from dmtf.envs import RANK_SEED_STRIDE, finished_episodes, make_vector_env, require_autoreset
+from dmtf.envs import RANK_SEED_STRIDE, finished_episodes, make_vector_env
 from dmtf.models import build_policy, count_parameters
 from dmtf.models.encoders import ObsSpec
 from dmtf.ppo import amp_context, explained_variance, ppo_update
-from dmtf.rollout import RolloutStorage, compute_gae, obs_to_torch
+from dmtf.rollout import Rollout, compute_gae
 
 CHECKPOINT_NAME = "checkpoint.pt"
 """File name of the (latest) checkpoint inside the output directory."""
 EPISODE_KEYS = ("r", "l", "success", "spl", "sna", "distance_to_goal", "collisions")
+"""Episode statistics averaged over the last 100 training episodes for logging."""
 
 
 def resolve_device(name: str) -> torch.device:
@@ -56,16 +58,10 @@ def ensure_writable(out: Path) -> None:
         raise OSError(f"output directory {str(out)!r} is not writable: {exc.strerror or exc}") from None
 
 
-def _final_obs_batch(final_obs: Any, current: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """``infos["final_obs"]`` as a batched dict (it may come batched or as per-env entries)."""
-    if isinstance(final_obs, dict):
-        return {k: np.asarray(final_obs[k]) for k in current}
-    out = {k: np.array(v, copy=True) for k, v in current.items()}
-    for i, item in enumerate(final_obs):
-        if isinstance(item, dict):
-            for k in out:
-                out[k][i] = item[k]
-    return out
+def stack_final_obs(final_obs: np.ndarray, ended: np.ndarray) -> dict[str, np.ndarray]:
+    """The last observations of the envs in ``ended`` (from ``infos["final_obs"]``) as one batch."""
+    rows = [final_obs[i] for i in np.flatnonzero(ended)]
+    return {k: np.stack([row[k] for row in rows]) for k in rows[0]}
 
 
 class Trainer:
@@ -81,49 +77,75 @@ class Trainer:
         random.seed(seed)
         np.random.seed(seed % 2**32)  # noqa: NPY002 (global RNG)
         torch.manual_seed(seed)
-        # --- env and policy
-        self.env = make_vector_env(cfg, rank=self.ctx.rank)
-        self.autoreset = require_autoreset(self.env)  # same_step preferred; next_step handled by masking
+        # --- env: the aids' ground truth arrives in the infos
+        aids = cfg.aids
+        self.goal_info = aids.goal_head_coef > 0 or aids.set_matching_coef > 0
+        self.oracle_info = aids.set_matching_coef > 0
+        self.env = make_vector_env(
+            cfg, rank=self.ctx.rank, oracle_actions=self.oracle_info or None, goal_info=self.goal_info
+        )
         self.num_envs = self.env.num_envs
         space = self.env.single_observation_space
+        # --- policy, optimizer
         self.spec = ObsSpec.from_space(space, tuple(cfg.env.sensors), cfg.env.sample_rate)
-        self.policy = build_policy(cfg.model.variant, self.spec, cfg.model).to(self.device)
+        self.policy = build_policy(cfg.model.variant, self.spec, cfg.model, cfg.aids).to(self.device)
         self.optimizer = torch.optim.Adam(self.policy.parameters(), lr=cfg.ppo.lr, eps=cfg.ppo.adam_eps)
         self.scaler = (
             torch.amp.GradScaler("cuda") if self.device.type == "cuda" and cfg.ppo.amp == "fp16" else None
         )
-        self.storage = RolloutStorage(
-            cfg.ppo.num_steps,
-            self.num_envs,
-            space,
-            tuple(cfg.env.sensors),
-            cfg.model.hidden_size,
-            self.device,
+        # --- storage
+        obs_shapes = {
+            k: (tuple(space[k].shape), torch.uint8 if space[k].dtype == np.uint8 else torch.float32)
+            for k in cfg.env.sensors
+        }
+        target_shapes: dict[str, tuple[tuple[int, ...], torch.dtype]] = {}
+        if self.goal_info:
+            target_shapes["goal_vector"] = ((2,), torch.float32)
+        if self.oracle_info:
+            target_shapes["oracle_action"] = ((), torch.long)
+        self.rollout = Rollout(
+            num_steps=cfg.ppo.num_steps,
+            num_envs=self.num_envs,
+            obs_shapes=obs_shapes,
+            target_shapes=target_shapes,
+            hidden_size=cfg.model.hidden_size,
+            device=self.device,
         )
         self.frames_per_update = cfg.ppo.num_steps * self.num_envs * self.ctx.world_size
         self.num_updates = max(1, math.ceil(cfg.train.total_steps / self.frames_per_update))
         self.update, self.step = 0, 0
-        self.resetting = torch.zeros(
-            self.num_envs, device=self.device
-        )  # NEXT_STEP: 1 where the next step resets
+        # --- learning aids, episode statistics
+        self.curriculum = (
+            DistanceCurriculum(
+                aids.curriculum,
+                min_m=aids.curriculum_min_m,
+                threshold=aids.curriculum_threshold,
+                window=aids.curriculum_window,
+            )
+            if aids.curriculum
+            else None
+        )
+        self.episode_stage = np.zeros(self.num_envs, np.int64)  # curriculum stage each episode began in
+        self.episodes: dict[str, deque] = {k: deque(maxlen=100) for k in EPISODE_KEYS}
+        self.lr = cfg.ppo.lr
+        self.timing = {"env": 0.0, "act": 0.0, "update": 0.0}
         if resume:
             self._resume()
         elif self.ctx.enabled:
             broadcast_parameters(self.policy)
-        self.episodes: dict[str, deque] = {k: deque(maxlen=100) for k in EPISODE_KEYS}
-        self.lr = cfg.ppo.lr
 
     # ------------------------------------------------------------------ checkpoints
     def _resume(self) -> None:
         path = self.out / CHECKPOINT_NAME
         ck = load_checkpoint(path, map_location=self.device)
-        want, have = self.cfg.to_dict()["model"], ck["config"].get("model", {})
-        diff = sorted(k for k in set(want) | set(have) if want.get(k) != have.get(k))
-        if diff:
-            raise CheckpointError(
-                f"checkpoint {str(path)!r} was trained with a different model: "
-                + ", ".join(f"model.{k}={have.get(k)!r} (now {want.get(k)!r})" for k in diff)
-            )
+        for section in ("model", "aids"):
+            want, have = self.cfg.to_dict()[section], ck["config"].get(section, {})
+            diff = sorted(k for k in set(want) | set(have) if want.get(k) != have.get(k))
+            if diff and section == "model":
+                raise CheckpointError(
+                    f"checkpoint {str(path)!r} was trained with a different model: "
+                    + ", ".join(f"model.{k}={have.get(k)!r} (now {want.get(k)!r})" for k in diff)
+                )
         load_policy_state(self.policy, ck, path)
         try:
             self.optimizer.load_state_dict(ck["optimizer"])
@@ -133,6 +155,8 @@ class Trainer:
             ) from None
         self.update, self.step = int(ck["update"]), int(ck["step"])
         set_rng_state(ck["rng"])
+        if self.curriculum is not None and "curriculum" in ck.get("extra", {}):
+            self.curriculum.load_state_dict(ck["extra"]["curriculum"])
         if self.ctx.rank:
             torch.manual_seed(self.cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE + self.update)
 
@@ -140,6 +164,7 @@ class Trainer:
         """Write the checkpoint atomically (rank 0 only)."""
         if not self.ctx.is_main:
             return None
+        extra = {"curriculum": self.curriculum.state_dict()} if self.curriculum is not None else {}
         return save_checkpoint(
             self.out / CHECKPOINT_NAME,
             state_dict=self.policy.state_dict(),
@@ -147,71 +172,71 @@ class Trainer:
             config=self.cfg.to_dict(),
             step=self.step,
             update=self.update,
+            extra=extra,
         )
 
     # ------------------------------------------------------------------ rollout (algorithm: data collection)
     def _collect(
-        self, obs: dict[str, np.ndarray], hidden: torch.Tensor, masks: torch.Tensor
-    ) -> tuple[dict[str, np.ndarray], torch.Tensor, torch.Tensor, float]:
-        st, dev, amp = self.storage, self.device, self.cfg.ppo.amp
-        st.hidden0.copy_(hidden)
-        env_time = 0.0
+        self, obs: dict[str, np.ndarray], infos: dict[str, Any], hidden: torch.Tensor, starts: torch.Tensor
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any], torch.Tensor, torch.Tensor]:
+        """Fill the rollout with ``num_steps`` steps of every env; returns the state to continue from."""
+        ro, dev, amp, gamma = self.rollout, self.device, self.cfg.ppo.amp, self.cfg.ppo.gamma
+        bootstrap = self.cfg.ppo.bootstrap_truncated
         for t in range(self.cfg.ppo.num_steps):
-            # Copy into the rollout storage first: avsim returns views of its buffers, which the next
-            # env.step overwrites (torch.as_tensor shares that memory on CPU).
-            obs_t = obs_to_torch(obs, dev)
-            for key, buf in st.obs.items():
-                buf[t].copy_(obs_t[key])
-            obs_t = {key: buf[t] for key, buf in st.obs.items()}
-            with amp_context(dev, amp):
-                action, log_prob, value, new_hidden = self.policy.act(obs_t, hidden, masks)
             tic = time.perf_counter()
-            next_obs, reward, terminated, truncated, infos = self.env.step(action.cpu().numpy())
-            env_time += time.perf_counter() - tic
-            term = torch.as_tensor(np.asarray(terminated), dtype=torch.float32, device=dev)
-            trunc = torch.as_tensor(np.asarray(truncated), dtype=torch.float32, device=dev)
-            final_values = torch.zeros(self.num_envs, device=dev)
-            cut = trunc * (1 - term)
-            if self.autoreset == "next_step":
-                cut = cut * 0  # bootstrapped from the next stored value after the rollout
-            if cut.any() and "final_obs" in infos:  # bootstrap V(s_T) where the time limit cut the episode
-                final = obs_to_torch(_final_obs_batch(infos["final_obs"], next_obs), dev)
+            obs_t = ro.write_obs(t, obs)
+            for key, buf in ro.targets.items():  # ground truth of obs_t arrives with it in infos
+                buf[t].copy_(torch.from_numpy(np.asarray(infos[key])))
+            ro.hiddens[t].copy_(hidden[0])
+            ro.episode_starts[t].copy_(starts)
+            with amp_context(dev, amp):
+                action, log_prob, value, hidden = self.policy.act(obs_t, hidden, starts)
+            ro.actions[t], ro.log_probs[t], ro.values[t] = action, log_prob, value
+            actions = action.cpu().numpy()
+            toc = time.perf_counter()
+            obs, reward, terminated, truncated, infos = self.env.step(actions)
+            tac = time.perf_counter()
+            done = np.logical_or(terminated, truncated)
+            ro.rewards[t].copy_(torch.from_numpy(np.asarray(reward, np.float32)))
+            ro.dones[t].copy_(torch.from_numpy(done))
+            cut = np.logical_and(truncated, np.logical_not(terminated))
+            if bootstrap and cut.any():
+                # The time limit, not the task, ended these episodes: add γ·V(final obs) to the reward.
+                final = {
+                    k: torch.from_numpy(v).to(dev)
+                    for k, v in stack_final_obs(infos["final_obs"], cut).items()
+                }
+                rows = torch.from_numpy(np.flatnonzero(cut)).to(dev)
                 with amp_context(dev, amp):
-                    final_values = self.policy.get_value(final, new_hidden, torch.ones_like(cut)) * cut
-            st.insert(
-                t,
-                obs_t,
-                masks,
-                action,
-                log_prob,
-                value,
-                torch.as_tensor(np.asarray(reward), dtype=torch.float32, device=dev),
-                term,
-                trunc,
-                final_values,
-                1.0 - self.resetting,
-            )
-            ended = finished_episodes(infos)
-            if ended is not None:
-                ep, ended_mask = ended
-                for i in np.flatnonzero(ended_mask):
-                    for k in EPISODE_KEYS:
-                        if k in ep:
-                            self.episodes[k].append(float(ep[k][i]))
-            obs, hidden = next_obs, new_hidden
-            done = torch.clamp(term + trunc, max=1.0)
-            if self.autoreset == "same_step":
-                masks = 1.0 - done  # next_obs starts a new episode where done
-            else:
-                masks = 1.0 - self.resetting  # next_obs is a first observation only where this step reset
-                self.resetting = done
-        return obs, hidden, masks, env_time
+                    v_final = self.policy.get_value(
+                        final, hidden[:, rows], torch.zeros(len(rows), device=dev)
+                    )
+                ro.rewards[t, rows] += gamma * v_final
+            if done.any():
+                self._record_episodes(infos, done)
+            starts = torch.from_numpy(done.astype(np.float32)).to(dev)
+            self.timing["act"] += toc - tic + time.perf_counter() - tac
+            self.timing["env"] += tac - toc
+        return obs, infos, hidden, starts
 
-    def _bootstrap_next_step(self, next_value: torch.Tensor) -> None:
-        """NEXT_STEP: V(final obs) of a truncated step is the value stored at the following step."""
-        st = self.storage
-        following = torch.cat([st.values[1:], next_value.unsqueeze(0)], dim=0)
-        st.final_values.copy_(following * st.truncated * (1.0 - st.terminated))
+    def _record_episodes(self, infos: dict[str, Any], done: np.ndarray) -> None:
+        ended = finished_episodes(infos)
+        if ended is None:
+            return
+        episode, mask = ended
+        stage_now = self.curriculum.stage if self.curriculum is not None else 0
+        advanced = False
+        for i in np.flatnonzero(done & mask):
+            for k in EPISODE_KEYS:
+                if k in episode:
+                    self.episodes[k].append(float(episode[k][i]))
+            if self.curriculum is not None:
+                advanced |= self.curriculum.record(float(episode["success"][i]), int(self.episode_stage[i]))
+        self.episode_stage[done] = stage_now  # the new episodes began under the range of this step
+        if advanced:
+            self.curriculum.apply(self.env)
+            for q in self.episodes.values():  # the statistics describe the current stage only
+                q.clear()
 
     # ------------------------------------------------------------------ the loop
     def run(self) -> dict[str, Any]:
@@ -232,10 +257,12 @@ class Trainer:
                     dynamic_ncols=True,
                     desc=cfg.model.variant,
                 )
-        obs, _ = self.env.reset(seed=cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE + self.update)
+        if self.curriculum is not None:
+            self.curriculum.apply(self.env)
+        obs, infos = self.env.reset(seed=cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE + self.update)
         hidden = self.policy.initial_hidden(self.num_envs, self.device)
-        masks = torch.zeros(self.num_envs, device=self.device)
-        start_step, t_start, env_total = self.step, time.perf_counter(), 0.0
+        starts = torch.ones(self.num_envs, device=self.device)
+        start_step, t_start = self.step, time.perf_counter()
         sync = all_reduce_gradients if self.ctx.enabled else None
         stop_at = (
             self.num_updates
@@ -253,42 +280,37 @@ class Trainer:
                     group["lr"] = self.lr
                 # --- rollout, bootstrap, GAE
                 self.policy.eval()
-                obs, hidden, masks, env_time = self._collect(obs, hidden, masks)
-                env_total += env_time
+                obs, infos, hidden, starts = self._collect(obs, infos, hidden, starts)
+                tic = time.perf_counter()
+                ro = self.rollout
                 with amp_context(self.device, cfg.ppo.amp):
-                    next_value = self.policy.get_value(obs_to_torch(obs, self.device), hidden, masks)
-                st = self.storage
-                if self.autoreset == "next_step":
-                    self._bootstrap_next_step(next_value)
+                    next_obs = {k: torch.from_numpy(np.asarray(obs[k])).to(self.device) for k in ro.obs}
+                    next_value = self.policy.get_value(next_obs, hidden, starts)
                 advantages, returns = compute_gae(
-                    st.rewards,
-                    st.values,
-                    st.terminated,
-                    st.truncated,
-                    st.final_values,
-                    next_value,
-                    cfg.ppo.gamma,
-                    cfg.ppo.gae_lambda,
+                    rewards=ro.rewards,
+                    values=ro.values,
+                    dones=ro.dones,
+                    next_value=next_value,
+                    gamma=cfg.ppo.gamma,
+                    gae_lambda=cfg.ppo.gae_lambda,
                 )
                 # --- PPO update
                 self.policy.train()
                 stats = ppo_update(
                     self.policy,
                     self.optimizer,
-                    st,
-                    advantages,
-                    returns,
-                    cfg.ppo,
-                    clip,
-                    self.scaler,
-                    cfg.ppo.amp,
-                    sync,
+                    ro,
+                    advantages=advantages,
+                    returns=returns,
+                    cfg=cfg.ppo,
+                    aids=cfg.aids,
+                    clip_coef=clip,
+                    scaler=self.scaler,
+                    amp_mode=cfg.ppo.amp,
+                    sync_gradients=sync,
                 )
-                keep = st.valid.flatten() > 0
-                stats["explained_variance"] = explained_variance(
-                    st.values.flatten()[keep], returns.flatten()[keep]
-                )
-                hidden = hidden.detach()
+                stats["explained_variance"] = explained_variance(ro.values.flatten(), returns.flatten())
+                self.timing["update"] += time.perf_counter() - tic
                 self.update += 1
                 self.step += self.frames_per_update
                 # --- logging and checkpoints (plumbing)
@@ -296,7 +318,7 @@ class Trainer:
                 fps = (self.step - start_step) / max(elapsed, 1e-9)
                 metrics = {k: float(np.mean(v)) for k, v in self.episodes.items() if v}
                 if main:
-                    self._log(writer, bar, stats, metrics, fps, env_total / max(elapsed, 1e-9), clip)
+                    self._log(writer, bar, stats, metrics, fps, elapsed, clip)
                     if self.update % cfg.train.checkpoint_interval == 0:
                         self.save()
         except KeyboardInterrupt:
@@ -319,7 +341,9 @@ class Trainer:
             "num_updates": self.num_updates,
             "lr": self.lr,
             "fps": (self.step - start_step) / max(elapsed, 1e-9),
-            "env_time_share": env_total / max(elapsed, 1e-9),
+            "time_split": {k: v / max(elapsed, 1e-9) for k, v in self.timing.items()},
+            "env_time_share": self.timing["env"] / max(elapsed, 1e-9),
+            "curriculum_stage": None if self.curriculum is None else self.curriculum.stage,
             "world_size": self.ctx.world_size,
             "episodes": {k: float(np.mean(v)) for k, v in self.episodes.items() if v},
             "losses": stats,
@@ -338,7 +362,7 @@ class Trainer:
         stats: dict[str, float],
         metrics: dict[str, float],
         fps: float,
-        env_share: float,
+        elapsed: float,
         clip: float,
     ) -> None:
         if self.update % self.cfg.train.log_interval == 0:
@@ -349,14 +373,18 @@ class Trainer:
             writer.add_scalar("charts/fps", fps, self.step)
             writer.add_scalar("charts/lr", self.lr, self.step)
             writer.add_scalar("charts/clip", clip, self.step)
-            writer.add_scalar("charts/env_time_share", env_share, self.step)
-            writer.add_scalar("charts/learner_time_share", 1.0 - env_share, self.step)
+            for part, seconds in self.timing.items():
+                writer.add_scalar(f"charts/{part}_time_share", seconds / max(elapsed, 1e-9), self.step)
+            if self.curriculum is not None:
+                writer.add_scalar("charts/curriculum_stage", self.curriculum.stage, self.step)
         if bar is not None:
             bar.update(self.frames_per_update)
-            bar.set_postfix(
-                fps=f"{fps:.0f}",
-                R=f"{metrics.get('r', float('nan')):.2f}",
-                SR=f"{metrics.get('success', float('nan')):.2f}",
-                SPL=f"{metrics.get('spl', float('nan')):.2f}",
-                refresh=False,
-            )
+            postfix = {
+                "fps": f"{fps:.0f}",
+                "R": f"{metrics.get('r', float('nan')):.2f}",
+                "SR": f"{metrics.get('success', float('nan')):.2f}",
+                "SPL": f"{metrics.get('spl', float('nan')):.2f}",
+            }
+            if self.curriculum is not None:
+                postfix["stage"] = f"{self.curriculum.stage}/{len(self.curriculum.max_distances_m)}"
+            bar.set_postfix(postfix, refresh=False)

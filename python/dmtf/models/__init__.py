@@ -9,10 +9,11 @@ from collections.abc import Callable
 
 from torch import nn
 
-from dmtf.config import ModelConfig
+from dmtf.config import AidsConfig, ModelConfig
 from dmtf.models.dmtf import DMTFFusion
 from dmtf.models.encoders import AudioCNN, ObsSpec, VisualCNN
 from dmtf.models.fusion import ConcatFusion, MeanFusion, ProductFusion, SelfAttentionFusion
+from dmtf.models.heads import add_aux_heads
 from dmtf.models.policy import NUM_ACTIONS, ActorCritic
 
 VARIANTS: dict[str, Callable[[ObsSpec, ModelConfig], nn.Module]] = {
@@ -28,11 +29,22 @@ VARIANTS: dict[str, Callable[[ObsSpec, ModelConfig], nn.Module]] = {
 """Fusion constructor per policy variant name."""
 
 
-def build_policy(variant: str, spec: ObsSpec, cfg: ModelConfig) -> ActorCritic:
-    """The actor-critic for ``variant``; unknown names raise ValueError listing the valid ones."""
+def build_policy(
+    variant: str, spec: ObsSpec, cfg: ModelConfig, aids: AidsConfig | None = None
+) -> ActorCritic:
+    """The actor-critic for ``variant``, with the auxiliary heads that ``aids`` enables; unknown
+    names raise ValueError listing the valid ones, and so does a set-matching loss without queries."""
     if variant not in VARIANTS:
         raise ValueError(f"unknown policy variant {variant!r}; valid variants: {', '.join(VARIANTS)}")
-    return ActorCritic(VARIANTS[variant](spec, cfg), cfg.hidden_size)
+    set_matching = aids is not None and aids.set_matching_coef > 0
+    if set_matching and not variant.startswith("dmtf"):
+        raise ValueError(
+            f"aids.set_matching_coef needs a DMTF variant (it supervises the target queries), not {variant!r}"
+        )
+    policy = ActorCritic(VARIANTS[variant](spec, cfg), cfg.hidden_size)
+    if aids is not None:
+        add_aux_heads(policy, goal=aids.goal_head_coef > 0, set_matching=set_matching, d_model=cfg.d_model)
+    return policy
 
 
 def count_parameters(module: nn.Module) -> int:

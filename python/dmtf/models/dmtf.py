@@ -55,8 +55,14 @@ class PatchEmbedding(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """(B, C, H, W) → (B, num_tokens, d_model)."""
-        x = self.proj(crop_or_pad(x, self.height, self.width))
-        return x.flatten(2).transpose(1, 2) + self.position
+        x = crop_or_pad(x, self.height, self.width)
+        b, c, p = x.shape[0], x.shape[1], self.proj.kernel_size[0]
+        # The strided convolution as one matrix product over flattened patches: the same weights and
+        # result, and a far cheaper backward on CPU than mkldnn's convolution backward.
+        patches = x.reshape(b, c, self.rows, p, self.cols, p).permute(0, 2, 4, 1, 3, 5)
+        patches = patches.reshape(b, self.num_tokens, c * p * p)
+        weight = self.proj.weight.reshape(self.proj.out_channels, -1)
+        return nn.functional.linear(patches, weight, self.proj.bias) + self.position
 
 
 class TargetDecoderLayer(nn.Module):
@@ -127,7 +133,8 @@ class DMTFFusion(nn.Module):
 
     ``extras`` holds ``attn_audio``, ``attn_visual`` and ``attn_goal`` (each (B,)): the share of
     cross-attention mass on each kind of IB token, averaged over queries, heads and decoder layers;
-    they sum to 1.
+    they sum to 1; and ``queries`` (B, num_queries, d_model), the decoded target queries (what the
+    optional set-matching loss of :mod:`dmtf.auxiliary` supervises).
     """
 
     def __init__(
@@ -153,10 +160,10 @@ class DMTFFusion(nn.Module):
                 mods.append(_Modality("spectrogram", AUDIO, emb, emb.num_tokens, cfg, use_encoders))
             else:
                 mods.append(_Modality("spectrogram", AUDIO, _AudioToken(spec, cfg), 1, cfg, use_encoders))
-        if not mods:
-            raise ValueError("the policy needs at least one of depth, rgb, spectrogram")
         if spec.has_goal:
             mods.append(_Modality("pointgoal", GOAL, nn.Linear(2, d), 1, cfg, encode=False))
+        if not mods:
+            raise ValueError("the policy needs at least one of depth, rgb, spectrogram, pointgoal")
         self.patch_audio = patch_audio
         self.modalities = nn.ModuleList(mods)
         kinds = torch.cat([torch.full((m.num_tokens,), m.kind) for m in mods])
@@ -193,5 +200,10 @@ class DMTFFusion(nn.Module):
             for kind in (AUDIO, VISUAL, GOAL):
                 mass[:, kind] += per_token[:, self.token_kinds == kind].sum(dim=1)
         mass = mass / max(1, len(self.decoder))
-        extras = {"attn_audio": mass[:, AUDIO], "attn_visual": mass[:, VISUAL], "attn_goal": mass[:, GOAL]}
+        extras = {
+            "attn_audio": mass[:, AUDIO],
+            "attn_visual": mass[:, VISUAL],
+            "attn_goal": mass[:, GOAL],
+            "queries": q,
+        }
         return q.flatten(1), extras

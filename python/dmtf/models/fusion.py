@@ -21,8 +21,8 @@ class _ModalityFeatures(nn.Module):
         self.spec = spec
         self.visual = VisualCNN(spec, cfg.feature_size) if spec.visual else None
         self.audio = AudioCNN(spec, cfg.feature_size) if spec.has_audio else None
-        if self.visual is None and self.audio is None:
-            raise ValueError("the policy needs at least one of depth, rgb, spectrogram")
+        if self.visual is None and self.audio is None and not spec.has_goal:
+            raise ValueError("the policy needs at least one of depth, rgb, spectrogram, pointgoal")
 
     def forward(self, obs: dict[str, torch.Tensor]) -> list[torch.Tensor]:
         feats = []

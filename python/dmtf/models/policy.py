@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import torch
 from torch import nn
-from torch.distributions import Categorical
 
 NUM_ACTIONS = 4
 """Discrete actions: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT."""
@@ -14,11 +13,12 @@ class ActorCritic(nn.Module):
     """A fusion module followed by a GRU, an actor and a critic (SoundSpaces' policy layout).
 
     Init: GRU weights orthogonal and biases 0; actor orthogonal with gain 0.01, critic gain 1.
-    Hidden states are (1, N, hidden_size); ``masks`` are 0.0 at the first step of an episode (the
-    hidden state is zeroed there) and 1.0 elsewhere.
+    Hidden states are (1, N, hidden_size); ``episode_starts`` are 1.0 where an observation is the
+    first of an episode (the hidden state is zeroed before it) and 0.0 elsewhere.
 
-    After each call of :meth:`act`, ``last_extras`` holds the fusion's per-step extras (for DMTF the
-    audio/visual attention shares, each (N,)).
+    ``aux_heads`` holds the optional auxiliary heads of :mod:`dmtf.auxiliary` (trained by PPO's update,
+    unused when acting). After each call of :meth:`act`, ``last_extras`` holds the fusion's per-step
+    extras (for DMTF the audio/visual attention shares, each (N,)).
     """
 
     def __init__(self, fusion: nn.Module, hidden_size: int = 512) -> None:
@@ -37,6 +37,7 @@ class ActorCritic(nn.Module):
         nn.init.zeros_(self.actor.bias)
         nn.init.orthogonal_(self.critic.weight, gain=1.0)
         nn.init.zeros_(self.critic.bias)
+        self.aux_heads = nn.ModuleDict()
         self.last_extras: dict[str, torch.Tensor] = {}
 
     def initial_hidden(self, num_envs: int, device: torch.device | str = "cpu") -> torch.Tensor:
@@ -44,10 +45,11 @@ class ActorCritic(nn.Module):
         return torch.zeros(1, num_envs, self.hidden_size, device=device)
 
     def _step(
-        self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor
+        self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, episode_starts: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         features, self.last_extras = self.fusion(obs)
-        out, hidden = self.gru(features.float().unsqueeze(0), hidden * masks.view(1, -1, 1))
+        keep = (1.0 - episode_starts).view(1, -1, 1)
+        out, hidden = self.gru(features.float().unsqueeze(0), hidden * keep)
         return out.squeeze(0), hidden.float()
 
     @torch.no_grad()
@@ -55,7 +57,7 @@ class ActorCritic(nn.Module):
         self,
         obs: dict[str, torch.Tensor],
         hidden: torch.Tensor,
-        masks: torch.Tensor,
+        episode_starts: torch.Tensor,
         deterministic: bool = False,
         generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -64,63 +66,75 @@ class ActorCritic(nn.Module):
         Actions are sampled (from ``generator`` when given, else torch's global RNG), or the argmax
         with ``deterministic``.
         """
-        x, hidden = self._step(obs, hidden, masks)
-        dist = Categorical(logits=self.actor(x).float())
+        x, hidden = self._step(obs, hidden, episode_starts)
+        logits = self.actor(x).float()
+        log_probs = torch.log_softmax(logits, dim=-1)
         if deterministic:
-            action = dist.probs.argmax(dim=-1)
-        elif generator is not None:
-            action = torch.multinomial(dist.probs, 1, generator=generator).squeeze(-1)
+            action = logits.argmax(dim=-1)
         else:
-            action = dist.sample()
-        return action, dist.log_prob(action), self.critic(x).float().squeeze(-1), hidden
+            action = torch.multinomial(log_probs.exp(), 1, generator=generator).squeeze(-1)
+        chosen = log_probs.gather(-1, action.unsqueeze(-1)).squeeze(-1)
+        return action, chosen, self.critic(x).float().squeeze(-1), hidden
 
     @torch.no_grad()
     def get_value(
-        self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor
+        self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, episode_starts: torch.Tensor
     ) -> torch.Tensor:
         """V(obs) (N,) given the hidden state before ``obs``."""
-        x, _ = self._step(obs, hidden, masks)
+        x, _ = self._step(obs, hidden, episode_starts)
         return self.critic(x).float().squeeze(-1)
 
     def evaluate_actions(
-        self, obs: dict[str, torch.Tensor], hidden: torch.Tensor, masks: torch.Tensor, actions: torch.Tensor
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        self,
+        obs: dict[str, torch.Tensor],
+        hidden: torch.Tensor,
+        episode_starts: torch.Tensor,
+        actions: torch.Tensor,
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, dict[str, torch.Tensor]]:
         """Replay sequences for PPO.
 
         Args:
             obs: observation tensors of shape (T, N, ...).
             hidden: hidden state (1, N, H) before the first step.
-            masks: (T, N) episode-start masks.
+            episode_starts: (T, N) 1.0 where an observation starts an episode.
             actions: (T, N) actions taken.
 
         Returns:
-            (log_probs (T, N), values (T, N), entropy (T, N)).
+            (log_probs (T, N), values (T, N), entropy (T, N), GRU outputs (T, N, H), the fusion's
+            extras with a leading (T, N)).
         """
-        steps, n = masks.shape
+        steps, n = episode_starts.shape
         flat = {k: v.reshape(steps * n, *v.shape[2:]) for k, v in obs.items()}
-        features, _ = self.fusion(flat)
+        features, extras = self.fusion(flat)
         features = features.float().view(steps, n, -1)
-        x = self._replay_gru(features, hidden, masks)
-        dist = Categorical(logits=self.actor(x).float())
-        return dist.log_prob(actions), self.critic(x).float().squeeze(-1), dist.entropy()
+        x = self._replay_gru(features, hidden, episode_starts)
+        logits = self.actor(x).float()
+        log_probs = torch.log_softmax(logits, dim=-1)
+        entropy = -(log_probs.exp() * log_probs).sum(-1)
+        chosen = log_probs.gather(-1, actions.unsqueeze(-1)).squeeze(-1)
+        extras = {k: v.view(steps, n, *v.shape[1:]) for k, v in extras.items()}
+        return chosen, self.critic(x).float().squeeze(-1), entropy, x, extras
 
-    def _replay_gru(self, features: torch.Tensor, hidden: torch.Tensor, masks: torch.Tensor) -> torch.Tensor:
-        """GRU outputs (T, N, H) over ``features`` (T, N, F), zeroing hidden rows where ``masks`` is 0.
+    def _replay_gru(
+        self, features: torch.Tensor, hidden: torch.Tensor, episode_starts: torch.Tensor
+    ) -> torch.Tensor:
+        """GRU outputs (T, N, H) over ``features`` (T, N, F), zeroing hidden rows where an episode starts.
 
         The GRU is unrolled by hand with the input projection of all T steps done in one matrix
-        product, so each step costs one (N, H) × (H, 3H) product whatever the masks are. Calling
-        ``nn.GRU`` once per step was 3× slower forward+backward on CPU (T=64, N=4, H=512), and
-        splitting the sequence at episode starts does not help early in training, when random STOPs
-        end an episode every few steps. Same parameters and equations as ``nn.GRU`` (gate order r, z, n).
+        product, so each step costs one (N, H) × (H, 3H) product whatever the episode starts are.
+        Calling ``nn.GRU`` once per step was 3× slower forward+backward on CPU (T=64, N=4, H=512).
+        Same parameters and equations as ``nn.GRU`` (gate order r, z, n).
         """
         gru = self.gru
         gates_x = nn.functional.linear(features, gru.weight_ih_l0, gru.bias_ih_l0)  # (T, N, 3H)
+        keep = (1.0 - episode_starts).unsqueeze(-1)
         h = hidden[0]
         outputs = []
-        for t in range(masks.shape[0]):
-            h = h * masks[t].unsqueeze(-1)
+        # unbind, not gates_x[t]: indexing's backward writes a zero (T, N, 3H) tensor per step.
+        for gates_t, keep_t in zip(gates_x.unbind(0), keep.unbind(0), strict=True):
+            h = h * keep_t
             gates_h = nn.functional.linear(h, gru.weight_hh_l0, gru.bias_hh_l0)
-            x_r, x_z, x_n = gates_x[t].chunk(3, dim=-1)
+            x_r, x_z, x_n = gates_t.chunk(3, dim=-1)
             h_r, h_z, h_n = gates_h.chunk(3, dim=-1)
             reset = torch.sigmoid(x_r + h_r)
             update = torch.sigmoid(x_z + h_z)
