@@ -1,20 +1,24 @@
-"""End-to-end PPO training throughput on avsim: dmtf (AV-Nav and DMTF, small and reference sizes) vs
-Stable-Baselines3's PPO, in the same process, on the same env settings.
+"""End-to-end PPO training throughput on avsim: dmtf's ``cpu-default`` learner vs Stable-Baselines3's
+PPO with the *same encoders*, in one process, on the same env settings, one after the other.
 
-Every learner trains ``--frames`` frames from a fresh env (cold caches for all) with the same rollout
-length, epochs, minibatches and one torch thread. Reported: frames/s over the whole run (rollouts and
-updates) and the share of wall time spent inside ``env.step``.
+Every learner trains ``--frames`` frames from a fresh env (so every learner pays the scene warm-up and
+first visits). Reported per learner: frames/s over the whole run (rollouts and updates) and where the
+wall time went — inside ``env.step``, acting (policy forward, copies, bookkeeping) and the PPO update.
 
-Two SB3 peers, both with the same AV-Nav visual and audio CNNs dmtf uses as features extractor (SB3's
-NatureCNN cannot take a 65×26 spectrogram), over :class:`AvsimVecEnv`, a thin adapter from avsim's
-Gymnasium ``VectorEnv`` to SB3's ``VecEnv``:
+Peers, all over :class:`AvsimVecEnv` (a thin adapter from avsim's Gymnasium ``VectorEnv`` in SAME_STEP
+mode to SB3's ``VecEnv``) and all with dmtf's encoders as SB3 features extractor (the same fusion
+module the dmtf policy uses, the same sizes):
 
-- ``stable_baselines3.PPO`` with ``MultiInputPolicy`` and one hidden layer of ``hidden_size``
-  (feed-forward: no recurrent state, so less work per frame than any dmtf policy);
-- ``sb3_contrib.RecurrentPPO`` with ``MultiInputLstmPolicy``, one shared LSTM of ``hidden_size``
-  (the like-for-like recurrent peer of dmtf's GRU policies). Skipped when sb3-contrib is missing.
+- ``SB3 PPO, dmtf's PPO settings``: ``n_steps``, ``batch_size``, ``n_epochs``, lr, clip, coefficients
+  as the cpu-default preset — the same number of gradient passes per frame as dmtf;
+- ``SB3 PPO, SB3's defaults`` (``n_epochs=10``, ``batch_size=64``; rollout length as dmtf's): how a
+  user who plugs avsim into SB3 as documented would train;
+- with ``--recurrent``: ``sb3_contrib.RecurrentPPO`` (LSTM), the like-for-like recurrent peer.
 
-    python benchmarks/learner_vs_sb3.py [--frames 4096] [--num-envs 8] [--size 64]
+SB3 is a feed-forward policy (no GRU replay), so it does less work per frame than dmtf. Each learner
+uses its own threading: dmtf the preset's ``train.torch_threads``, SB3 torch's default (all cores).
+
+    python benchmarks/learner_vs_sb3.py [--frames 65536] [--recurrent] [--json runs/learner_vs_sb3.json]
 """
 
 from __future__ import annotations
@@ -38,8 +42,11 @@ import avsim  # noqa: F401  (registers the avsim/ env ids)
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 from dmtf import config as C
 from dmtf.envs import env_kwargs, finished_episodes
-from dmtf.models.encoders import AudioCNN, ObsSpec, VisualCNN
+from dmtf.models import VARIANTS
+from dmtf.models.encoders import ObsSpec
 from dmtf.trainer import Trainer
+
+DEFAULT_THREADS = torch.get_num_threads()
 
 
 class AvsimVecEnv(VecEnv):
@@ -74,9 +81,7 @@ class AvsimVecEnv(VecEnv):
         for i in np.flatnonzero(dones):
             info = out[i]
             info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
-            if isinstance(final, dict):
-                info["terminal_observation"] = {k: np.array(v[i]) for k, v in final.items()}
-            elif final is not None:
+            if final is not None:
                 info["terminal_observation"] = final[i]
             if ended is not None and ended[1][i]:
                 info["episode"] = {"r": float(ended[0]["r"][i]), "l": int(ended[0]["l"][i])}
@@ -103,52 +108,54 @@ class AvsimVecEnv(VecEnv):
         return [indices] if isinstance(indices, int) else indices
 
 
-class AvNavExtractor(BaseFeaturesExtractor):
-    """dmtf's AV-Nav visual + audio CNNs (channel-last inputs), concatenated."""
+class FusionExtractor(BaseFeaturesExtractor):
+    """dmtf's fusion module for ``variant`` (the encoders of the dmtf policy) as SB3 features."""
 
-    def __init__(self, observation_space, spec: ObsSpec, feature_size: int) -> None:
-        super().__init__(observation_space, features_dim=2 * feature_size)
-        self.visual, self.audio = VisualCNN(spec, feature_size), AudioCNN(spec, feature_size)
+    def __init__(self, observation_space, spec: ObsSpec, model_cfg: C.ModelConfig) -> None:
+        fusion = VARIANTS[model_cfg.variant](spec, model_cfg)
+        super().__init__(observation_space, features_dim=fusion.output_size)
+        self.fusion = fusion
 
     def forward(self, obs):
-        return torch.cat([self.visual(obs), self.audio(obs)], dim=-1)
+        return self.fusion(obs)[0]
 
 
-def _cfg(args, variant: str, reference: bool) -> C.Config:
+def _cfg(args) -> C.Config:
     cfg = C.preset("cpu-default")
-    sets = [
-        f"model.variant={variant}",
-        f"env.num_envs={args.num_envs}",
-        f"env.width={args.size}",
-        f"env.height={args.size}",
-        f"ppo.num_steps={args.num_steps}",
-        f"train.total_steps={args.frames}",
-        "train.progress=false",
-        "train.eval_episodes=0",
-        "train.torch_threads=1",
-        f"train.checkpoint_interval={10**6}",
-    ]
-    C.apply_overrides(cfg, sets)
-    if reference:  # the config dataclass defaults are the authors' / SoundSpaces' sizes
-        ref = C.ModelConfig(variant=variant)
-        cfg.model = ref
+    C.apply_overrides(
+        cfg,
+        [
+            f"model.variant={args.variant}",
+            f"train.total_steps={args.frames}",
+            "train.progress=false",
+            "train.eval_episodes=0",
+            f"train.checkpoint_interval={10**6}",
+            *args.set,
+        ],
+    )
     return C.validate(cfg)
 
 
-def run_dmtf(args, variant: str, reference: bool, out: Path) -> dict:
-    cfg = _cfg(args, variant, reference)
-    cfg.train.out = str(out / f"{variant}-{'ref' if reference else 'small'}")
+def run_dmtf(args, out: Path) -> dict:
+    cfg = _cfg(args)
+    cfg.train.out = str(out / "dmtf")
     summary = Trainer(cfg).run()
+    split = summary["time_split"]
     return {
-        "learner": f"dmtf {variant} ({'reference' if reference else 'small'})",
+        "learner": f"dmtf cpu-default ({cfg.model.variant}, GRU {cfg.model.hidden_size})",
+        "settings": f"{cfg.ppo.epochs} epochs × {cfg.ppo.num_minibatches} minibatches, "
+        f"{cfg.train.torch_threads} torch threads",
         "parameters": summary["parameters"],
         "fps": summary["fps"],
-        "env_share": summary["env_time_share"],
+        "env": split["env"],
+        "act": split["act"],
+        "update": split["update"],
     }
 
 
-def run_sb3(args, reference: bool, recurrent: bool = False) -> dict:
-    cfg = _cfg(args, "av-nav", reference)
+def run_sb3(args, *, defaults: bool, recurrent: bool = False) -> dict:
+    cfg = _cfg(args)
+    torch.set_num_threads(DEFAULT_THREADS)
     env = gymnasium.make_vec(
         cfg.env.id, num_envs=cfg.env.num_envs, vectorization_mode="vector_entry_point", **env_kwargs(cfg)
     )
@@ -156,8 +163,8 @@ def run_sb3(args, reference: bool, recurrent: bool = False) -> dict:
     venv = AvsimVecEnv(env)
     p = cfg.ppo
     extractor = {
-        "features_extractor_class": AvNavExtractor,
-        "features_extractor_kwargs": {"spec": spec, "feature_size": cfg.model.feature_size},
+        "features_extractor_class": FusionExtractor,
+        "features_extractor_kwargs": {"spec": spec, "model_cfg": cfg.model},
         "share_features_extractor": True,
     }
     if recurrent:
@@ -166,21 +173,21 @@ def run_sb3(args, reference: bool, recurrent: bool = False) -> dict:
         algo, policy, arch = (
             RecurrentPPO,
             "MultiInputLstmPolicy",
-            {
-                "lstm_hidden_size": cfg.model.hidden_size,
-                "shared_lstm": True,
-                "enable_critic_lstm": False,
-                "net_arch": [],
-            },
+            {"lstm_hidden_size": cfg.model.hidden_size, "shared_lstm": True, "enable_critic_lstm": False},
         )
+        arch["net_arch"] = []
     else:
         algo, policy, arch = PPO, "MultiInputPolicy", {"net_arch": [cfg.model.hidden_size]}
+    frames_per_rollout = p.num_steps * cfg.env.num_envs
+    ppo_kwargs = (
+        {"batch_size": 64, "n_epochs": 10}
+        if defaults
+        else {"batch_size": frames_per_rollout // p.num_minibatches, "n_epochs": p.epochs}
+    )
     model = algo(
         policy,
         venv,
         n_steps=p.num_steps,
-        batch_size=p.num_steps * cfg.env.num_envs // p.num_minibatches,
-        n_epochs=p.epochs,
         learning_rate=p.lr,
         clip_range=p.clip_coef,
         ent_coef=p.entropy_coef,
@@ -192,55 +199,69 @@ def run_sb3(args, reference: bool, recurrent: bool = False) -> dict:
         device="cpu",
         seed=cfg.train.seed,
         verbose=0,
+        **ppo_kwargs,
     )
+    train_time = [0.0]
+    train = model.train
+
+    def timed_train() -> None:
+        tic = time.perf_counter()
+        train()
+        train_time[0] += time.perf_counter() - tic
+
+    model.train = timed_train
     params = sum(q.numel() for q in model.policy.parameters())
     tic = time.perf_counter()
     model.learn(total_timesteps=args.frames)
     wall = time.perf_counter() - tic
-    frames = model.num_timesteps
     venv.close()
-    name = "sb3-contrib RecurrentPPO, LSTM" if recurrent else "SB3 PPO MultiInputPolicy, MLP"
+    name = "sb3-contrib RecurrentPPO (LSTM)" if recurrent else "SB3 PPO (MLP)"
+    epochs, batch = ppo_kwargs["n_epochs"], ppo_kwargs["batch_size"]
     return {
-        "learner": f"{name} + AV-Nav CNNs ({'reference' if reference else 'small'})",
+        "learner": f"{name} + dmtf's {cfg.model.variant} encoders",
+        "settings": f"{'SB3 defaults' if defaults else 'dmtf settings'}: {epochs} epochs, batch {batch}, "
+        f"{DEFAULT_THREADS} torch threads",
         "parameters": params,
-        "fps": frames / wall,
-        "env_share": venv.env_time / wall,
+        "fps": model.num_timesteps / wall,
+        "env": venv.env_time / wall,
+        "act": (wall - venv.env_time - train_time[0]) / wall,
+        "update": train_time[0] / wall,
     }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--frames", type=int, default=4096, help="frames per learner")
-    ap.add_argument("--num-envs", type=int, default=8)
-    ap.add_argument("--num-steps", type=int, default=64, help="rollout length per env")
-    ap.add_argument("--size", type=int, default=64, help="depth image side in pixels")
+    ap.add_argument("--frames", type=int, default=65536, help="frames per learner")
+    ap.add_argument("--variant", default="dmtf", help="policy variant (the encoders all learners share)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="dmtf config override")
+    ap.add_argument("--recurrent", action="store_true", help="also run sb3-contrib's RecurrentPPO")
     ap.add_argument("--json", help="also write the rows here")
     args = ap.parse_args()
-    torch.set_num_threads(1)
-    try:
-        import sb3_contrib  # noqa: F401
-    except ImportError:
-        print("sb3-contrib not installed: the RecurrentPPO row is skipped (pip install sb3-contrib)")
-        recurrent_peers: tuple[bool, ...] = (False,)
-    else:
-        recurrent_peers = (False, True)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for reference in (False, True):
-            for recurrent in recurrent_peers:
-                rows.append(run_sb3(args, reference, recurrent))
-                print(rows[-1], flush=True)
-            for variant in ("av-nav", "dmtf"):
-                rows.append(run_dmtf(args, variant, reference, Path(tmp)))
-                print(rows[-1], flush=True)
+        rows.append(run_dmtf(args, Path(tmp)))
+        print(rows[-1], flush=True)
+        for defaults in (False, True):
+            rows.append(run_sb3(args, defaults=defaults))
+            print(rows[-1], flush=True)
+        if args.recurrent:
+            rows.append(run_sb3(args, defaults=False, recurrent=True))
+            print(rows[-1], flush=True)
+    cfg = _cfg(args)
     print(
-        f"\n{args.frames} frames each, {args.num_envs} envs × {args.num_steps} steps, "
-        f"{args.size}×{args.size} depth + 16 kHz spectrogram, 1 torch thread\n"
+        f"\n{args.frames:,} frames each; {cfg.env.num_envs} envs × {cfg.ppo.num_steps} steps, "
+        f"{cfg.env.width}×{cfg.env.height} depth + {cfg.env.sample_rate // 1000} kHz spectrogram\n"
     )
-    print("| learner | parameters | frames/s | env share of wall time |")
-    print("|---|---|---|---|")
+    print(
+        "| learner | settings | parameters | frames/s | dmtf is this many times faster | env | act | update |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['learner']} | {r['parameters']:,} | {r['fps']:.0f} | {r['env_share']:.0%} |")
+        ratio = rows[0]["fps"] / r["fps"]
+        print(
+            f"| {r['learner']} | {r['settings']} | {r['parameters']:,} | {r['fps']:.0f} | "
+            f"{ratio:.2f}× | {r['env']:.0%} | {r['act']:.0%} | {r['update']:.0%} |"
+        )
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2))
 

@@ -338,6 +338,7 @@ def scripted_trainer(*, num_steps: int, gamma: float, gae_lambda: float):
             f"ppo.gamma={gamma}",
             f"ppo.gae_lambda={gae_lambda}",
             "train.progress=false",
+            "train.torch_threads=1",
             "train.out=/tmp/dmtf-scripted",
         ],
     )

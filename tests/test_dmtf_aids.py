@@ -165,6 +165,7 @@ def test_trainer_moves_the_env_through_the_curriculum(tmp_path) -> None:
             "aids.goal_head_coef=0.1",
             "train.total_steps=2048",
             "train.progress=false",
+            "train.torch_threads=1",
             "train.eval_episodes=0",
             f"train.out={tmp_path}",
         ],

@@ -166,8 +166,14 @@ class TrainConfig:
     """Episodes per setting in the short evaluation at the end (0 disables it)."""
     eval_splits: tuple[str, ...] = ("val",)
     """Splits for the final evaluation."""
+    eval_baselines: tuple[str, ...] = ("random", "goal-follower", "oracle")
+    """Baseline agents evaluated on the same episodes next to the trained policy at the end."""
     torch_threads: int = 0
-    """``torch.set_num_threads`` value (0 leaves torch's default)."""
+    """Torch intra-op threads for the PPO update (0 leaves torch's default). Acting uses
+    ``rollout_torch_threads``: between env steps a batch of a few observations gains nothing from
+    more threads, and idle torch threads would compete with the env's own worker threads."""
+    rollout_torch_threads: int = 1
+    """Torch intra-op threads while collecting the rollout (0 leaves ``torch_threads``)."""
     progress: bool = True
     """Show a tqdm progress bar."""
     max_updates: int = 0

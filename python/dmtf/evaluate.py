@@ -123,6 +123,32 @@ def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]]) -
     return "\n".join(lines) + "\n"
 
 
+def comparison_table(title: str, results: dict[str, dict[str, dict[str, dict[str, float]]]]) -> str:
+    """A Markdown table of several agents on the same settings: setting × agent rows, SR / SPL / SNA /
+    distance to goal as mean ± 95 % half-width, agents in the order given."""
+    lines = [
+        f"### {title}",
+        "",
+        "| setting | agent | episodes | SR | SPL | SNA | distance to goal (m) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    settings = list(dict.fromkeys(s for per_agent in results.values() for s in per_agent))
+    for setting in settings:
+        for agent, per_agent in results.items():
+            summary = per_agent.get(setting, {})
+
+            def cell(key: str, summary: dict = summary) -> str:
+                s = summary.get(key)
+                return "n/a" if s is None else f"{s['mean']:.3f} ± {s['ci95']:.3f}"
+
+            n = summary.get("success", {}).get("n", 0)
+            lines.append(
+                f"| {setting} | {agent} | {n} | {cell('success')} | {cell('spl')} | {cell('sna')} | "
+                f"{cell('distance_to_goal')} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
 def plot_traces(traces: list[dict[str, Any]], path: Path, title: str) -> list[Path]:
     """Top-down trajectories (x right, z down as on a floor plan) and, when present, attention shares."""
     import matplotlib

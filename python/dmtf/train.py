@@ -60,7 +60,15 @@ def build_config(args: argparse.Namespace) -> Config:
         "train.out": args.out,
     }
     config_mod.apply_mapping(cfg, _nest({k: v for k, v in shortcuts.items() if v is not None}))
-    return config_mod.validate(cfg)
+    config_mod.validate(cfg)
+    from dmtf.agents import BASELINES
+
+    unknown = [b for b in cfg.train.eval_baselines if b not in BASELINES]
+    if unknown:
+        raise config_mod.ConfigError(
+            f"config key 'train.eval_baselines': unknown agents {unknown}; valid agents: {', '.join(BASELINES)}"
+        )
+    return cfg
 
 
 def _nest(flat: dict) -> dict:
@@ -118,22 +126,32 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _final_evaluation(trainer) -> None:
-    from dmtf.agents import PolicyAgent
-    from dmtf.evaluate import evaluate, markdown_table
+    """The trained policy next to the baseline agents on the same episodes of every setting."""
+    from dmtf.agents import BASELINES, PolicyAgent, make_baseline
+    from dmtf.evaluate import comparison_table, evaluate
 
     cfg = trainer.cfg
-    results = evaluate(
-        cfg,
-        lambda: PolicyAgent(trainer.policy, trainer.device, seed=cfg.train.seed + 1),
-        list(cfg.train.eval_splits),
-        [cfg.env.sounds],
-        cfg.train.eval_episodes,
-        Path(cfg.train.out) / "eval",
-        record=2,
-        seed=cfg.train.seed + 1,
-        name=cfg.model.variant,
-    )
-    print(markdown_table(f"{cfg.model.variant} after {trainer.step:,} frames", results))
+    seed = cfg.train.seed + 1
+    agents = {cfg.model.variant: (lambda: PolicyAgent(trainer.policy, trainer.device, seed=seed), False)}
+    for name in cfg.train.eval_baselines:
+        agents[name] = ((lambda name=name: make_baseline(name, seed)), BASELINES[name].needs_oracle)
+    results = {}
+    for name, (factory, needs_oracle) in agents.items():
+        results[name] = evaluate(
+            cfg,
+            factory,
+            list(cfg.train.eval_splits),
+            [cfg.env.sounds],
+            cfg.train.eval_episodes,
+            Path(cfg.train.out) / "eval" / name,
+            record=2 if name == cfg.model.variant else 0,
+            seed=seed,
+            needs_oracle=needs_oracle,
+            name=name,
+        )
+    table = comparison_table(f"{cfg.model.variant} after {trainer.step:,} frames", results)
+    (Path(cfg.train.out) / "eval" / "comparison.md").write_text(table)
+    print(table)
 
 
 if __name__ == "__main__":

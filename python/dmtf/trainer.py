@@ -71,8 +71,8 @@ class Trainer:
         self.cfg, self.ctx = cfg, ctx or DistContext()
         self.out = Path(cfg.train.out)
         self.device = resolve_device(cfg.train.device)
-        if cfg.train.torch_threads > 0:
-            torch.set_num_threads(cfg.train.torch_threads)
+        self.update_threads = cfg.train.torch_threads or torch.get_num_threads()
+        self.rollout_threads = cfg.train.rollout_torch_threads or self.update_threads
         seed = cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE
         random.seed(seed)
         np.random.seed(seed % 2**32)  # noqa: NPY002 (global RNG)
@@ -280,7 +280,9 @@ class Trainer:
                     group["lr"] = self.lr
                 # --- rollout, bootstrap, GAE
                 self.policy.eval()
+                torch.set_num_threads(self.rollout_threads)
                 obs, infos, hidden, starts = self._collect(obs, infos, hidden, starts)
+                torch.set_num_threads(self.update_threads)
                 tic = time.perf_counter()
                 ro = self.rollout
                 with amp_context(self.device, cfg.ppo.amp):
@@ -347,6 +349,7 @@ class Trainer:
             "world_size": self.ctx.world_size,
             "episodes": {k: float(np.mean(v)) for k, v in self.episodes.items() if v},
             "losses": stats,
+            "config": cfg.to_dict(),
         }
         if self.ctx.enabled:
             summary["parameter_digests"] = parameter_digests(self.policy)
@@ -370,6 +373,7 @@ class Trainer:
                 writer.add_scalar(f"losses/{k}", v, self.step)
             for k, v in metrics.items():
                 writer.add_scalar(f"metrics/{k}", v, self.step)
+            writer.add_scalar("metrics/window_episodes", len(self.episodes["success"]), self.step)
             writer.add_scalar("charts/fps", fps, self.step)
             writer.add_scalar("charts/lr", self.lr, self.step)
             writer.add_scalar("charts/clip", clip, self.step)
