@@ -19,6 +19,7 @@ import pyroomacoustics as pra
 from scipy.signal import butter, sosfiltfilt
 
 import avsim
+from avsim._native import _testing
 
 SR = 16000
 AIR_1K = 0.001082  # ISO 9613-1, 20 °C, 50 % RH, energy attenuation per metre at 1 kHz
@@ -98,10 +99,10 @@ def cost_table():
     )
     print("|---|---|---|---|---|---|")
     for quality in ["fast", "accurate"]:
-        st = avsim._native._acoustic_field_stats(
+        st = _testing.acoustic_field_stats(
             scene, (3.0, 1.25, 4.0), receivers, quality=quality, yaws=[0.0, 90.0]
         )
-        st44 = avsim._native._acoustic_field_stats(
+        st44 = _testing.acoustic_field_stats(
             scene, (3.0, 1.25, 4.0), receivers[:100], quality=quality, yaws=[0.0, 90.0], sample_rate=44100
         )
         print(
@@ -121,7 +122,7 @@ def fidelity_table():
     receivers = grid_150m2()[::7]  # 86 receivers spread over the floor
     src = (3.0, 1.25, 4.0)
     kw = {"quality": "fast", "yaws": [0.0], "rt60_receivers": len(receivers)}
-    ref = avsim._native._acoustic_field_stats(scene, src, receivers, num_rays=50000, **kw)
+    ref = _testing.acoustic_field_stats(scene, src, receivers, num_rays=50000, **kw)
     print(
         f"Reference T30 (1 kHz) over {len(receivers)} receivers: mean {np.nanmean(ref['rt60_1khz']):.3f} s, "
         f"Eyring {eyring((12.5, 3.0, 12.0), 0.2):.3f} s\n"
@@ -132,7 +133,7 @@ def fidelity_table():
     )
     print("|---|---|---|---|---|")
     for rays in [250, 500, 1000, 2000, 5000, 20000]:
-        st = avsim._native._acoustic_field_stats(scene, src, receivers, num_rays=rays, **kw)
+        st = _testing.acoustic_field_stats(scene, src, receivers, num_rays=rays, **kw)
         err = np.abs(st["drr_db"] - ref["drr_db"])
         rt_err = np.nanmean(np.abs(st["rt60_1khz"] / ref["rt60_1khz"] - 1))
         print(

@@ -1,7 +1,7 @@
 """Rays/s of avsim's BVH against Open3D's RaycastingScene (Embree) on the same mesh and rays.
 
-Mesh: the 12 m x 12 m box apartment fixture (``avsim.render.fixture.box_apartment`` in Rust),
-exported through the hidden hook ``_native._box_apartment_arrays`` and loaded into both.
+Mesh: the 12 m x 12 m box apartment fixture (``avsim::testing::box_apartment`` in Rust),
+exported through the hidden hook ``_native._testing.box_apartment_arrays`` and loaded into both.
 Rays: (a) 1M random rays (origins uniform in the mesh bounds, directions uniform on the sphere);
 (b) the camera rays of 128x128 / 90 deg frames at poses spread over the floor (~1M rays).
 Both engines single-threaded (Open3D ``nthreads=1``) and with 2 threads; results checked for
@@ -20,7 +20,7 @@ import time
 import numpy as np
 import open3d as o3d
 
-from avsim import _native
+from avsim._native import _testing
 
 
 def random_rays(
@@ -71,8 +71,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
 
-    vertices, triangles = _native._box_apartment_arrays(0, 7)
-    scene = _native._scene_from_arrays(vertices, triangles)
+    vertices, triangles = _testing.box_apartment_arrays(0, 7)
+    scene = _testing.scene_from_arrays(vertices, triangles)
     o3d_scene = o3d.t.geometry.RaycastingScene()
     o3d_scene.add_triangles(o3d.core.Tensor(vertices), o3d.core.Tensor(triangles))
     print(f"mesh: box apartment, {len(triangles)} triangles; {platform.processor() or platform.machine()}")
@@ -92,10 +92,10 @@ def main() -> None:
     for name, (origins, dirs) in sets.items():
         o3d_rays = o3d.core.Tensor(np.concatenate([origins, dirs], axis=1))
         for threads in (1, 2):
-            ours = _native._cast_rays(scene, origins, dirs, threads)
+            ours = _testing.cast_rays(scene, origins, dirs, threads)
             theirs = o3d_scene.cast_rays(o3d_rays, nthreads=threads)["t_hit"].numpy()
             w_ours, c_ours = best_time(
-                lambda o=origins, d=dirs, k=threads: _native._cast_rays(scene, o, d, k), args.repeats
+                lambda o=origins, d=dirs, k=threads: _testing.cast_rays(scene, o, d, k), args.repeats
             )
             w_theirs, c_theirs = best_time(
                 lambda r=o3d_rays, k=threads: o3d_scene.cast_rays(r, nthreads=k), args.repeats

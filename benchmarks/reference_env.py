@@ -7,7 +7,7 @@ Gymnasium's ``AsyncVectorEnv``, with
   pinhole 128×128, 90° HFOV, z-depth clipped to 10 m and scaled to [0, 1] as avsim does;
 * the same navigation graph (``scene.nav_graph()``: ``neighbor``, ``geodesic_distances``);
 * audio the SoundSpaces way: binaural RIRs precomputed and stored on disk per (scene, source) —
-  here the very RIRs avsim's envs hear, written as ``.npy`` files (``BatchEnv._goal_rirs``, the
+  here the very RIRs avsim's envs hear, written as ``.npy`` files (``_native._testing.goal_rirs``, the
   analogue of SoundSpaces' downloaded RIR wavs) and read per step from the memory-mapped file;
   ``scipy.signal.fftconvolve`` of the looped sound's previous + current second with each ear's RIR,
   keeping the last second; ``librosa.stft`` (n_fft 512, hop 160, win 400) magnitude,
@@ -200,16 +200,17 @@ def main() -> None:
     args = parser.parse_args()
 
     import avsim
+    from avsim._native import _testing
 
     preset, seed = "replica", 1_000_000  # the first train scene, "replica-1000000"
     config = dict(num_scenes=1, sources_per_scene=args.sources, oracle_actions=True, preset=preset)
     ours = avsim.AudioGoalVectorEnv(args.num_envs, **config)
     name = f"{preset}-{seed}"
-    goals = [int(g) for g in ours._native._source_nodes(name)]
+    goals = [int(g) for g in _testing.source_nodes(ours._native, name)]
     rir_dir = tempfile.mkdtemp(prefix="avsim_ref_rirs_")
     t0 = time.perf_counter()
     for g in goals:
-        np.save(os.path.join(rir_dir, f"{name}_{g}.npy"), ours._native._goal_rirs(name, g))
+        np.save(os.path.join(rir_dir, f"{name}_{g}.npy"), _testing.goal_rirs(ours._native, name, g))
     sound_path = os.path.join(rir_dir, "telephone.npy")
     np.save(sound_path, avsim.sound_samples("telephone", 16000))
     took = time.perf_counter() - t0

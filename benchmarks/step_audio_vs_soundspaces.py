@@ -23,7 +23,7 @@ import scipy.signal
 from skimage.measure import block_reduce
 
 import avsim
-from avsim import _native
+from avsim._native import _testing
 
 
 def decaying_noise_rir(seconds: float, sample_rate: int, seed: int) -> np.ndarray:
@@ -69,7 +69,7 @@ def best_of(repeats: int, fn, *args) -> tuple[float, float]:
 def binding_steps(sound: np.ndarray, rir: np.ndarray, steps: int, sample_rate: int) -> None:
     """Steps through the per-call binding (no cached spectra: RIR FFT and planning every call)."""
     for t in range(steps):
-        avsim.spectrogram(_native._step_audio(sound, rir, t, sample_rate), sample_rate)
+        avsim.spectrogram(_testing.step_audio(sound, rir, t, sample_rate), sample_rate)
 
 
 def soundspaces_steps(looped: np.ndarray, rir: np.ndarray, steps: int, sample_rate: int) -> None:
@@ -87,7 +87,7 @@ def main() -> None:
     header = ["rate", "rir", "avsim wall", "avsim cpu", "binding wall", "binding cpu"]
     header += ["soundspaces wall", "soundspaces cpu", "ratio wall", "ratio cpu"]
     widths = [6, 5, 11, 10, 13, 12, 17, 16, 11, 10]
-    print("ms per step (best of repeats); binding = per-call _step_audio + spectrogram, no caches")
+    print("ms per step (best of repeats); binding = per-call step_audio + spectrogram, no caches")
     print(" ".join(f"{h:>{w}}" for h, w in zip(header, widths, strict=True)))
     for sample_rate in (16000, 44100):
         sound = avsim.sound_samples(args.sound, sample_rate)
@@ -96,13 +96,13 @@ def main() -> None:
         for rir_seconds in (0.5, 1.0):
             rir = decaying_noise_rir(rir_seconds, sample_rate, seed=7)
             # Agreement check at the last step before timing.
-            ours = _native._step_audio_loop(sound, rir, steps, sample_rate)
+            ours = _testing.step_audio_loop(sound, rir, steps, sample_rate)
             theirs = soundspaces_step(looped, rir, steps - 1, sample_rate)
             max_diff = float(np.abs(ours - theirs).max())
             assert max_diff < 1e-4, f"avsim and SoundSpaces disagree by {max_diff}"
 
             few = max(steps // 10, 5)
-            avsim_s = best_of(args.repeats, _native._step_audio_loop, sound, rir, steps, sample_rate)
+            avsim_s = best_of(args.repeats, _testing.step_audio_loop, sound, rir, steps, sample_rate)
             binding_s = best_of(args.repeats, binding_steps, sound, rir, few, sample_rate)
             soundspaces_s = best_of(args.repeats, soundspaces_steps, looped, rir, few, sample_rate)
             results = [1e3 * avsim_s[i] / steps for i in (0, 1)]

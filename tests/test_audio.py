@@ -11,7 +11,7 @@ import scipy.signal
 from skimage.measure import block_reduce
 
 import avsim
-from avsim import _native
+from avsim._native import _testing
 
 
 def reference_spectrogram(waveform: np.ndarray) -> np.ndarray:
@@ -72,7 +72,7 @@ def test_step_audio_matches_fftconvolve_of_the_looped_sound(rir_seconds: float) 
     decay = np.exp(-np.arange(length) / (0.1 * sample_rate))
     rir = (0.3 * rng.normal(size=(2, length)) * decay).astype(np.float32)
     for t in [0, 1, 2, 5]:
-        ours = _native._step_audio(sound, rir, t, sample_rate)
+        ours = _testing.step_audio(sound, rir, t, sample_rate)
         assert ours.shape == (2, sample_rate)
         assert ours.dtype == np.float32
         np.testing.assert_allclose(ours, looped_step(sound, rir, t, sample_rate), atol=1e-5, rtol=0)
@@ -83,8 +83,8 @@ def test_step_audio_loop_returns_the_last_steps_spectrogram() -> None:
     rng = np.random.default_rng(3)
     sound = rng.uniform(-0.5, 0.5, size=7000).astype(np.float32)
     rir = (rng.normal(size=(2, 4000)) * np.exp(-np.arange(4000) / 800)).astype(np.float32)
-    last = _native._step_audio_loop(sound, rir, 4, sample_rate)
-    expected = avsim.spectrogram(_native._step_audio(sound, rir, 3, sample_rate), sample_rate)
+    last = _testing.step_audio_loop(sound, rir, 4, sample_rate)
+    expected = avsim.spectrogram(_testing.step_audio(sound, rir, 3, sample_rate), sample_rate)
     np.testing.assert_allclose(last, expected, atol=1e-5)
     assert "_step_audio" not in avsim.__all__
 
@@ -155,6 +155,6 @@ def test_bad_inputs_raise(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="1000"):
         avsim.sound_samples("telephone", 1000)
     with pytest.raises(ValueError, match="rir"):
-        _native._step_audio(np.ones(10, np.float32), np.ones((1, 10), np.float32), 0, 16000)
+        _testing.step_audio(np.ones(10, np.float32), np.ones((1, 10), np.float32), 0, 16000)
     with pytest.raises(ValueError, match="sound"):
-        _native._step_audio(np.ones(0, np.float32), np.ones((2, 10), np.float32), 0, 16000)
+        _testing.step_audio(np.ones(0, np.float32), np.ones((2, 10), np.float32), 0, 16000)

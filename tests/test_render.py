@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import avsim
-from avsim import _native
+from avsim._native import _testing
 
 
 @pytest.fixture(scope="module")
@@ -73,19 +73,19 @@ def test_cast_rays_hook_matches_analytic_walls(shoebox: avsim.Scene) -> None:
     origins = np.tile(np.float32([1.0, 1.5, 2.0]), (6, 1))
     dirs = np.float32([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
     for threads in (1, 2):
-        d = _native._cast_rays(shoebox, origins, dirs, threads)
+        d = _testing.cast_rays(shoebox, origins, dirs, threads)
         np.testing.assert_allclose(d, [3.0, 1.0, 1.5, 1.5, 3.0, 2.0], atol=1e-5)
-    outward = _native._cast_rays(shoebox, np.float32([[10.0, 1.0, 1.0]]), np.float32([[1.0, 0.0, 0.0]]))
+    outward = _testing.cast_rays(shoebox, np.float32([[10.0, 1.0, 1.0]]), np.float32([[1.0, 0.0, 0.0]]))
     assert np.isinf(outward[0])
     with pytest.raises(ValueError, match="dirs"):
-        _native._cast_rays(shoebox, origins, dirs[:, :2].copy())
+        _testing.cast_rays(shoebox, origins, dirs[:, :2].copy())
 
 
 def test_scene_from_arrays_round_trips_the_fixture() -> None:
-    vertices, triangles = _native._box_apartment_arrays(0, 7)
+    vertices, triangles = _testing.box_apartment_arrays(0, 7)
     assert vertices.dtype == np.float32 and triangles.dtype == np.uint32
-    scene = _native._scene_from_arrays(vertices, triangles)
+    scene = _testing.scene_from_arrays(vertices, triangles)
     assert scene.num_triangles == len(triangles)
     with pytest.raises(ValueError):
-        _native._scene_from_arrays(vertices, np.uint32([[0, 1, 10**9]]))
+        _testing.scene_from_arrays(vertices, np.uint32([[0, 1, 10**9]]))
     assert "_cast_rays" not in avsim.__all__

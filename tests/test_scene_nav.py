@@ -1,4 +1,5 @@
-"""Python surface of procedural scenes and the navigation graph (DESIGN §7), and the viz command."""
+"""Python surface of procedural scenes and the navigation graph (docs/ARCHITECTURE.md, "The Python
+layer"), and the viz command."""
 
 from __future__ import annotations
 

@@ -43,25 +43,6 @@ class Scene:
         seen from ``position`` (the eye, metres) facing ``yaw`` degrees (0 faces -z, +90 faces -x)."""
         ...
 
-# Hidden benchmark/test hooks of the render binding (not in __all__).
-def _cast_rays(
-    scene: Scene,
-    origins: np.ndarray,
-    dirs: np.ndarray,
-    num_threads: int = 1,
-    max_distance: float = ...,
-) -> np.ndarray:
-    """Hit distances (N,) float32 in metres, inf for a miss, of rays (N, 3) float32 origins / unit dirs."""
-    ...
-
-def _scene_from_arrays(vertices: np.ndarray, triangles: np.ndarray) -> Scene:
-    """A scene from (N, 3) float32 vertices in metres and (M, 3) uint32 triangles."""
-    ...
-
-def _box_apartment_arrays(seed: int = 0, furniture_per_room: int = 7) -> tuple[np.ndarray, np.ndarray]:
-    """The 12 m x 12 m box apartment fixture as (vertices (N, 3) float32, triangles (M, 3) uint32)."""
-    ...
-
 class NavGraph:
     """The 4-connected navigation grid of a scene (metres; headings 0: -z, 1: -x, 2: +z, 3: +x)."""
 
@@ -103,22 +84,6 @@ def load_wav(
 ) -> tuple[npt.NDArray[np.float32], int]:
     """WAV file → (mono float32 samples, sample rate in Hz), resampled when ``sample_rate`` is given."""
 
-def _step_audio(
-    sound_samples: npt.NDArray[np.float32] | npt.NDArray[np.float64],
-    rir: npt.NDArray[np.float32] | npt.NDArray[np.float64],
-    t: int,
-    sample_rate: int,
-) -> npt.NDArray[np.float32]:
-    """Test hook: second ``t`` of the looped sound through the (2, L) RIR → (2, sample_rate)."""
-
-def _step_audio_loop(
-    sound_samples: npt.NDArray[np.float32] | npt.NDArray[np.float64],
-    rir: npt.NDArray[np.float32] | npt.NDArray[np.float64],
-    num_steps: int,
-    sample_rate: int,
-) -> npt.NDArray[np.float32]:
-    """Benchmark hook: steps 0 … num_steps−1 with cached spectra → the last (65, T, 2) spectrogram."""
-
 # --- acoustics -------------------------------------------------------------------------------
 
 def binaural_rir(
@@ -133,44 +98,110 @@ def binaural_rir(
     height, metres) facing `yaw` degrees (0 faces −z, 90 faces −x); quality "accurate" or "fast"."""
     ...
 
-def _acoustic_field_stats(
+def direct_to_reverberant_ratio(
     scene: Scene,
     source: tuple[float, float, float],
     receivers: list[tuple[float, float, float]],
-    quality: str = "fast",
-    num_rays: int | None = None,
-    yaws: list[float] = ...,
-    sample_rate: int = 16000,
-    seed: int | None = None,
-    rt60_receivers: int = 0,
-) -> dict[str, object]: ...
+    quality: str = "accurate",
+) -> npt.NDArray[np.float32]:
+    """Direct-to-reverberant ratio (dB, 1 kHz) at each receiver, from one trace of the field."""
+    ...
 
 # --- environment (avsim::batch) ---------------------------------------------------------------
+
+#: The action spec: action ``i`` is ``ACTION_NAMES[i]``.
+ACTION_NAMES: tuple[str, ...]
 
 class BatchEnv:
     """N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
 
     ``config`` keys: task, preset, split, sounds, sensors, width, height, hfov, sample_rate,
     max_steps, seed, oracle_actions, goal_info, num_scenes, sources_per_scene, dataset,
-    acoustic_quality, autoreset_mode, frame_cache_frames, rir_cache_entries, field_cache_entries;
-    unknown keys raise.
+    acoustic_quality, autoreset_mode, frame_cache_frames, rir_cache_entries, field_cache_entries,
+    frame_cache_mb, rir_cache_mb, precompute; unknown keys, wrong types and out-of-range values
+    raise ValueError naming the key.
     """
 
     def __init__(self, num_envs: int, config: dict[str, object]) -> None: ...
     @property
     def num_envs(self) -> int: ...
     @property
-    def observation_spec(self) -> dict[str, tuple[list[int], str, float, float]]: ...
+    def field_specs(self) -> list[dict[str, object]]:
+        """The batch contract: one dict per buffer (name, key, role, final, dtype, shape, low,
+        high, enabled_by, doc)."""
+        ...
     @property
     def buffers(self) -> dict[str, np.ndarray]: ...
     def reset(self, seeds: list[int] | None = None, mask: list[bool] | None = None) -> None: ...
     def step(self, actions: npt.NDArray[np.int64]) -> None: ...
     def set_distance_range(self, range: tuple[float, float] | None = None) -> None: ...
     def cache_stats(self) -> list[tuple[str, int, int, int]]: ...
-    def _source_nodes(self, scene: str) -> list[int]: ...
-    def _goal_rirs(self, scene: str, goal_node: int) -> npt.NDArray[np.float32]: ...
     def close(self) -> None: ...
     def current_episodes(self) -> list[dict[str, object]]: ...
     def map_data(self, i: int) -> tuple[list[list[float]], list[tuple[int, int]], int]: ...
     def agent_and_goal_positions(self) -> tuple[list[list[float]], list[list[float]]]: ...
     def render_rgb(self, i: int, width: int = 256, height: int = 256) -> npt.NDArray[np.uint8]: ...
+
+# --- hidden hooks for tests and benchmarks ------------------------------------------------------
+# ``avsim._native._testing`` is a submodule, not in ``__all__``; it is stubbed as a namespace class
+# so that the stubs stay one file.
+
+class _testing:
+    @staticmethod
+    def cast_rays(
+        scene: Scene,
+        origins: np.ndarray,
+        dirs: np.ndarray,
+        num_threads: int = 1,
+        max_distance: float = ...,
+    ) -> np.ndarray:
+        """Hit distances (N,) float32 in metres, inf for a miss, of rays (N, 3) float32 origins / dirs."""
+        ...
+    @staticmethod
+    def scene_from_arrays(vertices: np.ndarray, triangles: np.ndarray) -> Scene:
+        """A scene from (N, 3) float32 vertices in metres and (M, 3) uint32 triangles."""
+        ...
+    @staticmethod
+    def box_apartment_arrays(seed: int = 0, furniture_per_room: int = 7) -> tuple[np.ndarray, np.ndarray]:
+        """The 12 m x 12 m box apartment fixture as (vertices (N, 3) float32, triangles (M, 3) uint32)."""
+        ...
+    @staticmethod
+    def step_audio(
+        sound_samples: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+        rir: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+        t: int,
+        sample_rate: int,
+    ) -> npt.NDArray[np.float32]:
+        """Second ``t`` of the looped sound through the (2, L) RIR → (2, sample_rate)."""
+        ...
+    @staticmethod
+    def step_audio_loop(
+        sound_samples: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+        rir: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+        num_steps: int,
+        sample_rate: int,
+    ) -> npt.NDArray[np.float32]:
+        """Steps 0 … num_steps−1 with cached spectra → the last (65, T, 2) spectrogram."""
+        ...
+    @staticmethod
+    def acoustic_field_stats(
+        scene: Scene,
+        source: tuple[float, float, float],
+        receivers: list[tuple[float, float, float]],
+        quality: str = "fast",
+        num_rays: int | None = None,
+        yaws: list[float] = ...,
+        sample_rate: int = 16000,
+        seed: int | None = None,
+        rt60_receivers: int = 0,
+    ) -> dict[str, object]:
+        """Trace / synthesis timings, memory, DRR per receiver, receiver 0's RIR and T30 values."""
+        ...
+    @staticmethod
+    def source_nodes(env: BatchEnv, scene: str) -> list[int]:
+        """The source-pool nodes of ``env``'s scene ``scene``."""
+        ...
+    @staticmethod
+    def goal_rirs(env: BatchEnv, scene: str, goal_node: int) -> npt.NDArray[np.float32]:
+        """Every binaural RIR of the source above ``goal_node``: (num_nodes, 4, 2, L) float32."""
+        ...

@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from avsim.spaces import action_space
-from avsim.vector_env import EPISODE_FIELDS, AudioGoalVectorEnv
+from avsim.vector_env import AudioGoalVectorEnv
 
 
 class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
@@ -55,7 +55,7 @@ class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
         self._needs_reset = done
         info = _single_info(infos)
         if done:
-            info["episode"] = {name: kind(infos["episode"][name][0]) for name, kind in EPISODE_FIELDS.items()}
+            info["episode"] = _single_info(infos["episode"])
         return _first(obs), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
@@ -65,6 +65,11 @@ class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
 
     def close(self) -> None:
         self._batch.close()
+
+    def map_data(self) -> tuple[np.ndarray, list[tuple[int, int]], int]:
+        """Node positions (N, 3) float32 metres, the trajectory so far as (node, heading) pairs, and
+        the goal node: what a top-down map of the episode needs."""
+        return self._batch.map_data(0)
 
     def episode(self) -> dict[str, Any]:
         """The current episode (scene, start node and heading, goal node, sound, …)."""
@@ -76,9 +81,12 @@ def _first(obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
 
 
 def _single_info(infos: dict[str, Any]) -> dict[str, Any]:
-    info: dict[str, Any] = {"distance_to_goal": float(infos["distance_to_goal"][0])}
-    if "oracle_action" in infos:
-        info["oracle_action"] = int(infos["oracle_action"][0])
-    if "goal_vector" in infos:
-        info["goal_vector"] = infos["goal_vector"][0].copy()
+    """Env 0's entries of batched infos (``_key`` masks dropped): scalars as Python numbers, arrays
+    as arrays, which is what ``SyncVectorEnv`` batches back into the same layout."""
+    info: dict[str, Any] = {}
+    for key, values in infos.items():
+        if key.startswith("_") or not isinstance(values, np.ndarray):
+            continue
+        value = values[0]
+        info[key] = value.item() if np.ndim(value) == 0 else value.copy()
     return info

@@ -1,25 +1,40 @@
-"""Gymnasium spaces built from the native observation spec, so Rust stays the one source of truth."""
+"""Gymnasium spaces built from the native batch contract, so that Rust stays the one source of truth:
+the observation space from ``BatchEnv.field_specs`` and the action space from ``ACTION_NAMES``."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
-#: Action ids (DESIGN §4).
-STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2, 3
-ACTION_NAMES = ("STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT")
+from avsim import _native
+
+#: Action names in number order: action ``i`` is ``ACTION_NAMES[i]`` (from the native action spec).
+ACTION_NAMES: tuple[str, ...] = tuple(_native.ACTION_NAMES)
+#: Action ids by name, e.g. ``ACTIONS["STOP"] == 0``.
+ACTIONS: dict[str, int] = {name: i for i, name in enumerate(ACTION_NAMES)}
+STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT = (
+    ACTIONS[name] for name in ("STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT")
+)
 
 
-def observation_space(spec: dict[str, tuple[tuple[int, ...], str, float, float]]) -> spaces.Dict:
-    """One env's observation space from ``BatchEnv.observation_spec``: name → (shape, dtype, low, high)."""
+def observation_fields(field_specs: Iterable[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
+    """The rows of ``BatchEnv.field_specs`` that are observations (not their ``final_`` twins)."""
+    return [f for f in field_specs if f["role"] == "observation" and not f["final"]]
+
+
+def observation_space(field_specs: Iterable[Mapping[str, Any]]) -> spaces.Dict:
+    """One env's observation space: a ``Box`` per observation row of ``BatchEnv.field_specs``."""
     entries: dict[str, spaces.Space[Any]] = {}
-    for name, (shape, dtype, low, high) in spec.items():
-        entries[name] = spaces.Box(low=low, high=high, shape=tuple(shape), dtype=np.dtype(dtype))
+    for f in observation_fields(field_specs):
+        entries[f["key"]] = spaces.Box(
+            low=f["low"], high=f["high"], shape=tuple(f["shape"]), dtype=np.dtype(f["dtype"])
+        )
     return spaces.Dict(entries)
 
 
 def action_space() -> spaces.Discrete:
-    """``Discrete(4)``: STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT."""
-    return spaces.Discrete(4)
+    """``Discrete(len(ACTION_NAMES))``: STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT."""
+    return spaces.Discrete(len(ACTION_NAMES))

@@ -2,7 +2,9 @@
 
 The native side owns the simulation and writes every step into preallocated numpy buffers; this
 class only turns those buffers into Gymnasium's return values (observations, rewards, batched infos
-with ``_key`` masks) without copying the observations unless asked to (``copy=True``).
+with ``_key`` masks) without copying the observations unless asked to (``copy=True``). Which
+buffers are observations, infos or episode statistics comes from the native batch contract
+(``BatchEnv.field_specs``), so a field added there reaches Python with no edit here.
 """
 
 from __future__ import annotations
@@ -16,19 +18,19 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from avsim import _native
-from avsim.spaces import action_space, observation_space
+from avsim.spaces import ACTION_NAMES, action_space, observation_fields, observation_space
 
-#: Episode statistics reported in ``infos["episode"]`` when an episode ends, with their dtypes.
-EPISODE_FIELDS: dict[str, type] = {
-    "r": float,
-    "l": int,
-    "success": bool,
-    "spl": float,
-    "sna": float,
-    "distance_to_goal": float,
-    "num_actions": int,
-    "collisions": int,
-}
+
+def info_dtype(field: dict[str, Any]) -> np.dtype[Any]:
+    """The dtype of a field in batched infos: what ``SyncVectorEnv`` makes of a single env's value.
+
+    A single env reports a scalar as a Python ``float`` / ``int`` / ``bool`` (batched as float64 /
+    int64 / bool) and an array as itself (batched with its own dtype).
+    """
+    dtype = np.dtype(field["dtype"])
+    if len(field["shape"]) > 0:
+        return dtype
+    return np.dtype({"f": np.float64, "i": np.int64, "u": np.int64, "b": np.bool_}[dtype.kind])
 
 
 #: Names of the autoreset modes as the native side spells them.
@@ -92,14 +94,20 @@ class AudioGoalVectorEnv(VectorEnv):
         self.metadata = {**type(self).metadata, "autoreset_mode": mode}
         self.render_mode = render_mode
         self.copy = copy
-        self.single_observation_space = observation_space(self._native.observation_spec)
+        #: The batch contract of this configuration (see ``BatchEnv.field_specs``).
+        self.field_specs: list[dict[str, Any]] = self._native.field_specs
+        self.single_observation_space = observation_space(self.field_specs)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.single_action_space = action_space()
-        self.action_space = spaces.MultiDiscrete(np.full(num_envs, 4))
+        self.action_space = spaces.MultiDiscrete(np.full(num_envs, len(ACTION_NAMES)))
         self._buffers: dict[str, np.ndarray] = self._native.buffers
-        self._obs_keys = list(self.single_observation_space.spaces)
-        self._oracle = "oracle_action" in self._buffers
-        self._goal_info = "goal_vector" in self._buffers
+        self._obs_keys = [f["key"] for f in observation_fields(self.field_specs)]
+        self._final_obs = {
+            f["key"]: f["name"] for f in self.field_specs if f["role"] == "observation" and f["final"]
+        }
+        self._infos = [f for f in self.field_specs if f["role"] == "info" and not f["final"]]
+        self._final_infos = [f for f in self.field_specs if f["role"] == "info" and f["final"]]
+        self._episode = [f for f in self.field_specs if f["role"] == "episode"]
         self._closed = False
 
     # ------------------------------------------------------------------ Gymnasium API
@@ -159,7 +167,7 @@ class AudioGoalVectorEnv(VectorEnv):
         if self.render_mode is None:
             return None
         self._check_open()
-        from avsim.viz.frames import env_frame
+        from avsim.frames import env_frame  # PIL is imported only when frames are drawn
 
         return tuple(env_frame(self._native, i) for i in range(self.num_envs))
 
@@ -184,6 +192,13 @@ class AudioGoalVectorEnv(VectorEnv):
         self._check_open()
         return self._native.current_episodes()
 
+    def map_data(self, i: int) -> tuple[np.ndarray, list[tuple[int, int]], int]:
+        """What a top-down map of env ``i`` needs: its navigation-node positions (N, 3) float32
+        metres, its trajectory so far as (node, heading) pairs, and the goal node."""
+        self._check_open()
+        positions, trajectory, goal = self._native.map_data(i)
+        return np.asarray(positions, dtype=np.float32), trajectory, goal
+
     @property
     def positions(self) -> np.ndarray:
         """Each env's agent floor position, (num_envs, 3) float32 metres."""
@@ -202,10 +217,10 @@ class AudioGoalVectorEnv(VectorEnv):
         if self._closed:
             raise RuntimeError("AudioGoalVectorEnv is closed")
 
-    def _observations(self, prefix: str = "") -> dict[str, np.ndarray]:
+    def _observations(self) -> dict[str, np.ndarray]:
         b = self._buffers
-        if self.copy or prefix:
-            return {k: b[prefix + k].copy() for k in self._obs_keys}
+        if self.copy:
+            return {k: b[k].copy() for k in self._obs_keys}
         return {k: b[k] for k in self._obs_keys}
 
     def _step_infos(self, *, reset: bool) -> dict[str, Any]:
@@ -213,39 +228,24 @@ class AudioGoalVectorEnv(VectorEnv):
         b = self._buffers
         n = self.num_envs
         everyone = np.ones(n, dtype=bool)
-        infos: dict[str, Any] = {
-            "distance_to_goal": b["distance_to_goal"].astype(np.float64),
-            "_distance_to_goal": everyone,
-        }
-        if self._oracle:
-            infos["oracle_action"] = b["oracle_action"].astype(np.int64)
-            infos["_oracle_action"] = everyone.copy()
-        if self._goal_info:
-            infos["goal_vector"] = b["goal_vector"].copy()
-            infos["_goal_vector"] = everyone.copy()
+        infos: dict[str, Any] = {}
+        for f in self._infos:
+            infos[f["key"]] = b[f["name"]].astype(info_dtype(f))
+            infos["_" + f["key"]] = everyone.copy()
         if reset:
             return infos
         done = b["episode_done"].copy()
         if not done.any():
             return infos
-        episode = _episode_infos(b, done)
+        episode = _masked(b, self._episode, done)
         if self.autoreset_mode == AutoresetMode.SAME_STEP:
             # As SyncVectorEnv: the finished episode's last observation and info move to final_*,
             # while the top-level entries describe the first step of the new episode.
             final_obs = np.full(n, None, dtype=object)
-            final_info: dict[str, Any] = {
-                "distance_to_goal": np.where(done, b["final_distance_to_goal"], 0.0).astype(np.float64),
-                "_distance_to_goal": done.copy(),
-            }
-            if self._oracle:
-                final_info["oracle_action"] = np.where(done, b["final_oracle_action"], 0).astype(np.int64)
-                final_info["_oracle_action"] = done.copy()
-            if self._goal_info:
-                final_info["goal_vector"] = np.where(done[:, None], b["final_goal_vector"], 0.0)
-                final_info["_goal_vector"] = done.copy()
+            final_info = _masked(b, self._final_infos, done)
             final_info["episode"] = episode
             final_info["_episode"] = done.copy()
-            final = self._observations(prefix="final_")
+            final = {k: b[name].copy() for k, name in self._final_obs.items()}
             for i in np.flatnonzero(done):
                 final_obs[i] = {k: v[i] for k, v in final.items()}
             infos["final_obs"] = final_obs
@@ -258,10 +258,14 @@ class AudioGoalVectorEnv(VectorEnv):
         return infos
 
 
-def _episode_infos(b: dict[str, np.ndarray], done: np.ndarray) -> dict[str, np.ndarray]:
-    episode: dict[str, np.ndarray] = {}
-    for name, kind in EPISODE_FIELDS.items():
-        values = b["episode_" + name]
-        episode[name] = np.where(done, values, 0).astype(kind)
-        episode["_" + name] = done.copy()
-    return episode
+def _masked(
+    b: dict[str, np.ndarray], fields: list[dict[str, Any]], done: np.ndarray
+) -> dict[str, np.ndarray]:
+    """The ``fields`` of the envs in ``done`` (zero elsewhere), each with its ``_key`` mask."""
+    out: dict[str, np.ndarray] = {}
+    for f in fields:
+        values = b[f["name"]]
+        rows = done.reshape(-1, *([1] * (values.ndim - 1)))
+        out[f["key"]] = np.where(rows, values, 0).astype(info_dtype(f))
+        out["_" + f["key"]] = done.copy()
+    return out

@@ -3,12 +3,13 @@
 //! them with the GIL released.
 
 use crate::errors::IntoPyResult;
-use avsim::batch::{BatchEnv, BufferMut, Buffers, DType};
+use avsim::batch::{BatchEnv, BufferMut, Buffers, DType, Twin};
+use avsim::nav::Action;
 use avsim::task::EnvConfig;
-use numpy::{PyArray4, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadwriteArrayDyn};
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadwriteArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 use std::collections::HashMap;
 
 /// Node positions (metres), the trajectory as (node, heading), and the goal node.
@@ -32,12 +33,13 @@ enum Borrow<'py> {
 
 /// N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
 ///
-/// `config` is a dict of task settings (see `avsim.task` docs: preset, split, sounds, sensors,
-/// width, height, hfov, sample_rate, max_steps, seed, oracle_actions, num_scenes,
-/// sources_per_scene, dataset, acoustic_quality, autoreset_mode, …); unknown keys are errors.
+/// `config` is a dict of task settings (preset, split, sounds, sensors, width, height, hfov,
+/// sample_rate, max_steps, seed, oracle_actions, goal_info, num_scenes, sources_per_scene,
+/// dataset, acoustic_quality, autoreset_mode, cache sizes, precompute); unknown keys, wrong types
+/// and out-of-range values raise ValueError naming the key and what is valid.
 #[pyclass(name = "BatchEnv", module = "avsim._native")]
 pub struct PyBatchEnv {
-    inner: BatchEnv,
+    pub(crate) inner: BatchEnv,
     buffers: Vec<(String, Buffer)>,
 }
 
@@ -82,8 +84,9 @@ fn named<'a>(borrows: &'a mut [(String, Borrow<'_>)]) -> PyResult<HashMap<String
 impl PyBatchEnv {
     #[new]
     fn new(py: Python<'_>, num_envs: usize, config: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let json: String = py.import("json")?.call_method1("dumps", (config,))?.extract()?;
-        let inner = py.detach(|| EnvConfig::from_json(&json).and_then(|c| BatchEnv::new(num_envs, c))).py()?;
+        let config = crate::value::from_python(config.as_any(), "")?;
+        let inner =
+            py.detach(|| EnvConfig::deserialize_validated(config).and_then(|c| BatchEnv::new(num_envs, c))).py()?;
         let n = inner.num_envs();
         let buffers = inner
             .buffer_specs()
@@ -108,14 +111,31 @@ impl PyBatchEnv {
         self.inner.num_envs()
     }
 
-    /// One env's observations: name → (shape, dtype name, low, high).
+    /// The batch contract of this configuration: one dict per buffer, in buffer order, with
+    /// `name` (the buffer), `key` (its key in the observation dict, `infos` or
+    /// `infos["episode"]`), `role` ("observation", "step", "info", "episode" or "state"),
+    /// `final` (whether it is the SAME_STEP `final_` twin of `key`), `dtype` (numpy name),
+    /// `shape` (one env's part), `low` / `high` (observation bounds), `enabled_by` (what turns it
+    /// on) and `doc` (what it holds, with units).
     #[getter]
-    fn observation_spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let spec = PyDict::new(py);
-        for s in self.inner.buffer_specs().iter().filter(|s| s.observation) {
-            spec.set_item(&s.name, (s.shape.clone(), s.dtype.numpy_name(), s.low, s.high))?;
+    fn field_specs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let rows = PyList::empty(py);
+        for buffer in self.inner.buffer_specs() {
+            let spec = buffer.spec();
+            let row = PyDict::new(py);
+            row.set_item("name", &buffer.name)?;
+            row.set_item("key", spec.key)?;
+            row.set_item("role", spec.role.name())?;
+            row.set_item("final", buffer.twin == Twin::Final)?;
+            row.set_item("dtype", buffer.dtype.numpy_name())?;
+            row.set_item("shape", PyTuple::new(py, &buffer.shape)?)?;
+            row.set_item("low", spec.low)?;
+            row.set_item("high", spec.high)?;
+            row.set_item("enabled_by", spec.enable.describe())?;
+            row.set_item("doc", spec.doc)?;
+            rows.append(row)?;
         }
-        Ok(spec)
+        Ok(rows)
     }
 
     /// Every buffer (observations, rewards, flags, infos) by name; the same arrays on every call,
@@ -143,8 +163,9 @@ impl PyBatchEnv {
         py.detach(|| inner.reset(seeds.as_deref(), mask.as_deref(), buffers)).py()
     }
 
-    /// Steps every env with `actions` (int64, shape (num_envs,)): 0 STOP, 1 MOVE_FORWARD,
-    /// 2 TURN_LEFT, 3 TURN_RIGHT. Invalid actions raise ValueError before any env moves.
+    /// Steps every env with `actions` (int64, shape (num_envs,)): action `i` is
+    /// `ACTION_NAMES[i]` (0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT). Invalid actions
+    /// raise ValueError before any env moves.
     fn step(&mut self, py: Python<'_>, actions: PyReadonlyArray1<'_, i64>) -> PyResult<()> {
         let actions = actions.as_slice().map_err(|_| PyValueError::new_err("actions must be contiguous"))?.to_vec();
         let mut borrows = self.borrow_all(py)?;
@@ -169,23 +190,6 @@ impl PyBatchEnv {
         self.inner.world().cache_stats()
     }
 
-    /// Hidden benchmark hook: the source-pool nodes of scene `scene` (a name such as
-    /// `replica-1000000`).
-    fn _source_nodes(&self, scene: &str) -> PyResult<Vec<u32>> {
-        let world = self.inner.world();
-        let assets = world.scene(world.scene_index(scene).py()?).py()?;
-        Ok(assets.source_nodes.clone())
-    }
-
-    /// Hidden benchmark hook: every binaural RIR of the source above `goal_node` in `scene`,
-    /// float32 of shape (num_nodes, 4 headings, 2 ears, L), the same RIRs the envs hear.
-    fn _goal_rirs<'py>(&self, py: Python<'py>, scene: &str, goal_node: u32) -> PyResult<Bound<'py, PyArray4<f32>>> {
-        let world = self.inner.world();
-        let index = world.scene_index(scene).py()?;
-        let (data, nodes, len) = py.detach(|| world.goal_rirs(index, goal_node)).py()?;
-        numpy::PyArray1::from_vec(py, data).reshape([nodes, 4, 2, len])
-    }
-
     /// Closes the batch; later calls raise RuntimeError.
     fn close(&mut self) {
         self.inner.close();
@@ -196,8 +200,8 @@ impl PyBatchEnv {
     fn current_episodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let episodes: Vec<_> =
             (0..self.inner.num_envs()).filter_map(|i| self.inner.env(i).ok()?.episode().cloned()).collect();
-        let json = serde_json::to_string(&episodes).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        py.import("json")?.call_method1("loads", (json,))?.cast_into::<PyList>().map_err(Into::into)
+        let value = serde_json::to_value(&episodes).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        crate::value::to_python(py, &value)?.cast_into::<PyList>().map_err(Into::into)
     }
 
     /// Env `i`'s navigation-node positions (N, 3) metres, its trajectory [(node, heading)], and
@@ -244,5 +248,7 @@ impl PyBatchEnv {
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBatchEnv>()?;
+    // The action spec: action `i` is `ACTION_NAMES[i]`.
+    m.add("ACTION_NAMES", PyTuple::new(m.py(), Action::ALL.map(Action::name))?)?;
     Ok(())
 }

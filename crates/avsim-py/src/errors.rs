@@ -3,7 +3,7 @@
 //! the bad value.
 
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
-use pyo3::PyErr;
+use pyo3::{PyErr, PyResult};
 
 /// Converts an avsim error into the matching Python exception.
 pub fn to_py(err: avsim::Error) -> PyErr {
@@ -28,4 +28,11 @@ impl<T> IntoPyResult<T> for avsim::Result<T> {
     fn py(self) -> pyo3::PyResult<T> {
         self.map_err(to_py)
     }
+}
+
+/// A rate in Hz from Python: any integer that fits `u32`. Only the conversion is checked here;
+/// the supported range is the core's one check (`avsim::audio::check_sample_rate`).
+pub fn rate_hz(name: &str, value: i64) -> PyResult<u32> {
+    u32::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("invalid {name} = {value}: must be a positive rate in Hz")))
 }

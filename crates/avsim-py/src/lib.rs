@@ -9,6 +9,8 @@ mod errors;
 mod nav;
 mod render;
 mod scene;
+mod testing;
+mod value;
 
 use pyo3::prelude::*;
 
@@ -18,9 +20,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     scene::register(m)?;
     nav::register(m)?;
-    render::register(m)?;
     audio::register(m)?;
     acoustics::register(m)?;
     env::register(m)?;
+    testing::register(m)?;
     Ok(())
 }

@@ -56,12 +56,13 @@ impl PyScene {
     /// for procedural scenes, 0.5 otherwise), for an agent of radius 0.2 m and height 1.5 m.
     #[pyo3(signature = (spacing = None))]
     fn nav_graph(&self, py: Python<'_>, spacing: Option<f32>) -> PyResult<crate::nav::PyNavGraph> {
-        let spacing = spacing.unwrap_or(match &self.inner.source {
-            avsim::scene::SceneSource::Procedural { preset, .. } => preset.grid_spacing_m(),
-            _ => 0.5,
-        });
+        use avsim::nav::NavConfig;
+        let config = match (spacing, &self.inner.source) {
+            (Some(spacing), _) => NavConfig::with_spacing(spacing),
+            (None, avsim::scene::SceneSource::Procedural { preset, .. }) => NavConfig::for_preset(*preset),
+            (None, _) => NavConfig::default(),
+        };
         let scene = self.inner.clone();
-        let config = avsim::nav::NavConfig::with_spacing(spacing);
         let graph = py.detach(move || avsim::nav::NavGraph::build(&scene, &config)).py()?;
         Ok(crate::nav::PyNavGraph { inner: Arc::new(graph) })
     }

@@ -32,7 +32,7 @@ fn row(name: &str, seconds: f64) {
 
 fn components() -> avsim::Result<()> {
     let scene = Scene::procedural(1_000_003, Preset::Replica)?;
-    let nav = NavGraph::build(&scene, &NavConfig::with_spacing(Preset::Replica.grid_spacing_m()))?;
+    let nav = NavGraph::build(&scene, &NavConfig::for_preset(Preset::Replica))?;
     let ears: Vec<Vec3> = nav.positions().iter().map(|&p| p + Vec3::Y * 1.25).collect();
     let n = ears.len();
     let camera = CameraSpec::new(128, 128, 90.0)?;

@@ -1,14 +1,15 @@
 //! Rendering and ray benchmarks, single-threaded.
 //!
-//! `cargo bench -p avsim --bench render -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p avsim --features test-support --bench render -- --warm-up-time 1 --measurement-time 3`
 //!
-//! Scenes: the 12 m × 12 m box apartment (`render::fixture::box_apartment`, ~42 furniture boxes)
+//! Scenes: the 12 m × 12 m box apartment (`testing::box_apartment`, ~42 furniture boxes)
 //! and a 6 × 3 × 8 m shoebox. Poses are spread over the apartment's floor at ear height.
 
+use avsim::cache::SharedCache;
 use avsim::geometry::{Bvh, RayMesh};
-use avsim::render::fixture::{box_apartment, random_rays};
-use avsim::render::{render_into, CameraSpec, Frame, FrameCache, Sensors};
+use avsim::render::{render_into, CameraSpec, Frame, Sensors};
 use avsim::scene::{Scene, SceneSource};
+use avsim::testing::{box_apartment, random_rays};
 use avsim::Vec3;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -59,7 +60,8 @@ fn bench_depth(c: &mut Criterion) {
         })
     });
     // Cached: lookup + copy into the observation buffer.
-    let cache: FrameCache<(usize, CameraSpec, Sensors)> = FrameCache::new(1024, usize::MAX).unwrap();
+    let cache: SharedCache<(usize, CameraSpec, Sensors), Frame> =
+        SharedCache::weighted(1024, usize::MAX, Frame::bytes).unwrap();
     for (i, &(eye, yaw)) in poses.iter().enumerate() {
         let frame = avsim::render::render(&apartment, eye, yaw, &camera, Sensors::DEPTH).unwrap();
         cache.insert((i, camera.clone(), Sensors::DEPTH), Arc::new(frame));

@@ -19,7 +19,7 @@ fn generation(c: &mut Criterion) {
             })
         });
         let scenes: Vec<Scene> = (0..10).map(|s| Scene::procedural(s, preset).unwrap()).collect();
-        let config = NavConfig::with_spacing(preset.grid_spacing_m());
+        let config = NavConfig::for_preset(preset);
         let mut i = 0usize;
         group.bench_function(format!("nav_graph/{}", preset.name()), |b| {
             b.iter(|| {

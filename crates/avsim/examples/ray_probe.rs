@@ -1,10 +1,10 @@
 //! Casts 2M random rays and 100 depth frames in the box apartment; run under `time` to read the
-//! CPU time (user) of the ray work on a busy machine: `cargo run --release -p avsim --example ray_probe`.
+//! CPU time (user) of the ray work on a busy machine: `cargo run --release -p avsim --features test-support --example ray_probe`.
 
 use avsim::geometry::RayMesh;
-use avsim::render::fixture::{box_apartment, random_rays};
 use avsim::render::{render_into, CameraSpec};
 use avsim::scene::{Scene, SceneSource};
+use avsim::testing::{box_apartment, random_rays};
 use avsim::Vec3;
 
 /// CPU time (user + system) of the calling thread in seconds, from `/proc/thread-self/stat`

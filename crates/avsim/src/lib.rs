@@ -5,25 +5,32 @@
 //! spectrograms, the AudioGoal task with SoundSpaces 1.0 semantics, and a batch of environments
 //! stepped in parallel with rayon.
 //!
-//! Conventions shared by every module (see `DESIGN.md` §3):
+//! Conventions shared by every module (`docs/ARCHITECTURE.md`, "Conventions"):
 //! - units are metres, seconds and Hz;
 //! - right-handed, **y up**; agent yaw in degrees, 0 faces −z, +90 faces −x (a left turn adds 90);
 //! - every random choice draws from a seeded [`rand_chacha::ChaCha8Rng`];
 //! - nothing a user controls may panic: fallible calls return [`Result`].
 //!
-//! Data flows one way: `geometry → scene → nav / render / acoustics → audio → task → batch`.
+//! Data flows one way (`docs/ARCHITECTURE.md`, "Layers"): `geometry → scene → nav / render /
+//! acoustics`, and `audio` beside them (it depends on nothing else); `task` uses all of them, and
+//! `batch` runs the task. `cache`, `seed`, `split`, `math` and `error` are shared by every layer.
 #![warn(missing_docs)]
 
 pub mod acoustics;
 pub mod audio;
 pub mod batch;
+pub mod cache;
 pub mod error;
 pub mod geometry;
 pub mod math;
 pub mod nav;
 pub mod render;
 pub mod scene;
+pub mod seed;
+pub mod split;
 pub mod task;
+#[cfg(feature = "test-support")]
+pub mod testing;
 
 pub use error::{Error, Result};
 pub use math::{Aabb, Vec3};

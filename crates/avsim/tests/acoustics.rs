@@ -4,11 +4,10 @@
 use avsim::acoustics::bands::band_filter;
 use avsim::acoustics::config::{AIR_ABSORPTION_PER_M, SPEED_OF_SOUND_M_S};
 use avsim::acoustics::metrics::{schroeder_rt60, shoebox_eyring_rt60};
-use avsim::acoustics::{binaural_rir, AcousticConfig, AcousticField, FieldCache, FieldKey};
+use avsim::acoustics::{binaural_rir, AcousticConfig, AcousticField};
 use avsim::geometry::{Material, TriangleMesh};
 use avsim::scene::{Scene, SceneSource};
 use avsim::Vec3;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 fn energy(x: &[f32]) -> f64 {
     x.iter().map(|&v| v as f64 * v as f64).sum()
@@ -267,54 +266,4 @@ fn bad_inputs_are_rejected_with_their_names() {
     let rooms = two_rooms(false);
     let e = err(binaural_rir(&rooms, Vec3::new(4.1, 1.25, 2.0), ok, 0.0, 16_000, &c));
     assert!(e.contains("source") && e.contains("inside geometry"), "{e}");
-}
-
-#[test]
-fn field_cache_traces_once_and_survives_corrupt_files() {
-    let scene = Scene::shoebox([5.0, 3.0, 4.0], &[0.3]).unwrap();
-    let config = AcousticConfig { num_rays: 500, ..AcousticConfig::fast() };
-    let receivers = [Vec3::new(3.0, 1.25, 2.0), Vec3::new(4.0, 1.25, 3.0)];
-    let calls = AtomicUsize::new(0);
-    let trace = || {
-        calls.fetch_add(1, Ordering::SeqCst);
-        std::thread::sleep(std::time::Duration::from_millis(50));
-        AcousticField::trace(&scene, Vec3::new(1.0, 1.25, 1.0), &receivers, &config)
-    };
-    let dir = tempfile::tempdir().unwrap();
-    let key = FieldKey::new(42, 7, &config);
-    let cache = FieldCache::with_disk(4, dir.path()).unwrap();
-    // Two threads ask at once: one traces, the other waits for it.
-    let (a, b) = std::thread::scope(|s| {
-        let h1 = s.spawn(|| cache.get_or_trace(key, trace).unwrap());
-        let h2 = s.spawn(|| cache.get_or_trace(key, trace).unwrap());
-        (h1.join().unwrap(), h2.join().unwrap())
-    });
-    assert_eq!(calls.load(Ordering::SeqCst), 1);
-    assert_eq!(*a, *b);
-    cache.get_or_trace(key, trace).unwrap();
-    assert_eq!(cache.stats().memory_hits, 1);
-    // A fresh cache reads the file instead of tracing.
-    let cache2 = FieldCache::with_disk(4, dir.path()).unwrap();
-    let c = cache2.get_or_trace(key, trace).unwrap();
-    assert_eq!(calls.load(Ordering::SeqCst), 1);
-    assert_eq!(*c, *a);
-    assert_eq!(cache2.stats().disk_hits, 1);
-    // Corrupt every file: the next cache recomputes instead of failing or panicking.
-    for entry in std::fs::read_dir(dir.path()).unwrap() {
-        let path = entry.unwrap().path();
-        let mut bytes = std::fs::read(&path).unwrap();
-        let mid = bytes.len() / 2;
-        bytes[mid] ^= 0xFF;
-        std::fs::write(&path, &bytes[..bytes.len() - 3]).unwrap();
-    }
-    let cache3 = FieldCache::with_disk(4, dir.path()).unwrap();
-    let d = cache3.get_or_trace(key, trace).unwrap();
-    assert_eq!(calls.load(Ordering::SeqCst), 2);
-    assert_eq!(*d, *a);
-    // A different config is a different key; capacity bounds memory.
-    let small = FieldCache::new(1).unwrap();
-    small.get_or_trace(FieldKey::new(1, 1, &config), trace).unwrap();
-    small.get_or_trace(FieldKey::new(1, 2, &config), trace).unwrap();
-    assert_eq!(small.len(), 1);
-    assert!(FieldCache::new(0).is_err());
 }

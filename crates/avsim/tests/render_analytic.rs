@@ -2,7 +2,7 @@
 //! and distinct colours per material.
 
 use avsim::geometry::{MaterialKind, TriangleMesh};
-use avsim::render::{render, render_into, render_many, CameraSpec, Sensors};
+use avsim::render::{render, render_into, CameraSpec, Sensors};
 use avsim::scene::{Scene, SceneSource};
 use avsim::Vec3;
 
@@ -135,21 +135,13 @@ fn nothing_hit_gives_zero_depth_and_black() {
 }
 
 #[test]
-fn render_many_equals_render_and_bad_input_is_an_error() {
+fn bad_input_is_an_error() {
     let scene = two_material_room();
     let camera = CameraSpec::default();
-    let poses: Vec<(Vec3, f32)> =
-        (0..6).map(|i| (Vec3::new(1.0 + 0.7 * i as f32, 1.25, 3.0), 90.0 * i as f32)).collect();
-    let many = render_many(&scene, &poses, &camera, Sensors::BOTH).unwrap();
-    for (frame, &(eye, yaw)) in many.iter().zip(&poses) {
-        assert_eq!(*frame, render(&scene, eye, yaw, &camera, Sensors::BOTH).unwrap());
-    }
     let mut short = vec![0.0; 10];
     let e = render_into(&scene, Vec3::ONE, 0.0, &camera, Some(&mut short), None).unwrap_err().to_string();
     assert!(e.contains("depth") && e.contains("16384"), "{e}");
     let e = render(&scene, Vec3::new(f32::NAN, 1.0, 1.0), 0.0, &camera, Sensors::DEPTH).unwrap_err().to_string();
     assert!(e.contains("position") && e.contains("NaN"), "{e}");
     assert!(render(&scene, Vec3::ONE, f32::INFINITY, &camera, Sensors::DEPTH).is_err());
-    let bad = vec![(Vec3::ONE, 0.0), (Vec3::splat(f32::NAN), 0.0)];
-    assert!(render_many(&scene, &bad, &camera, Sensors::DEPTH).is_err());
 }

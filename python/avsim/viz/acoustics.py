@@ -147,10 +147,9 @@ def run(args: argparse.Namespace) -> int:
     fig.savefig(out / "rirs.png", dpi=110)
     plt.close(fig)
 
-    stats = avsim._native._acoustic_field_stats(
-        scene, source, [tuple(float(c) for c in e) for e in ears], quality="accurate", yaws=[0.0]
+    drr = avsim.direct_to_reverberant_ratio(
+        scene, source, [tuple(float(c) for c in e) for e in ears], quality="accurate"
     )
-    drr = np.asarray(stats["drr_db"])
     fig, ax = plt.subplots(figsize=(8, 7))
     for room in rooms:
         (x0, z0), (x1, z1) = room["min_xz"], room["max_xz"]

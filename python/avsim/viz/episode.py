@@ -10,7 +10,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 import avsim
-from avsim.viz.frames import top_down_map
+from avsim.frames import top_down_map
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -69,8 +69,8 @@ def run(args: argparse.Namespace) -> None:
         done = terminated or truncated
         step += 1
     episode = info["episode"]
-    positions, trajectory, goal = env._batch._native.map_data(0)
-    world_map = top_down_map(np.asarray(positions, np.float32), trajectory, goal, size=512)
+    positions, trajectory, goal = env.map_data()
+    world_map = top_down_map(positions, trajectory, goal, size=512)
     Image.fromarray(world_map).save(args.out / "trajectory.png")
     frames[0].save(args.out / "episode.gif", save_all=True, append_images=frames[1:], duration=250, loop=0)
     env.close()

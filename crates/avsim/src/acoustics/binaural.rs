@@ -14,21 +14,19 @@
 //! sample rate).
 
 use super::bands;
-use super::config::{mix_seed, SPEED_OF_SOUND_M_S};
+use super::config::SPEED_OF_SOUND_M_S;
 use super::field::AcousticField;
 use super::late::{add_late, NoiseBank};
 use crate::error::{Error, Result};
 use crate::geometry::{BAND_CENTERS_HZ, NUM_BANDS};
 use crate::math::Vec3;
+use crate::seed::{mix, ACOUSTICS};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use realfft::num_complex::Complex;
 
 /// Head radius of the spherical-head model, in metres.
 pub const HEAD_RADIUS_M: f32 = 0.0875;
-
-/// Lowest and highest supported sample rates, in Hz.
-pub const SAMPLE_RATE_RANGE_HZ: (u32, u32) = (8_000, 192_000);
 
 /// A two-channel room impulse response.
 #[derive(Clone, Debug, PartialEq)]
@@ -107,19 +105,9 @@ pub fn diffuse_head_power() -> [f32; NUM_BANDS] {
     })
 }
 
-/// Checks a sample rate for synthesis.
-pub fn check_sample_rate(sample_rate_hz: u32) -> Result<()> {
-    let (lo, hi) = SAMPLE_RATE_RANGE_HZ;
-    if (lo..=hi).contains(&sample_rate_hz) {
-        Ok(())
-    } else {
-        Err(Error::invalid("sample_rate_hz", sample_rate_hz, format!("must lie in [{lo}, {hi}] Hz")))
-    }
-}
-
 /// Synthesises the binaural RIR of `field`'s receiver `receiver` for heading `yaw_deg`.
 pub fn synthesize(field: &AcousticField, receiver: usize, yaw_deg: f32, sample_rate_hz: u32) -> Result<BinauralRir> {
-    check_sample_rate(sample_rate_hz)?;
+    crate::audio::check_sample_rate_named("sample_rate_hz", sample_rate_hz)?;
     if !yaw_deg.is_finite() {
         return Err(Error::invalid("yaw_deg", yaw_deg, "must be finite degrees"));
     }
@@ -158,7 +146,7 @@ pub fn synthesize(field: &AcousticField, receiver: usize, yaw_deg: f32, sample_r
         .collect();
     let direct_resp = ear_response(direct_from, left_axis);
     // Arrival jitter and signs from (seed, receiver): identical for every heading.
-    let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(config.seed ^ 0xEA21_7A11, receiver as u64));
+    let mut rng = ChaCha8Rng::seed_from_u64(mix(config.seed ^ 0xEA21_7A11, receiver as u64, ACOUSTICS));
     let jitter: Vec<(f32, f32)> = (0..num_early * sectors)
         .map(|_| (rng.random::<f32>(), if rng.random::<bool>() { 1.0 } else { -1.0 }))
         .collect();
@@ -234,9 +222,10 @@ pub fn synthesize(field: &AcousticField, receiver: usize, yaw_deg: f32, sample_r
 
     // Late part from the shared noise bank.
     let bank = NoiseBank::shared(sample_rate_hz, length);
-    let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(
-        mix_seed(config.seed ^ 0x1A7E, receiver as u64),
+    let mut rng = ChaCha8Rng::seed_from_u64(mix(
+        mix(config.seed ^ 0x1A7E, receiver as u64, ACOUSTICS),
         (yaw_deg.to_bits() as u64) << 32 | sample_rate_hz as u64,
+        ACOUSTICS,
     ));
     let left_offset = rng.random::<u64>() as usize & (bank.len - 1);
     let offsets = [left_offset, (left_offset + bank.len / 2) & (bank.len - 1)];

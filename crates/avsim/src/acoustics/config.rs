@@ -135,49 +135,6 @@ impl AcousticConfig {
     pub fn early_s(&self) -> f32 {
         self.num_early_bins() as f32 * self.early_bin_ms / 1000.0
     }
-
-    /// A stable 64-bit hash (FNV-1a over the fields' little-endian bytes), for on-disk caches.
-    pub fn stable_hash(&self) -> u64 {
-        let mut h = Fnv64::new();
-        h.write(&self.num_rays.to_le_bytes());
-        h.write(&self.max_order.to_le_bytes());
-        h.write(&self.energy_threshold_db.to_le_bytes());
-        h.write(&self.early_ms.to_le_bytes());
-        h.write(&self.early_bin_ms.to_le_bytes());
-        h.write(&self.azimuth_sectors.to_le_bytes());
-        h.write(&self.late_bin_ms.to_le_bytes());
-        h.write(&self.max_duration_s.to_le_bytes());
-        h.write(&self.receiver_radius_m.to_le_bytes());
-        h.write(&[self.air_absorption as u8]);
-        h.write(&self.seed.to_le_bytes());
-        h.finish()
-    }
-}
-
-/// FNV-1a, 64 bit: a tiny stable hash (std's hashers are randomly keyed per process).
-pub(crate) struct Fnv64(u64);
-
-impl Fnv64 {
-    pub(crate) fn new() -> Self {
-        Fnv64(0xcbf2_9ce4_8422_2325)
-    }
-    pub(crate) fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    pub(crate) fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-/// SplitMix64 finaliser: turns structured seeds (seed, index, …) into well-mixed ones.
-pub(crate) fn mix_seed(a: u64, b: u64) -> u64 {
-    let mut z = a ^ b.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(0x632B_E59B_D9B4_E019);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 #[cfg(test)]
@@ -193,6 +150,5 @@ mod tests {
         let c = AcousticConfig { receiver_radius_m: f32::NAN, ..AcousticConfig::fast() };
         assert!(c.validate().unwrap_err().to_string().contains("receiver_radius_m"));
         assert!(AcousticConfig::preset("best").unwrap_err().to_string().contains("'best'"));
-        assert_ne!(AcousticConfig::fast().stable_hash(), AcousticConfig::accurate().stable_hash());
     }
 }

@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::geometry::NUM_BANDS;
 use crate::math::Vec3;
 use crate::scene::Scene;
-use parry3d::query::{PointQuery, RayCast};
+use parry3d::query::PointQuery;
 use rayon::prelude::*;
 
 /// Points may sit this far outside the mesh bounds (on a wall), in metres.
@@ -74,10 +74,10 @@ fn check_source_free(scene: &Scene, source: Vec3) -> Result<()> {
         let r = (1.0 - y * y).max(0.0).sqrt();
         let phi = 2.399_963_1 * i as f32;
         let dir = Vec3::new(r * phi.cos(), y, r * phi.sin());
-        // Through parry directly: its sub-shape id is the triangle index whatever `RayMesh` does.
-        let ray = parry3d::query::Ray::new(source, dir);
-        if let Some(hit) = scene.rays.trimesh().cast_local_ray_and_get_normal(&ray, 1.0e5, false) {
-            let t = hit.subshape as usize;
+        // The triangle's own (unflipped) normal says which side was hit; `RayHit::normal` faces
+        // the origin whatever the winding.
+        if let Some(hit) = scene.rays.cast(source, dir, 1.0e5) {
+            let t = hit.triangle as usize;
             if t < scene.mesh.triangles.len() && scene.mesh.triangle_normal(t).dot(dir) > 0.0 {
                 inside += 1;
             }

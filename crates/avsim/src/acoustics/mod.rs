@@ -3,12 +3,10 @@
 //! - [`AcousticConfig`] — quality knobs and the `fast()` / `accurate()` presets;
 //! - [`AcousticField::trace`] — one source → energy fields at every receiver in one pass;
 //! - [`AcousticField::binaural_rir`] — (receiver, heading, sample rate) → [`BinauralRir`];
-//! - [`FieldCache`] — bounded LRU of fields per (scene key, source id), optionally on disk;
 //! - [`metrics`] — Schroeder decay, RT60 and Eyring's formula for validation.
 
 pub mod bands;
 pub mod binaural;
-pub mod cache;
 pub mod config;
 pub mod direct;
 pub mod field;
@@ -18,7 +16,6 @@ pub mod receivers;
 pub mod tracer;
 
 pub use binaural::BinauralRir;
-pub use cache::{FieldCache, FieldKey};
 pub use config::AcousticConfig;
 pub use direct::DirectPath;
 pub use field::AcousticField;
@@ -37,7 +34,7 @@ pub fn binaural_rir(
     sample_rate_hz: u32,
     config: &AcousticConfig,
 ) -> Result<BinauralRir> {
-    binaural::check_sample_rate(sample_rate_hz)?;
+    crate::audio::check_sample_rate_named("sample_rate_hz", sample_rate_hz)?;
     if !yaw_deg.is_finite() {
         return Err(crate::Error::invalid("yaw_deg", yaw_deg, "must be finite degrees"));
     }

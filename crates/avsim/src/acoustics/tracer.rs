@@ -15,11 +15,12 @@
 //! the workers' accumulators are summed. Integer addition is associative, so the sums are
 //! bit-identical whatever the thread count, chunk-to-worker assignment or reduction order.
 
-use super::config::{mix_seed, AcousticConfig, SPEED_OF_SOUND_M_S};
+use super::config::{AcousticConfig, SPEED_OF_SOUND_M_S};
 use super::receivers::ReceiverGrid;
 use crate::geometry::NUM_BANDS;
 use crate::math::Vec3;
 use crate::scene::Scene;
+use crate::seed::{mix, ACOUSTICS};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -119,7 +120,7 @@ pub fn trace(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticC
     let early_len = receivers.len() * num_early * sectors * NUM_BANDS;
     let late_len = receivers.len() * num_late * NUM_BANDS;
     let n = config.num_rays as usize;
-    let mut rot_rng = ChaCha8Rng::seed_from_u64(mix_seed(config.seed, 0x005E_ED0F_5A7E));
+    let mut rot_rng = ChaCha8Rng::seed_from_u64(mix(config.seed, 0x005E_ED0F_5A7E, ACOUSTICS));
     let a = random_unit(&mut rot_rng);
     let helper = if a.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
     let b = a.cross(helper).normalize();
@@ -145,7 +146,7 @@ pub fn trace(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticC
             let mut acc = Accumulator { early: vec![0; early_len], late: vec![0; late_len] };
             let mut reflections = 0u64;
             for chunk in (worker..num_chunks).step_by(workers) {
-                let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(config.seed, chunk as u64 + 1));
+                let mut rng = ChaCha8Rng::seed_from_u64(mix(config.seed, chunk as u64 + 1, ACOUSTICS));
                 for i in chunk * CHUNK_RAYS..((chunk + 1) * CHUNK_RAYS).min(n) {
                     let mut dir = ray_direction(i, n, rotation, &mut rng);
                     let mut pos = source;

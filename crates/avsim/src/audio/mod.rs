@@ -1,5 +1,6 @@
 //! Sounds, FFT convolution and spectrograms: the audio observation of the AudioGoal task
-//! (`DESIGN.md` §6).
+//! (`docs/ARCHITECTURE.md`, "Layers"). It depends on nothing else in avsim; its sample-rate range
+//! ([`check_sample_rate`]) is the one every module uses.
 //!
 //! - [`spectrogram`]: the SoundSpaces log-magnitude spectrogram, `(65, T, 2)`, matching
 //!   librosa + skimage;
@@ -18,5 +19,5 @@ pub mod wav;
 pub use convolve::{RirSpectrum, SegmentKey, SourceSpectrum, StepConvolver};
 pub use resample::resample;
 pub use sound_bank::{Sound, SoundBank, SoundInfo, Split};
-pub use spectrogram::{spectrogram, Spectrogram};
+pub use spectrogram::{check_sample_rate, check_sample_rate_named, spectrogram, Spectrogram};
 pub use wav::load_wav;

@@ -24,20 +24,27 @@ pub const NUM_BINS: usize = N_FFT / 2 + 1;
 /// Number of pooled frequency rows (`ceil(NUM_BINS / POOL)` = 65).
 pub const NUM_ROWS: usize = NUM_BINS.div_ceil(POOL);
 
-/// Lowest sample rate accepted anywhere in `avsim::audio`, Hz.
+/// Lowest sample rate accepted anywhere in avsim (audio, acoustics, the task), Hz.
 pub const MIN_SAMPLE_RATE_HZ: u32 = 8_000;
-/// Highest sample rate accepted anywhere in `avsim::audio`, Hz.
+/// Highest sample rate accepted anywhere in avsim, Hz.
 pub const MAX_SAMPLE_RATE_HZ: u32 = 192_000;
 
-/// Checks that `sample_rate_hz` lies in [`MIN_SAMPLE_RATE_HZ`, `MAX_SAMPLE_RATE_HZ`].
+/// Checks that `sample_rate_hz` lies in [`MIN_SAMPLE_RATE_HZ`, `MAX_SAMPLE_RATE_HZ`]; the error
+/// names the value `sample_rate`.
 pub fn check_sample_rate(sample_rate_hz: u32) -> Result<()> {
+    check_sample_rate_named("sample_rate", sample_rate_hz)
+}
+
+/// The one sample-rate range check of avsim: [`check_sample_rate`] with the error naming the
+/// value `name` (a config key, an argument).
+pub fn check_sample_rate_named(name: &'static str, sample_rate_hz: u32) -> Result<()> {
     if (MIN_SAMPLE_RATE_HZ..=MAX_SAMPLE_RATE_HZ).contains(&sample_rate_hz) {
         Ok(())
     } else {
         Err(Error::invalid(
-            "sample_rate",
+            name,
             sample_rate_hz,
-            format!("sample rate must be in [{MIN_SAMPLE_RATE_HZ}, {MAX_SAMPLE_RATE_HZ}] Hz"),
+            format!("must lie in [{MIN_SAMPLE_RATE_HZ}, {MAX_SAMPLE_RATE_HZ}] Hz"),
         ))
     }
 }
@@ -51,6 +58,13 @@ pub fn hann_periodic(len: usize) -> Vec<f32> {
 /// Number of STFT frames for `num_samples` samples with `center = True` (`1 + num_samples / 160`).
 pub fn num_frames(num_samples: usize) -> usize {
     1 + num_samples / HOP_LENGTH
+}
+
+/// Output shape `(65, T, 2)` of the spectrogram of `num_samples` samples per channel: pooled
+/// frequency rows, pooled frames (`T = ceil(num_frames / 4)`), channels. T = 26 for 1 s at
+/// 16 kHz, 69 for 1 s at 44.1 kHz. The one place this shape is derived.
+pub fn output_shape(num_samples: usize) -> (usize, usize, usize) {
+    (NUM_ROWS, num_frames(num_samples).div_ceil(POOL), 2)
 }
 
 /// A planned spectrogram for a fixed sample rate and number of samples per channel.
@@ -93,7 +107,7 @@ impl Spectrogram {
             return Err(Error::invalid("num_samples", num_samples, "a spectrogram needs at least one sample"));
         }
         let num_frames = num_frames(num_samples);
-        let num_cols = num_frames.div_ceil(POOL);
+        let (_, num_cols, _) = output_shape(num_samples);
         let fft = RealFftPlanner::<f32>::new().plan_fft_forward(N_FFT);
         Ok(Spectrogram {
             sample_rate_hz,

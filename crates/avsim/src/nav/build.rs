@@ -1,5 +1,6 @@
-//! Sampling the graph from a scene: floor probes by downward rays, body clearance and edge
-//! sweeps by parry shape queries against the scene mesh.
+//! Sampling the graph from a scene: floor probes by downward rays (through the scene's
+//! [`RayMesh`](crate::geometry::RayMesh)), body clearance and edge sweeps by parry shape queries
+//! against the scene mesh.
 
 use super::config::NavConfig;
 use super::graph::{NavGraph, NO_NEIGHBOR};
@@ -7,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::math::Vec3;
 use crate::scene::Scene;
 use parry3d::math::Pose;
-use parry3d::query::{self, Ray, RayCast, ShapeCastOptions};
+use parry3d::query::{self, ShapeCastOptions};
 use parry3d::shape::Capsule;
 use rayon::prelude::*;
 
@@ -86,14 +87,11 @@ fn floor_levels(scene: &Scene, x: f32, z: f32, clearance_m: f32, oriented: bool)
     let mut y = top;
     // Height of the surface above and whether the space under it is open.
     let mut above: Option<(f32, bool)> = None;
-    let trimesh = scene.rays.trimesh();
     for _ in 0..MAX_PROBE_HITS {
-        // parry directly: the hit's `subshape` is the triangle index (its `feature` is only the
-        // triangle's side), and we need that triangle's own (unflipped) normal.
-        let ray = Ray::new(Vec3::new(x, y, z), Vec3::NEG_Y);
-        let Some(hit) = trimesh.cast_local_ray_and_get_normal(&ray, y - bottom, false) else { break };
-        let hit_y = y - hit.time_of_impact;
-        let Some(triangle) = scene.mesh.triangles.get(hit.subshape as usize) else { break };
+        // The triangle's own (unflipped) normal is needed: `RayHit::normal` faces the origin.
+        let Some(hit) = scene.rays.cast(Vec3::new(x, y, z), Vec3::NEG_Y, y - bottom) else { break };
+        let hit_y = y - hit.distance;
+        let Some(triangle) = scene.mesh.triangles.get(hit.triangle as usize) else { break };
         let [a, b, c] = triangle.map(|i| scene.mesh.positions.get(i as usize).copied().unwrap_or(Vec3::ZERO));
         let mut normal_y = (b - a).cross(c - a).normalize_or_zero().y;
         if !oriented {
@@ -113,7 +111,7 @@ fn floor_levels(scene: &Scene, x: f32, z: f32, clearance_m: f32, oriented: bool)
 }
 
 impl NavGraph {
-    /// Samples the navigation graph of `scene` (DESIGN §4): lattice points at multiples of
+    /// Samples the navigation graph of `scene` (`docs/ARCHITECTURE.md`, "The task"): lattice points at multiples of
     /// `config.spacing_m` in x and z, floors found by downward rays, nodes where the agent's
     /// capsule (radius `agent_radius_m`, from `max_step_m` to `agent_height_m` above the floor)
     /// touches nothing, and edges between 4-neighbours whose floors differ by at most

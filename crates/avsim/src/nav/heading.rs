@@ -93,22 +93,30 @@ pub enum Action {
 impl Action {
     /// The four actions in number order.
     pub const ALL: [Action; 4] = [Action::Stop, Action::MoveForward, Action::TurnLeft, Action::TurnRight];
+
+    /// SoundSpaces' name of the action: `STOP`, `MOVE_FORWARD`, `TURN_LEFT`, `TURN_RIGHT`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Action::Stop => "STOP",
+            Action::MoveForward => "MOVE_FORWARD",
+            Action::TurnLeft => "TURN_LEFT",
+            Action::TurnRight => "TURN_RIGHT",
+        }
+    }
+
+    /// The valid numbers with their names, for error messages: `0 STOP, 1 MOVE_FORWARD, …`.
+    pub fn numbering() -> String {
+        Action::ALL.iter().map(|a| format!("{} {}", *a as u8, a.name())).collect::<Vec<_>>().join(", ")
+    }
 }
 
 impl TryFrom<i64> for Action {
     type Error = Error;
     fn try_from(value: i64) -> Result<Action> {
-        match value {
-            0 => Ok(Action::Stop),
-            1 => Ok(Action::MoveForward),
-            2 => Ok(Action::TurnLeft),
-            3 => Ok(Action::TurnRight),
-            _ => Err(Error::invalid(
-                "action",
-                value,
-                "expected 0 (STOP), 1 (MOVE_FORWARD), 2 (TURN_LEFT) or 3 (TURN_RIGHT)",
-            )),
-        }
+        Action::ALL
+            .into_iter()
+            .find(|&a| a as i64 == value)
+            .ok_or_else(|| Error::invalid("action", value, format!("expected one of {}", Action::numbering())))
     }
 }
 

@@ -10,7 +10,6 @@ use crate::error::{Error, Result};
 use crate::geometry::RayHitUv;
 use crate::math::Vec3;
 use crate::scene::Scene;
-use rayon::prelude::*;
 
 /// Longest ray of a camera, in metres (beyond it a pixel counts as "no geometry").
 pub const MAX_RENDER_DISTANCE_M: f32 = 1000.0;
@@ -120,11 +119,4 @@ pub fn render(scene: &Scene, eye: Vec3, yaw_deg: f32, camera: &CameraSpec, senso
     let mut rgb = sensors.rgb.then(|| vec![0u8; 3 * n]);
     render_into(scene, eye, yaw_deg, camera, depth.as_deref_mut(), rgb.as_deref_mut())?;
     Ok(Frame { depth, rgb })
-}
-
-/// Renders one frame per `(eye, yaw_deg)` pose, in parallel over poses (rayon's global pool).
-/// Fails on the first invalid pose.
-pub fn render_many(scene: &Scene, poses: &[(Vec3, f32)], camera: &CameraSpec, sensors: Sensors) -> Result<Vec<Frame>> {
-    camera.rays(); // compute the shared pixel rays once, before the workers need them
-    poses.par_iter().map(|&(eye, yaw)| render(scene, eye, yaw, camera, sensors)).collect()
 }

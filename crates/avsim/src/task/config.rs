@@ -1,8 +1,10 @@
-//! What an environment simulates: task, scenes, sounds, sensors. Parsed from JSON (the Python
-//! layer sends its keyword arguments as JSON), validated once, before anything is built.
+//! What an environment simulates: task, scenes, sounds, sensors. Deserialised from any serde
+//! format (JSON files and tests; the binding reads Python's keyword-argument dict directly) and
+//! validated once, here, before anything is built: every error names the key and what is valid.
 
 use crate::error::{Error, Result};
 use crate::scene::Preset;
+pub use crate::split::Split;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -14,39 +16,6 @@ pub enum TaskKind {
     AudioGoal,
     /// AudioGoal plus the goal's polar coordinates as an observation.
     AudioPointGoal,
-}
-
-/// Disjoint sets of procedural scene seeds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Split {
-    /// Training scenes.
-    Train,
-    /// Validation scenes.
-    Val,
-    /// Test scenes.
-    Test,
-}
-
-impl Split {
-    /// The `k`-th procedural scene seed of this split. Splits use disjoint seed ranges.
-    pub fn scene_seed(self, k: u64) -> u64 {
-        let base = match self {
-            Split::Train => 1_000_000,
-            Split::Val => 2_000_000,
-            Split::Test => 3_000_000,
-        };
-        base + k
-    }
-
-    /// The split's name as written in configs.
-    pub fn name(self) -> &'static str {
-        match self {
-            Split::Train => "train",
-            Split::Val => "val",
-            Split::Test => "test",
-        }
-    }
 }
 
 /// Which sounds episodes use.
@@ -85,6 +54,19 @@ pub enum Sensor {
     Waveform,
     /// (2,) float32: distance (m) and angle (rad, positive to the left) to the goal.
     Pointgoal,
+}
+
+impl Sensor {
+    /// The sensor's name as written in configs (`depth`, `rgb`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            Sensor::Depth => "depth",
+            Sensor::Rgb => "rgb",
+            Sensor::Spectrogram => "spectrogram",
+            Sensor::Waveform => "waveform",
+            Sensor::Pointgoal => "pointgoal",
+        }
+    }
 }
 
 /// The full environment configuration. Every field has a default (SoundSpaces' AudioGoal agent:
@@ -145,6 +127,11 @@ pub struct EnvConfig {
     /// every (node, heading) frame, in parallel, before any env steps in it (the cost of first
     /// visits, paid once per scene at full parallelism instead of one env at a time).
     pub precompute: bool,
+    /// Test support: turns on the `test_probe` info field of the batch contract, which exists to
+    /// show that a field added to the table reaches Python with no Python edit.
+    #[cfg(feature = "test-support")]
+    #[doc(hidden)]
+    pub test_probe: bool,
 }
 
 impl Default for EnvConfig {
@@ -174,15 +161,32 @@ impl Default for EnvConfig {
             frame_cache_mb: 1024,
             rir_cache_mb: 1024,
             precompute: true,
+            #[cfg(feature = "test-support")]
+            test_probe: false,
         }
     }
 }
 
 impl EnvConfig {
-    /// Parses a JSON object; unknown keys and wrong types are errors that name the key.
+    /// Parses a JSON object (see [`EnvConfig::deserialize_validated`]).
     pub fn from_json(json: &str) -> Result<EnvConfig> {
-        let config: EnvConfig =
-            serde_json::from_str(json).map_err(|e| Error::invalid("config", json, e.to_string()))?;
+        let mut deserializer = serde_json::Deserializer::from_str(json);
+        let config = EnvConfig::deserialize_validated(&mut deserializer)?;
+        deserializer.end().map_err(|e| Error::invalid("config", json, e.to_string()))?;
+        Ok(config)
+    }
+
+    /// Reads a configuration from any serde format (a JSON string, a Python dict) and validates
+    /// it. Unknown keys, wrong types and unknown names are errors naming the key (`sensors[1]`)
+    /// and what would be valid; missing keys take their defaults.
+    pub fn deserialize_validated<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<EnvConfig> {
+        let config: EnvConfig = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            let key = match e.path().to_string() {
+                root if root == "." => "(top level)".to_string(),
+                path => format!("'{path}'"),
+            };
+            Error::invalid("config key", key, e.into_inner().to_string())
+        })?;
         config.validate()?;
         Ok(config)
     }
@@ -198,9 +202,7 @@ impl EnvConfig {
         if self.sources_per_scene == 0 {
             return Err(Error::invalid("sources_per_scene", self.sources_per_scene, "must be ≥ 1"));
         }
-        if !(8_000..=96_000).contains(&self.sample_rate) {
-            return Err(Error::invalid("sample_rate", self.sample_rate, "must lie in 8000..=96000 Hz"));
-        }
+        crate::audio::check_sample_rate_named("sample_rate", self.sample_rate)?;
         if !matches!(self.acoustic_quality.as_str(), "fast" | "accurate") {
             return Err(Error::invalid("acoustic_quality", &self.acoustic_quality, "expected 'fast' or 'accurate'"));
         }
@@ -243,6 +245,14 @@ mod tests {
         assert!(e.contains("smell"), "{e}");
         let e = EnvConfig::from_json(r#"{"split": "holdout"}"#).unwrap_err().to_string();
         assert!(e.contains("holdout"), "{e}");
+        // The key, and what is valid, are named.
+        let e = EnvConfig::from_json(r#"{"width": "wide"}"#).unwrap_err().to_string();
+        assert!(e.contains("'width'") && e.contains("u32"), "{e}");
+        let e = EnvConfig::from_json(r#"{"sensors": ["depth", "smell"]}"#).unwrap_err().to_string();
+        assert!(e.contains("'sensors[1]'") && e.contains("spectrogram"), "{e}");
+        let e = EnvConfig::from_json(r#"{"sample_rate": 1000}"#).unwrap_err().to_string();
+        assert!(e.contains("sample_rate = 1000") && e.contains("8000"), "{e}");
+        assert!(EnvConfig::from_json(r#"{"seed": 1} trailing"#).is_err());
     }
 
     #[test]
@@ -250,12 +260,5 @@ mod tests {
         let c = EnvConfig::from_json(r#"{"task": "audiopointgoal", "sensors": ["spectrogram", "depth", "depth"]}"#)
             .unwrap();
         assert_eq!(c.active_sensors(), vec![Sensor::Depth, Sensor::Spectrogram, Sensor::Pointgoal]);
-    }
-
-    #[test]
-    fn split_seed_ranges_are_disjoint() {
-        let seeds = |s: Split| (0..1000).map(move |k| s.scene_seed(k));
-        let train: std::collections::HashSet<u64> = seeds(Split::Train).collect();
-        assert!(seeds(Split::Val).chain(seeds(Split::Test)).all(|s| !train.contains(&s)));
     }
 }

@@ -1,12 +1,15 @@
-//! One AudioGoal environment: episode state, transitions, reward, metrics, and observation writing.
-//! It owns no shared data: scenes and caches come from the [`World`].
+//! One AudioGoal environment: episode state, transitions, reward and metrics. It owns no shared
+//! data: scenes and caches come from the [`World`]. What it perceives is read through a
+//! [`Percept`](super::percept::Percept).
 
+use super::assets::{GoalData, SceneAssets};
 use super::episode::{sample_episode, DistanceRange, Episode};
 use super::metrics::{sna, spl, EpisodeMetrics};
-use super::world::{GoalData, SceneAssets, World};
+use super::world::World;
 use crate::audio::{Spectrogram, StepConvolver};
 use crate::error::{Error, Result};
 use crate::nav::{Action, Heading};
+use crate::seed;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
@@ -17,21 +20,6 @@ pub const SLACK_REWARD: f32 = -0.01;
 pub const SUCCESS_REWARD: f32 = 10.0;
 /// Depth beyond this many metres reads as 1.0.
 pub const MAX_DEPTH_M: f32 = 10.0;
-
-/// The observation slots of one env in the batch buffers (each `None` if the sensor is off).
-#[derive(Default)]
-pub struct ObsSlots<'a> {
-    /// (H·W) depth values.
-    pub depth: Option<&'a mut [f32]>,
-    /// (H·W·3) RGB bytes.
-    pub rgb: Option<&'a mut [u8]>,
-    /// (65·T·2) spectrogram values.
-    pub spectrogram: Option<&'a mut [f32]>,
-    /// (2·sample_rate) waveform values, left ear first.
-    pub waveform: Option<&'a mut [f32]>,
-    /// (2,) distance and angle to the goal.
-    pub pointgoal: Option<&'a mut [f32]>,
-}
 
 /// What a step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -55,21 +43,22 @@ pub struct Env {
     /// Index of this env in its batch (dataset episodes are dealt round robin).
     env_index: u64,
     num_envs: u64,
-    episode: Option<Episode>,
-    assets: Option<Arc<SceneAssets>>,
-    goal: Option<Arc<GoalData>>,
-    sound: u32,
-    node: u32,
-    heading: Heading,
-    steps: u32,
+    pub(super) episode: Option<Episode>,
+    pub(super) assets: Option<Arc<SceneAssets>>,
+    pub(super) goal: Option<Arc<GoalData>>,
+    pub(super) sound: u32,
+    pub(super) node: u32,
+    pub(super) heading: Heading,
+    pub(super) steps: u32,
     walked_m: f32,
     collisions: u32,
     episode_return: f32,
     done: bool,
-    convolver: StepConvolver,
-    spectrogram: Spectrogram,
-    left: Vec<f32>,
-    right: Vec<f32>,
+    pub(super) convolver: StepConvolver,
+    pub(super) spectrogram: Spectrogram,
+    /// The binaural second last heard, left and right ear (see [`super::percept::Percept`]).
+    pub(super) left: Vec<f32>,
+    pub(super) right: Vec<f32>,
     trajectory: Vec<(u32, u8)>,
     distance_range: Option<DistanceRange>,
 }
@@ -78,7 +67,7 @@ impl Env {
     /// A fresh env drawing episodes from the stream of `stream_seed`.
     pub fn new(world: &World, env_index: u64, num_envs: u64, stream_seed: u64) -> Result<Env> {
         let sr = world.config.sample_rate;
-        let convolver = StepConvolver::new(sr, (world.acoustic.max_duration_s * sr as f32).ceil() as usize)?;
+        let convolver = StepConvolver::new(sr, world.rir_len())?;
         let spectrogram = Spectrogram::new(sr, sr as usize)?;
         Ok(Env {
             stream_seed,
@@ -142,21 +131,35 @@ impl Env {
         (self.node, self.heading)
     }
 
+    /// Actions taken in the current episode.
+    pub fn steps(&self) -> u32 {
+        self.steps
+    }
+
+    /// The first draw of episode `k` of the stream, which both [`Env::upcoming_scene`] and
+    /// [`Env::reset`] make: the dataset's episode, or the episode RNG with the scene it chose.
+    fn draw<'w>(&self, world: &'w World, k: u64) -> Result<Draw<'w>> {
+        match &world.dataset {
+            Some(episodes) => {
+                // Dataset episodes are dealt round robin over the envs of the batch.
+                let i = ((self.env_index + k * self.num_envs) % episodes.len().max(1) as u64) as usize;
+                let episode = episodes.get(i).ok_or_else(|| Error::invalid("dataset", "[]", "holds no episode"))?;
+                Ok(Draw::Dataset(episode))
+            }
+            None => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed::mix(self.stream_seed, k, seed::EPISODES));
+                let scene = rng.random_range(0..world.num_scenes() as u32);
+                Ok(Draw::Generated { rng, scene })
+            }
+        }
+    }
+
     /// Index of the scene the next [`Env::reset`] will start an episode in, without starting it
     /// (the batch uses it to prepare scenes before stepping in parallel).
     pub fn upcoming_scene(&self, world: &World) -> Result<u32> {
-        let k = self.episodes_started;
-        match &world.dataset {
-            Some(episodes) => {
-                let i = ((self.env_index + k * self.num_envs) % episodes.len().max(1) as u64) as usize;
-                let episode = episodes.get(i).ok_or_else(|| Error::invalid("dataset", "[]", "holds no episode"))?;
-                world.scene_index(&episode.scene)
-            }
-            None => {
-                // The first draw of `reset`'s episode RNG.
-                let mut rng = ChaCha8Rng::seed_from_u64(mix(self.stream_seed, k));
-                Ok(rng.random_range(0..world.num_scenes() as u32))
-            }
+        match self.draw(world, self.episodes_started)? {
+            Draw::Dataset(episode) => world.scene_index(&episode.scene),
+            Draw::Generated { scene, .. } => Ok(scene),
         }
     }
 
@@ -164,14 +167,10 @@ impl Env {
     pub fn reset(&mut self, world: &World) -> Result<()> {
         let k = self.episodes_started;
         self.episodes_started += 1;
-        let mut rng = ChaCha8Rng::seed_from_u64(mix(self.stream_seed, k));
-        let episode = match &world.dataset {
-            Some(episodes) => {
-                let i = ((self.env_index + k * self.num_envs) % episodes.len() as u64) as usize;
-                episodes[i].clone()
-            }
-            None => {
-                let scene = world.scene(rng.random_range(0..world.num_scenes() as u32))?;
+        let episode = match self.draw(world, k)? {
+            Draw::Dataset(episode) => episode.clone(),
+            Draw::Generated { mut rng, scene } => {
+                let scene = world.scene(scene)?;
                 let goal = scene.source_nodes[rng.random_range(0..scene.source_nodes.len())];
                 let goal_data = world.goal(&scene, goal)?;
                 let sound = &world.sound_names[rng.random_range(0..world.sound_names.len())];
@@ -282,42 +281,6 @@ impl Env {
         }
     }
 
-    /// Writes the observation of the current state into `slots`.
-    pub fn observe(&mut self, world: &World, slots: &mut ObsSlots<'_>) -> Result<()> {
-        let (Some(assets), Some(goal), Some(episode)) = (&self.assets, &self.goal, &self.episode) else {
-            return Err(Error::State("observe before reset".into()));
-        };
-        if slots.depth.is_some() || slots.rgb.is_some() {
-            let frame = world.frame(assets, self.node, self.heading)?;
-            if let (Some(out), Some(depth)) = (slots.depth.as_deref_mut(), &frame.depth) {
-                // Metres clipped to [0, 10] then scaled to [0, 1] (SoundSpaces' normalised depth).
-                for (o, d) in out.iter_mut().zip(depth) {
-                    *o = d.clamp(0.0, MAX_DEPTH_M) / MAX_DEPTH_M;
-                }
-            }
-            if let (Some(out), Some(rgb)) = (slots.rgb.as_deref_mut(), &frame.rgb) {
-                out.copy_from_slice(rgb);
-            }
-        }
-        if slots.spectrogram.is_some() || slots.waveform.is_some() {
-            let rir = world.rir(assets, episode.goal_node, goal, self.node, self.heading, &mut self.convolver)?;
-            let source = world.source(self.sound, self.steps as u64, &mut self.convolver)?;
-            let sr = world.config.sample_rate as usize;
-            let (left, right) = match slots.waveform.as_deref_mut() {
-                Some(waveform) => waveform.split_at_mut(sr),
-                None => (self.left.as_mut_slice(), self.right.as_mut_slice()),
-            };
-            self.convolver.render(&source, &rir, left, right)?;
-            if let Some(spectrogram) = slots.spectrogram.as_deref_mut() {
-                self.spectrogram.compute(left, right, spectrogram)?;
-            }
-        }
-        if let Some(pointgoal) = slots.pointgoal.as_deref_mut() {
-            pointgoal.copy_from_slice(&self.goal_vector()?);
-        }
-        Ok(())
-    }
-
     /// The goal in the agent's frame: [euclidean floor distance (m), angle (rad, positive to the
     /// left, 0 straight ahead, 0 on the goal)]. The `pointgoal` observation and the `goal_vector`
     /// info both come from here.
@@ -337,10 +300,12 @@ impl Env {
     }
 }
 
-/// Combines a stream seed and an episode index into one RNG seed (SplitMix64 finaliser).
-pub(crate) fn mix(seed: u64, index: u64) -> u64 {
-    let mut z = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(0x6A09_E667_F3BC_C909);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+/// The first draw of an episode (see [`Env::draw`]).
+// A short-lived return value: boxing the RNG would allocate on every reset for nothing.
+#[allow(clippy::large_enum_variant)]
+enum Draw<'w> {
+    /// The dataset's episode.
+    Dataset(&'w Episode),
+    /// A generated episode: its RNG, after drawing the scene index.
+    Generated { rng: ChaCha8Rng, scene: u32 },
 }

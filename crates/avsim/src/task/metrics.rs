@@ -1,4 +1,4 @@
-//! Episode metrics with SoundSpaces' definitions (DESIGN §4).
+//! Episode metrics with SoundSpaces' definitions (`docs/ARCHITECTURE.md`, "The task").
 
 /// What an episode achieved, reported when it ends.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -1,16 +1,21 @@
-//! The AudioGoal task (SoundSpaces 1.0 semantics): configuration, episodes and splits, the
-//! environment state machine, metrics, and the resources the envs of a batch share.
+//! The AudioGoal task (SoundSpaces 1.0 semantics): configuration, episodes, the environment state
+//! machine and what it perceives, metrics, and the resources the envs of a batch share (the
+//! world, the scene assets it builds, and whole-scene precomputation).
 
+pub mod assets;
 pub mod config;
 pub mod env;
 pub mod episode;
 pub mod metrics;
-pub mod shared_cache;
+pub mod percept;
+pub mod precompute;
 pub mod view;
 pub mod world;
 
+pub use assets::{GoalData, SceneAssets};
 pub use config::{AutoresetMode, EnvConfig, Sensor, SoundSetting, Split, TaskKind};
-pub use env::{Env, ObsSlots, StepOutcome};
+pub use env::{Env, StepOutcome};
 pub use episode::{load_dataset, save_dataset, DistanceRange, Episode};
 pub use metrics::EpisodeMetrics;
+pub use percept::Percept;
 pub use world::World;

@@ -1,4 +1,4 @@
-//! Procedural floor plans (DESIGN §3/§4): rectangular rooms behind walls with real thickness,
+//! Procedural floor plans (`docs/ARCHITECTURE.md`, "Conventions" and "The task"): rectangular rooms behind walls with real thickness,
 //! doors that join every room, floors and ceilings finished per room kind, and solid furniture.
 //!
 //! Generation is a pure function of `(seed, preset)`: one [`ChaCha8Rng`] seeded from both draws

@@ -1,4 +1,5 @@
-"""Frames for ``env.render()``: the first-person view beside a top-down map with the path so far."""
+"""Frames for ``env.render()`` (and ``python -m avsim.viz episode``): the first-person view beside a
+top-down map with the path so far."""
 
 from __future__ import annotations
 

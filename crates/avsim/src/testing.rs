@@ -1,6 +1,7 @@
-//! A box-built test apartment for benchmarks and tests (until procedural scenes are used there):
-//! 12 m × 12 m, 2.7 m high, six rooms behind interior walls with 0.9 m door gaps, and seeded
-//! furniture boxes (~40), all from [`TriangleMesh::push_box`].
+//! Test and benchmark support (feature `test-support`, not part of the simulator): a box-built
+//! apartment, 12 m × 12 m, 2.7 m high, six rooms behind interior walls with 0.9 m door gaps, and
+//! seeded furniture boxes (~40), all from [`TriangleMesh::push_box`]; and the random-ray workload
+//! of the ray benchmarks.
 
 use crate::geometry::{MaterialKind, TriangleMesh};
 use crate::math::Vec3;
