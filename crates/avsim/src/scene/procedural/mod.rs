@@ -6,6 +6,7 @@
 //! preset's navigation grid lines (multiples of [`Preset::grid_spacing_m`]), so the navigation
 //! graph at that spacing always passes through every door.
 
+mod catalogue;
 mod floorplan;
 mod furniture;
 mod rooms;

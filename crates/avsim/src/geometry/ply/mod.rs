@@ -9,114 +9,25 @@
 //! The writer keeps material names and colours in `comment avsim_material <i> <r> <g> <b> <name>`
 //! header lines plus a per-face `material_index`, which this reader turns back into materials.
 
+mod header;
+mod values;
+mod write;
+
+pub use write::write_ply;
+
 use super::io::{self, MaterialTable, DEFAULT_ALBEDO, DEFAULT_MATERIAL_NAME};
 use super::mesh::TriangleMesh;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
+use header::{parse_header, Element, Encoding, Header, Property, PropertyKind};
 use std::path::Path;
+use values::{AsciiValues, BinaryValues, Values};
 
 const FORMAT: &str = "PLY";
 /// Header comment carrying one material: `avsim_material <index> <r> <g> <b> <name>`.
 const MATERIAL_COMMENT: &str = "avsim_material";
 /// Header comment saying the vertex colours were derived from the materials (drop them on load).
 const DERIVED_COLORS_COMMENT: &str = "avsim_colors_from_materials";
-
-/// A PLY scalar type.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Scalar {
-    I8,
-    U8,
-    I16,
-    U16,
-    I32,
-    U32,
-    F32,
-    F64,
-}
-
-impl Scalar {
-    fn parse(name: &str) -> Option<Scalar> {
-        Some(match name {
-            "char" | "int8" => Scalar::I8,
-            "uchar" | "uint8" => Scalar::U8,
-            "short" | "int16" => Scalar::I16,
-            "ushort" | "uint16" => Scalar::U16,
-            "int" | "int32" => Scalar::I32,
-            "uint" | "uint32" => Scalar::U32,
-            "float" | "float32" => Scalar::F32,
-            "double" | "float64" => Scalar::F64,
-            _ => return None,
-        })
-    }
-
-    /// Size in bytes in a binary file.
-    fn size(self) -> usize {
-        match self {
-            Scalar::I8 | Scalar::U8 => 1,
-            Scalar::I16 | Scalar::U16 => 2,
-            Scalar::I32 | Scalar::U32 | Scalar::F32 => 4,
-            Scalar::F64 => 8,
-        }
-    }
-
-    /// Factor that maps a colour component of this type to [0, 1].
-    fn color_scale(self) -> f32 {
-        match self {
-            Scalar::I8 | Scalar::U8 => 1.0 / 255.0,
-            Scalar::I16 | Scalar::U16 => 1.0 / 65535.0,
-            Scalar::I32 | Scalar::U32 => 1.0 / u32::MAX as f32,
-            Scalar::F32 | Scalar::F64 => 1.0,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug)]
-enum PropertyKind {
-    Scalar(Scalar),
-    List { count: Scalar, item: Scalar },
-}
-
-#[derive(Debug)]
-struct Property {
-    name: String,
-    kind: PropertyKind,
-}
-
-#[derive(Debug)]
-struct Element {
-    name: String,
-    count: u64,
-    properties: Vec<Property>,
-}
-
-impl Element {
-    /// The fewest bytes one row can take: binary sizes (a list's count only), or in ASCII one
-    /// character plus a separator per property.
-    fn min_row_bytes(&self, ascii: bool) -> u64 {
-        self.properties
-            .iter()
-            .map(|p| match (ascii, p.kind) {
-                (true, _) => 2,
-                (false, PropertyKind::Scalar(t)) => t.size() as u64,
-                (false, PropertyKind::List { count, .. }) => count.size() as u64,
-            })
-            .sum()
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Encoding {
-    Ascii,
-    Binary { big_endian: bool },
-}
-
-struct Header {
-    encoding: Encoding,
-    elements: Vec<Element>,
-    comments: Vec<String>,
-    /// Byte offset of the first byte after `end_header`.
-    body_offset: usize,
-}
 
 /// Parses the PLY file `bytes` read from `path`.
 pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
@@ -127,182 +38,6 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
         Encoding::Binary { big_endian } => read_body(&mut BinaryValues { data: body, pos: 0, big_endian }, &header),
     };
     result.map_err(|m| Error::format(FORMAT, path, m))
-}
-
-fn parse_header(bytes: &[u8]) -> std::result::Result<Header, String> {
-    let mut pos = 0;
-    let mut line_no = 0;
-    let mut encoding = None;
-    let mut elements: Vec<Element> = Vec::new();
-    let mut comments = Vec::new();
-    loop {
-        let rest = bytes.get(pos..).unwrap_or(&[]);
-        let Some(newline) = rest.iter().position(|&b| b == b'\n') else {
-            return Err(if line_no == 0 && !bytes.starts_with(b"ply") {
-                "the file does not start with 'ply'".into()
-            } else {
-                "no 'end_header' line (truncated file?)".into()
-            });
-        };
-        let line = String::from_utf8_lossy(rest.get(..newline).unwrap_or(&[])).trim().to_string();
-        pos += newline + 1;
-        line_no += 1;
-        if line_no == 1 {
-            if line != "ply" {
-                return Err("the file does not start with 'ply'".into());
-            }
-            continue;
-        }
-        let at = |m: String| format!("line {line_no}: {m}");
-        let mut tokens = line.split_ascii_whitespace();
-        match tokens.next() {
-            None => {}
-            Some("comment") | Some("obj_info") => {
-                comments.push(line.split_once(' ').map(|(_, c)| c.trim()).unwrap_or("").to_string())
-            }
-            Some("format") => {
-                encoding = Some(match tokens.next() {
-                    Some("ascii") => Encoding::Ascii,
-                    Some("binary_little_endian") => Encoding::Binary { big_endian: false },
-                    Some("binary_big_endian") => Encoding::Binary { big_endian: true },
-                    other => return Err(at(format!("unknown format '{}'", other.unwrap_or("")))),
-                })
-            }
-            Some("element") => {
-                let (Some(name), Some(count)) = (tokens.next(), tokens.next()) else {
-                    return Err(at(format!("'{line}' should be 'element <name> <count>'")));
-                };
-                let count = count.parse().map_err(|_| at(format!("element count '{count}' is not a count")))?;
-                elements.push(Element { name: name.to_string(), count, properties: Vec::new() });
-            }
-            Some("property") => {
-                let Some(element) = elements.last_mut() else {
-                    return Err(at("property before any element".into()));
-                };
-                let scalar = |t: Option<&str>| {
-                    let t = t.unwrap_or("");
-                    Scalar::parse(t).ok_or_else(|| at(format!("unknown property type '{t}'")))
-                };
-                let first = tokens.next();
-                let kind = if first == Some("list") {
-                    let count = scalar(tokens.next())?;
-                    if matches!(count, Scalar::F32 | Scalar::F64) {
-                        return Err(at("a list count must have an integer type".into()));
-                    }
-                    PropertyKind::List { count, item: scalar(tokens.next())? }
-                } else {
-                    PropertyKind::Scalar(scalar(first)?)
-                };
-                let Some(name) = tokens.next() else {
-                    return Err(at(format!("property '{line}' has no name")));
-                };
-                element.properties.push(Property { name: name.to_string(), kind });
-            }
-            Some("end_header") => break,
-            Some(other) => return Err(at(format!("unknown header keyword '{other}'"))),
-        }
-    }
-    let encoding = encoding.ok_or("no 'format' line")?;
-    Ok(Header { encoding, elements, comments, body_offset: pos })
-}
-
-/// A stream of scalar values of the body.
-trait Values {
-    /// The next value, read as `ty`.
-    fn next(&mut self, ty: Scalar) -> std::result::Result<f64, String>;
-    /// Bytes not read yet.
-    fn remaining(&self) -> usize;
-    /// Where the reader is, for messages.
-    fn location(&self) -> String;
-}
-
-struct BinaryValues<'a> {
-    data: &'a [u8],
-    pos: usize,
-    big_endian: bool,
-}
-
-impl BinaryValues<'_> {
-    fn take<const N: usize>(&mut self) -> std::result::Result<[u8; N], String> {
-        let bytes = self
-            .data
-            .get(self.pos..self.pos.saturating_add(N))
-            .and_then(|b| <[u8; N]>::try_from(b).ok())
-            .ok_or_else(|| format!("unexpected end of data at body byte {}", self.pos))?;
-        self.pos += N;
-        Ok(bytes)
-    }
-}
-
-macro_rules! read_binary {
-    ($self:ident, $t:ty) => {{
-        let b = $self.take::<{ std::mem::size_of::<$t>() }>()?;
-        (if $self.big_endian { <$t>::from_be_bytes(b) } else { <$t>::from_le_bytes(b) }) as f64
-    }};
-}
-
-impl Values for BinaryValues<'_> {
-    fn next(&mut self, ty: Scalar) -> std::result::Result<f64, String> {
-        Ok(match ty {
-            Scalar::I8 => read_binary!(self, i8),
-            Scalar::U8 => read_binary!(self, u8),
-            Scalar::I16 => read_binary!(self, i16),
-            Scalar::U16 => read_binary!(self, u16),
-            Scalar::I32 => read_binary!(self, i32),
-            Scalar::U32 => read_binary!(self, u32),
-            Scalar::F32 => read_binary!(self, f32),
-            Scalar::F64 => read_binary!(self, f64),
-        })
-    }
-
-    fn remaining(&self) -> usize {
-        self.data.len().saturating_sub(self.pos)
-    }
-
-    fn location(&self) -> String {
-        format!("body byte {}", self.pos)
-    }
-}
-
-struct AsciiValues<'a> {
-    data: &'a [u8],
-    pos: usize,
-    line: usize,
-}
-
-impl Values for AsciiValues<'_> {
-    fn next(&mut self, ty: Scalar) -> std::result::Result<f64, String> {
-        while let Some(&b) = self.data.get(self.pos) {
-            if !b.is_ascii_whitespace() {
-                break;
-            }
-            self.line += usize::from(b == b'\n');
-            self.pos += 1;
-        }
-        let start = self.pos;
-        while self.data.get(self.pos).is_some_and(|b| !b.is_ascii_whitespace()) {
-            self.pos += 1;
-        }
-        let token = self.data.get(start..self.pos).unwrap_or(&[]);
-        if token.is_empty() {
-            return Err(format!("unexpected end of data after body line {}", self.line));
-        }
-        let text = std::str::from_utf8(token).unwrap_or("<binary>");
-        let value: f64 = text.parse().map_err(|_| format!("body line {}: '{text}' is not a number", self.line))?;
-        let integer = !matches!(ty, Scalar::F32 | Scalar::F64);
-        if integer && value.fract() != 0.0 {
-            return Err(format!("body line {}: '{text}' is not an integer", self.line));
-        }
-        Ok(value)
-    }
-
-    fn remaining(&self) -> usize {
-        self.data.len().saturating_sub(self.pos)
-    }
-
-    fn location(&self) -> String {
-        format!("body line {}", self.line)
-    }
 }
 
 /// What a vertex property feeds.
@@ -532,41 +267,4 @@ fn file_materials(comments: &[String], table: &mut MaterialTable) -> std::result
         n += 1;
     }
     Ok(n)
-}
-
-/// Writes `mesh` (already validated) as binary little-endian PLY.
-pub fn write_ply(mesh: &TriangleMesh, path: &Path) -> Result<()> {
-    let names = io::file_material_names(&mesh.materials);
-    let mut header = String::from("ply\nformat binary_little_endian 1.0\ncomment avsim mesh: metres, y up\n");
-    for (i, (name, m)) in names.iter().zip(&mesh.materials).enumerate() {
-        let [r, g, b] = m.albedo;
-        header.push_str(&format!("comment {MATERIAL_COMMENT} {i} {r} {g} {b} {name}\n"));
-    }
-    if mesh.vertex_colors.is_none() {
-        header.push_str(&format!("comment {DERIVED_COLORS_COMMENT}\n"));
-    }
-    header.push_str(&format!(
-        "element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
-         property uchar red\nproperty uchar green\nproperty uchar blue\n\
-         element face {}\nproperty list uchar uint vertex_indices\nproperty ushort material_index\nend_header\n",
-        mesh.positions.len(),
-        mesh.triangles.len()
-    ));
-    let colors = io::colors_for_export(mesh);
-    let mut out = Vec::with_capacity(header.len() + 15 * mesh.positions.len() + 15 * mesh.triangles.len());
-    out.extend_from_slice(header.as_bytes());
-    for (p, c) in mesh.positions.iter().zip(&colors) {
-        for v in [p.x, p.y, p.z] {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-        out.extend(c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8));
-    }
-    for (t, &m) in mesh.triangles.iter().zip(&mesh.triangle_materials) {
-        out.push(3);
-        for v in t {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-        out.extend_from_slice(&m.to_le_bytes());
-    }
-    io::write_file(path, &out)
 }

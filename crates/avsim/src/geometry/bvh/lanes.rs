@@ -1,0 +1,131 @@
+//! The 4-wide data of the hierarchy: nodes with SoA child bounds, the slab test over four boxes,
+//! and blocks of four precomputed triangles with their four-lane intersection test.
+
+use super::BARY_EPS;
+use crate::math::Vec3;
+
+/// One flattened node: bounds, and either the first child (inner, `count == 0`) or the first
+/// triangle of a leaf (`count > 0`).
+#[derive(Clone, Copy, Debug)]
+#[repr(C)]
+pub(super) struct Node {
+    pub(super) min: [f32; 3],
+    pub(super) first: u32,
+    pub(super) max: [f32; 3],
+    pub(super) count: u32,
+}
+
+/// A 4-wide node: bounds of up to four children in SoA rows `[min x, min y, min z, max x, max y,
+/// max z]`, and per child either an inner node index (`count == 0`) or a leaf's first block and
+/// number of 4-triangle blocks. Unused lanes hold inverted boxes. 128 bytes, cache-line aligned.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(super) struct Node4 {
+    pub(super) b: [[f32; 4]; 6],
+    pub(super) child: [u32; 4],
+    pub(super) count: [u32; 4],
+}
+
+impl Node4 {
+    pub(super) fn set(&mut self, lane: usize, n: &Node) {
+        for a in 0..3 {
+            self.b[a][lane] = n.min[a];
+            self.b[a + 3][lane] = n.max[a];
+        }
+        self.child[lane] = n.first;
+        self.count[lane] = n.count;
+    }
+}
+
+/// `(b - o) · inv` per lane: slab plane distances along the ray.
+#[inline(always)]
+pub(super) fn slab(b: &[f32; 4], o: f32, inv: f32) -> [f32; 4] {
+    [(b[0] - o) * inv, (b[1] - o) * inv, (b[2] - o) * inv, (b[3] - o) * inv]
+}
+
+#[inline(always)]
+pub(super) fn vmax(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
+    [fmax(a[0], b[0]), fmax(a[1], b[1]), fmax(a[2], b[2]), fmax(a[3], b[3])]
+}
+
+#[inline(always)]
+pub(super) fn vmin(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
+    [fmin(a[0], b[0]), fmin(a[1], b[1]), fmin(a[2], b[2]), fmin(a[3], b[3])]
+}
+
+/// Max/min by comparison: one instruction each (`f32::max` also orders NaN, which costs more);
+/// the slab test produces no NaN because inverse directions are finite.
+#[inline(always)]
+pub(super) fn fmax(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+pub(super) fn fmin(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// Four precomputed triangles in SoA rows: `v0` (x, y, z), `e1 = v1 - v0`, `e2 = v2 - v0`,
+/// `n = e1 × e2`. Unused lanes have `n = 0` and never hit.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Tri4 {
+    pub(super) v0: [[f32; 4]; 3],
+    pub(super) e1: [[f32; 4]; 3],
+    pub(super) e2: [[f32; 4]; 3],
+    pub(super) n: [[f32; 4]; 3],
+}
+
+impl Tri4 {
+    pub(super) fn set(&mut self, lane: usize, a: Vec3, b: Vec3, c: Vec3) {
+        let (e1, e2) = (b - a, c - a);
+        let n = e1.cross(e2);
+        for k in 0..3 {
+            self.v0[k][lane] = a[k];
+            self.e1[k][lane] = e1[k];
+            self.e2[k][lane] = e2[k];
+            self.n[k][lane] = n[k];
+        }
+    }
+
+    /// Ray against the four triangles at once: the nearest `(lane, t, u, v)` with `0 ≤ t < t_max`.
+    ///
+    /// Solves `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `s = o - v0`,
+    /// `q = d × s`: `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`. Branch-free over
+    /// plain arrays so the lanes auto-vectorise.
+    #[inline(always)]
+    pub(super) fn intersect(&self, o: [f32; 3], d: [f32; 3], t_max: f32) -> Option<(usize, f32, f32, f32)> {
+        let mut t = [f32::INFINITY; 4];
+        let mut u = [0.0f32; 4];
+        let mut v = [0.0f32; 4];
+        for i in 0..4 {
+            let (nx, ny, nz) = (self.n[0][i], self.n[1][i], self.n[2][i]);
+            let den = d[0] * nx + d[1] * ny + d[2] * nz;
+            let (sx, sy, sz) = (o[0] - self.v0[0][i], o[1] - self.v0[1][i], o[2] - self.v0[2][i]);
+            let (qx, qy, qz) = (d[1] * sz - d[2] * sy, d[2] * sx - d[0] * sz, d[0] * sy - d[1] * sx);
+            let inv = 1.0 / den;
+            let ti = -(sx * nx + sy * ny + sz * nz) * inv;
+            let ui = (self.e2[0][i] * qx + self.e2[1][i] * qy + self.e2[2][i] * qz) * inv;
+            let vi = -(self.e1[0][i] * qx + self.e1[1][i] * qy + self.e1[2][i] * qz) * inv;
+            // Comparisons are false for NaN (den = 0: parallel or degenerate), so those miss.
+            let ok = ti >= 0.0 && ti < t_max && ui >= -BARY_EPS && vi >= -BARY_EPS && ui + vi <= 1.0 + BARY_EPS;
+            t[i] = if ok { ti } else { f32::INFINITY };
+            u[i] = ui;
+            v[i] = vi;
+        }
+        let mut best = 0;
+        for i in 1..4 {
+            if t[i] < t[best] {
+                best = i;
+            }
+        }
+        (t[best] < t_max).then(|| (best, t[best], u[best], v[best]))
+    }
+}
