@@ -22,7 +22,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "python"))
-from dmtf.curves import read_scalars
+from dmtf.curves import read_scalars  # noqa: E402  (after the sys.path entry above)
 
 GOAL = ["aids.goal_head_coef=0.5"]
 CURRICULUM = ["aids.curriculum=2,4,7"]

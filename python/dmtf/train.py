@@ -66,7 +66,8 @@ def build_config(args: argparse.Namespace) -> Config:
     unknown = [b for b in cfg.train.eval_baselines if b not in BASELINES]
     if unknown:
         raise config_mod.ConfigError(
-            f"config key 'train.eval_baselines': unknown agents {unknown}; valid agents: {', '.join(BASELINES)}"
+            f"config key 'train.eval_baselines': unknown agents {unknown}; "
+            f"valid agents: {', '.join(BASELINES)}"
         )
     return cfg
 

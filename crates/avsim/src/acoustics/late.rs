@@ -60,17 +60,19 @@ impl NoiseBank {
         NoiseBank { sample_rate_hz, len, bands }
     }
 
-    /// The shared bank for `sample_rate_hz` holding at least `2 · rir_samples` samples.
+    /// The shared bank for `sample_rate_hz` and `2 · rir_samples` samples (rounded up to a power
+    /// of two). Exactly one bank per (rate, length) and never replaced: a synthesis must not depend
+    /// on which longer responses other threads happened to synthesise first (that made
+    /// observations differ from run to run).
     pub fn shared(sample_rate_hz: u32, rir_samples: usize) -> Arc<NoiseBank> {
         static BANKS: OnceLock<Mutex<Vec<Arc<NoiseBank>>>> = OnceLock::new();
         let len = (2 * rir_samples).next_power_of_two().max(1 << 14);
         let banks = BANKS.get_or_init(|| Mutex::new(Vec::new()));
         let mut banks = banks.lock();
-        if let Some(b) = banks.iter().find(|b| b.sample_rate_hz == sample_rate_hz && b.len >= len) {
+        if let Some(b) = banks.iter().find(|b| b.sample_rate_hz == sample_rate_hz && b.len == len) {
             return b.clone();
         }
         let bank = Arc::new(NoiseBank::generate(sample_rate_hz, len));
-        banks.retain(|b| b.sample_rate_hz != sample_rate_hz);
         banks.push(bank.clone());
         bank
     }
@@ -151,6 +153,17 @@ fn mac(out: &mut [f32], noise: &[f32], g0: f32, slope: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_longer_bank_never_replaces_a_shorter_one() {
+        // Regression: a request after a longer bank existed used to get the longer bank, so a
+        // response's late reverberation depended on what other threads had synthesised before.
+        let short = NoiseBank::shared(22_050, 10_000);
+        let _long = NoiseBank::shared(22_050, 40_000);
+        let again = NoiseBank::shared(22_050, 10_000);
+        assert_eq!(again.len, short.len);
+        assert!(Arc::ptr_eq(&short, &again));
+    }
 
     #[test]
     fn bank_bands_sum_to_unit_white_noise() {
