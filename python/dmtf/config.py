@@ -25,7 +25,7 @@ class ConfigError(ValueError):
 
 @dataclass
 class EnvConfig:
-    """The vector environment (DESIGN.md §4, §7)."""
+    """The vector environment (docs/ARCHITECTURE.md, "The task" and "The Python layer")."""
 
     id: str = "avsim/AudioGoal-v0"
     """Gymnasium id passed to ``gymnasium.make_vec`` (``module:Id-v0`` imports ``module`` first)."""
@@ -57,7 +57,7 @@ class EnvConfig:
 
 @dataclass
 class ModelConfig:
-    """The policy network (DESIGN.md §8)."""
+    """The policy network (docs/ARCHITECTURE.md, "The learner")."""
 
     variant: str = "dmtf"
     """Policy variant by name (see ``dmtf.models.VARIANTS``)."""

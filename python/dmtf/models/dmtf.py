@@ -1,6 +1,6 @@
 """DMTF: Dynamic Multi-Target Fusion (patch embedding, per-modality encoders, multi-target decoder).
 
-Pipeline per step (DESIGN.md §8):
+Pipeline per step (docs/ARCHITECTURE.md, "The learner"):
 1. **PE** — each modality is cut into 16×16 patches (stride 16) by a linear patch embedding: depth
    (H,W,1), RGB/255 (H,W,3) and the spectrogram (65,T,2); each image is cropped or zero-padded (at the
    end) to the nearest multiple of the patch size on both axes (65×26 → 64×32, 65×69 → 64×64). Learned

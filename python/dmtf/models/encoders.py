@@ -1,6 +1,6 @@
 """SoundSpaces AV-Nav observation encoders (visual and audio CNNs) and observation helpers.
 
-Shapes follow DESIGN.md §4: ``depth`` (B,H,W,1) float in [0,1], ``rgb`` (B,H,W,3) uint8,
+Shapes follow docs/ARCHITECTURE.md, "The task": ``depth`` (B,H,W,1) float in [0,1], ``rgb`` (B,H,W,3) uint8,
 ``spectrogram`` (B,65,T,2) float, ``pointgoal`` (B,2) float (metres, radians).
 """
 
