@@ -209,4 +209,4 @@ def test_patch_embedding_equals_the_strided_convolution() -> None:
     emb = PatchEmbedding(2, 65, 26, 16, 8)
     x = torch.rand(3, 2, 65, 26)
     reference = emb.proj(crop_or_pad(x, 64, 32)).flatten(2).transpose(1, 2) + emb.position
-    assert torch.allclose(emb(x), reference, atol=1e-5)
+    assert torch.allclose(emb(x.permute(0, 2, 3, 1)), reference, atol=1e-5)  # observations: channels last

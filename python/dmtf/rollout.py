@@ -129,31 +129,32 @@ class Rollout:
         yield ``num_minibatches`` minibatches of whole sequences."""
         steps, n, length = self.num_steps, self.num_envs, sequence_length
         chunks = steps // length
-
-        def sequences(x: torch.Tensor) -> torch.Tensor:
-            # (T, N, ...) → (L, chunks·N, ...): sequence c·N + i holds env i's steps c·L … c·L+L−1.
-            tail = x.shape[2:]
-            return x.reshape(chunks, length, n, *tail).transpose(0, 1).reshape(length, chunks * n, *tail)
-
         total = chunks * n
-        obs = {k: sequences(v) for k, v in self.obs.items()}
-        targets = {k: sequences(v) for k, v in self.targets.items()}
-        episode_starts, actions = sequences(self.episode_starts), sequences(self.actions)
-        log_probs, values = sequences(self.log_probs), sequences(self.values)
-        advantages, returns = sequences(advantages), sequences(returns)
+        # Sequence j = c·N + i holds env i's steps c·L … c·L + L − 1; a minibatch gathers its
+        # sequences straight from the (chunks, L, N, ...) view, one copy per tensor.
+        fields = {
+            "episode_starts": self.episode_starts,
+            "actions": self.actions,
+            "log_probs": self.log_probs,
+            "values": self.values,
+            "advantages": advantages,
+            "returns": returns,
+        }
         first_hidden = self.hiddens[::length].reshape(total, -1)  # the state before each sequence
         order = torch.randperm(total, generator=generator).to(self.actions.device)
         per = total // num_minibatches
         for start in range(0, per * num_minibatches, per):
             idx = order[start : start + per]
+            chunk, env = idx // n, idx % n
+
+            def gather(x: torch.Tensor, chunk: torch.Tensor = chunk, env: torch.Tensor = env) -> torch.Tensor:
+                view = x.view(chunks, length, n, *x.shape[2:]).transpose(0, 1)  # (L, chunks, N, ...)
+                return view[:, chunk, env]  # (L, B, ...), contiguous
+
+            picked = {k: gather(v) for k, v in fields.items()}
             yield Minibatch(
-                obs={k: v[:, idx] for k, v in obs.items()},
-                episode_starts=episode_starts[:, idx],
+                obs={k: gather(v) for k, v in self.obs.items()},
                 hidden0=first_hidden[idx].unsqueeze(0),
-                actions=actions[:, idx],
-                log_probs=log_probs[:, idx],
-                values=values[:, idx],
-                advantages=advantages[:, idx],
-                returns=returns[:, idx],
-                targets={k: v[:, idx] for k, v in targets.items()},
+                targets={k: gather(v) for k, v in self.targets.items()},
+                **picked,
             )

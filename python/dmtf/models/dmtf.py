@@ -21,7 +21,7 @@ import torch
 from torch import nn
 
 from dmtf.config import ModelConfig
-from dmtf.models.encoders import AudioCNN, ObsSpec, audio_input
+from dmtf.models.encoders import AudioCNN, ObsSpec
 
 AUDIO, VISUAL, GOAL = 0, 1, 2
 """Token kinds used for the attention shares."""
@@ -54,14 +54,17 @@ class PatchEmbedding(nn.Module):
         self.num_tokens = self.rows * self.cols
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """(B, C, H, W) → (B, num_tokens, d_model)."""
-        x = crop_or_pad(x, self.height, self.width)
-        b, c, p = x.shape[0], x.shape[1], self.proj.kernel_size[0]
+        """Channels-last (B, H, W, C), as observations come → (B, num_tokens, d_model)."""
+        x = x[:, : self.height, : self.width]
+        pad_h, pad_w = self.height - x.shape[1], self.width - x.shape[2]
+        if pad_h or pad_w:
+            x = nn.functional.pad(x, (0, 0, 0, pad_w, 0, pad_h))
+        b, c, p = x.shape[0], x.shape[3], self.proj.kernel_size[0]
         # The strided convolution as one matrix product over flattened patches: the same weights and
-        # result, and a far cheaper backward on CPU than mkldnn's convolution backward.
-        patches = x.reshape(b, c, self.rows, p, self.cols, p).permute(0, 2, 4, 1, 3, 5)
-        patches = patches.reshape(b, self.num_tokens, c * p * p)
-        weight = self.proj.weight.reshape(self.proj.out_channels, -1)
+        # result, one copy of the input, and a far cheaper backward on CPU than mkldnn's convolution.
+        patches = x.reshape(b, self.rows, p, self.cols, p, c).permute(0, 1, 3, 2, 4, 5)
+        patches = patches.reshape(b, self.num_tokens, p * p * c)
+        weight = self.proj.weight.permute(0, 2, 3, 1).reshape(self.proj.out_channels, -1)
         return nn.functional.linear(patches, weight, self.proj.bias) + self.position
 
 
@@ -179,11 +182,11 @@ class DMTFFusion(nn.Module):
 
     def _modality_input(self, m: _Modality, obs: dict[str, torch.Tensor]) -> torch.Tensor | dict:
         if m.key == "depth":
-            return obs["depth"].float().permute(0, 3, 1, 2)
+            return obs["depth"].float()
         if m.key == "rgb":
-            return obs["rgb"].float().permute(0, 3, 1, 2) / 255.0
+            return obs["rgb"].float() / 255.0
         if m.key == "spectrogram":
-            return audio_input(obs) if self.patch_audio else obs
+            return obs["spectrogram"].float() if self.patch_audio else obs
         return obs["pointgoal"].float()
 
     def tokens(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
