@@ -346,7 +346,7 @@ def scripted_trainer(*, num_steps: int, gamma: float, gae_lambda: float):
     env = trainer.env.unwrapped if hasattr(trainer.env, "unwrapped") else trainer.env
 
     def value_of(which: str, i: int = 0) -> float:
-        policy, ro = trainer.policy, trainer.rollout
+        policy, ro = trainer.policy, trainer.rollouts[0]
         with torch.no_grad():
             h = policy.initial_hidden(2)
             for t in range(ro.num_steps):

@@ -69,8 +69,10 @@ def test_trainer_rollout_bootstraps_truncation_and_cuts_termination_as_by_hand()
     hidden = trainer.policy.initial_hidden(2)
     starts = torch.ones(2)
     trainer.policy.eval()
-    obs, infos, hidden, starts = trainer._collect(obs, infos, hidden, starts)
-    ro = trainer.rollout
+    obs, infos, hidden, starts = trainer._collect(
+        trainer.policy, trainer.rollouts[0], (obs, infos, hidden, starts)
+    )[0]
+    ro = trainer.rollouts[0]
     v = ro.values
     v_final = value_of("final")  # V of env 0's last observation, computed by the trainer with its state
     assert ro.dones[:, 0].tolist() == [0.0, 1.0, 0.0] and ro.dones[:, 1].tolist() == [0.0, 1.0, 0.0]

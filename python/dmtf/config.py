@@ -169,11 +169,12 @@ class TrainConfig:
     eval_baselines: tuple[str, ...] = ("random", "goal-follower", "oracle")
     """Baseline agents evaluated on the same episodes next to the trained policy at the end."""
     torch_threads: int = 0
-    """Torch intra-op threads for the PPO update (0 leaves torch's default). Acting uses
-    ``rollout_torch_threads``: between env steps a batch of a few observations gains nothing from
-    more threads, and idle torch threads would compete with the env's own worker threads."""
-    rollout_torch_threads: int = 1
-    """Torch intra-op threads while collecting the rollout (0 leaves ``torch_threads``)."""
+    """``torch.set_num_threads`` value (0 leaves torch's default). On a 2-core machine 1 is
+    fastest: idle OpenMP threads spin and take the cores from the env's worker threads."""
+    overlap_rollout: bool = False
+    """Collect the next rollout while PPO updates on the last one (two threads; the env step and
+    torch release the GIL). The next rollout then acts with the policy from before the update: a
+    one-update policy lag, which PPO's ratio and clipping absorb."""
     progress: bool = True
     """Show a tqdm progress bar."""
     max_updates: int = 0

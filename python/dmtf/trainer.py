@@ -7,6 +7,8 @@ update: anneal lr and clip range, collect ``num_steps`` steps from every env (SA
 
 from __future__ import annotations
 
+import concurrent.futures
+import copy
 import json
 import math
 import random
@@ -31,9 +33,12 @@ from dmtf.distributed import DistContext, all_reduce_gradients, broadcast_parame
 from dmtf.envs import RANK_SEED_STRIDE, finished_episodes, make_vector_env
 from dmtf.models import build_policy, count_parameters
 from dmtf.models.encoders import ObsSpec
+from dmtf.models.policy import ActorCritic
 from dmtf.ppo import amp_context, explained_variance, ppo_update
 from dmtf.rollout import Rollout, compute_gae
 
+EnvState = tuple[dict[str, np.ndarray], dict[str, Any], torch.Tensor, torch.Tensor]
+"""What a rollout continues from: (observations, infos, GRU state, episode starts)."""
 CHECKPOINT_NAME = "checkpoint.pt"
 """File name of the (latest) checkpoint inside the output directory."""
 EPISODE_KEYS = ("r", "l", "success", "spl", "sna", "distance_to_goal", "collisions")
@@ -71,12 +76,16 @@ class Trainer:
         self.cfg, self.ctx = cfg, ctx or DistContext()
         self.out = Path(cfg.train.out)
         self.device = resolve_device(cfg.train.device)
-        self.update_threads = cfg.train.torch_threads or torch.get_num_threads()
-        self.rollout_threads = cfg.train.rollout_torch_threads or self.update_threads
+        if cfg.train.torch_threads > 0:
+            torch.set_num_threads(cfg.train.torch_threads)
         seed = cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE
         random.seed(seed)
         np.random.seed(seed % 2**32)  # noqa: NPY002 (global RNG)
         torch.manual_seed(seed)
+        # Own generators for action sampling and minibatch shuffles: with train.overlap_rollout they
+        # run in two threads at once, and a shared global generator would make runs irreproducible.
+        self.action_rng = torch.Generator(self.device).manual_seed(seed)
+        self.update_rng = torch.Generator(self.device).manual_seed(seed + 1)
         # --- env: the aids' ground truth arrives in the infos
         aids = cfg.aids
         self.goal_info = aids.goal_head_coef > 0 or aids.set_matching_coef > 0
@@ -103,14 +112,23 @@ class Trainer:
             target_shapes["goal_vector"] = ((2,), torch.float32)
         if self.oracle_info:
             target_shapes["oracle_action"] = ((), torch.long)
-        self.rollout = Rollout(
-            num_steps=cfg.ppo.num_steps,
-            num_envs=self.num_envs,
-            obs_shapes=obs_shapes,
-            target_shapes=target_shapes,
-            hidden_size=cfg.model.hidden_size,
-            device=self.device,
-        )
+        # Two rollouts when the next one is collected during the update (double buffering).
+        self.rollouts = [
+            Rollout(
+                num_steps=cfg.ppo.num_steps,
+                num_envs=self.num_envs,
+                obs_shapes=obs_shapes,
+                target_shapes=target_shapes,
+                hidden_size=cfg.model.hidden_size,
+                device=self.device,
+            )
+            for _ in range(2 if cfg.train.overlap_rollout else 1)
+        ]
+        self.actor: ActorCritic | None = None
+        self.pool: concurrent.futures.ThreadPoolExecutor | None = None
+        if cfg.train.overlap_rollout:
+            self.actor = copy.deepcopy(self.policy).eval()
+            self.pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="dmtf-rollout")
         self.frames_per_update = cfg.ppo.num_steps * self.num_envs * self.ctx.world_size
         self.num_updates = max(1, math.ceil(cfg.train.total_steps / self.frames_per_update))
         self.update, self.step = 0, 0
@@ -176,11 +194,11 @@ class Trainer:
         )
 
     # ------------------------------------------------------------------ rollout (algorithm: data collection)
-    def _collect(
-        self, obs: dict[str, np.ndarray], infos: dict[str, Any], hidden: torch.Tensor, starts: torch.Tensor
-    ) -> tuple[dict[str, np.ndarray], dict[str, Any], torch.Tensor, torch.Tensor]:
-        """Fill the rollout with ``num_steps`` steps of every env; returns the state to continue from."""
-        ro, dev, amp, gamma = self.rollout, self.device, self.cfg.ppo.amp, self.cfg.ppo.gamma
+    def _collect(self, policy: ActorCritic, ro: Rollout, state: EnvState) -> tuple[EnvState, torch.Tensor]:
+        """Fill ``ro`` with ``num_steps`` steps of every env acting with ``policy``; returns the state
+        to continue from and V(obs after the last step) for GAE."""
+        obs, infos, hidden, starts = state
+        dev, amp, gamma = self.device, self.cfg.ppo.amp, self.cfg.ppo.gamma
         bootstrap = self.cfg.ppo.bootstrap_truncated
         for t in range(self.cfg.ppo.num_steps):
             tic = time.perf_counter()
@@ -190,7 +208,7 @@ class Trainer:
             ro.hiddens[t].copy_(hidden[0])
             ro.episode_starts[t].copy_(starts)
             with amp_context(dev, amp):
-                action, log_prob, value, hidden = self.policy.act(obs_t, hidden, starts)
+                action, log_prob, value, hidden = policy.act(obs_t, hidden, starts, generator=self.action_rng)
             ro.actions[t], ro.log_probs[t], ro.values[t] = action, log_prob, value
             actions = action.cpu().numpy()
             toc = time.perf_counter()
@@ -208,16 +226,24 @@ class Trainer:
                 }
                 rows = torch.from_numpy(np.flatnonzero(cut)).to(dev)
                 with amp_context(dev, amp):
-                    v_final = self.policy.get_value(
-                        final, hidden[:, rows], torch.zeros(len(rows), device=dev)
-                    )
+                    v_final = policy.get_value(final, hidden[:, rows], torch.zeros(len(rows), device=dev))
                 ro.rewards[t, rows] += gamma * v_final
             if done.any():
                 self._record_episodes(infos, done)
             starts = torch.from_numpy(done.astype(np.float32)).to(dev)
             self.timing["act"] += toc - tic + time.perf_counter() - tac
             self.timing["env"] += tac - toc
-        return obs, infos, hidden, starts
+        with amp_context(dev, amp):
+            next_obs = {k: torch.from_numpy(np.asarray(obs[k])).to(dev) for k in ro.obs}
+            next_value = policy.get_value(next_obs, hidden, starts)
+        return (obs, infos, hidden, starts), next_value
+
+    def _collect_in_background(self, ro: Rollout, state: EnvState) -> concurrent.futures.Future:
+        """Start collecting into ``ro`` with a snapshot of the current policy (the one-update lag of
+        ``train.overlap_rollout``); the env step and torch release the GIL, so this overlaps the update."""
+        assert self.actor is not None and self.pool is not None
+        self.actor.load_state_dict(self.policy.state_dict())
+        return self.pool.submit(self._collect, self.actor, ro, state)
 
     def _record_episodes(self, infos: dict[str, Any], done: np.ndarray) -> None:
         ended = finished_episodes(infos)
@@ -260,8 +286,12 @@ class Trainer:
         if self.curriculum is not None:
             self.curriculum.apply(self.env)
         obs, infos = self.env.reset(seed=cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE + self.update)
-        hidden = self.policy.initial_hidden(self.num_envs, self.device)
-        starts = torch.ones(self.num_envs, device=self.device)
+        state: EnvState = (
+            obs,
+            infos,
+            self.policy.initial_hidden(self.num_envs, self.device),
+            torch.ones(self.num_envs, device=self.device),
+        )
         start_step, t_start = self.step, time.perf_counter()
         sync = all_reduce_gradients if self.ctx.enabled else None
         stop_at = (
@@ -270,6 +300,10 @@ class Trainer:
             else min(self.num_updates, self.update + cfg.train.max_updates)
         )
         stats: dict[str, float] = {}
+        self.policy.eval()
+        pending: concurrent.futures.Future | None = None
+        slot = 0  # the rollout the next update trains on
+        ready = self._collect(self.policy, self.rollouts[slot], state)  # the first rollout, on-policy
         try:
             while self.update < stop_at:
                 # --- annealing (linear in the update index, so a resumed run continues the schedule)
@@ -278,16 +312,13 @@ class Trainer:
                 clip = cfg.ppo.clip_coef * frac if cfg.ppo.linear_clip_decay else cfg.ppo.clip_coef
                 for group in self.optimizer.param_groups:
                     group["lr"] = self.lr
-                # --- rollout, bootstrap, GAE
-                self.policy.eval()
-                torch.set_num_threads(self.rollout_threads)
-                obs, infos, hidden, starts = self._collect(obs, infos, hidden, starts)
-                torch.set_num_threads(self.update_threads)
+                # --- rollout (ready: collected before this update), GAE
+                ro = self.rollouts[slot]
+                state, next_value = ready
+                last_update = self.update + 1 >= stop_at
+                if self.actor is not None and not last_update:  # the next rollout, during this update
+                    pending = self._collect_in_background(self.rollouts[1 - slot], state)
                 tic = time.perf_counter()
-                ro = self.rollout
-                with amp_context(self.device, cfg.ppo.amp):
-                    next_obs = {k: torch.from_numpy(np.asarray(obs[k])).to(self.device) for k in ro.obs}
-                    next_value = self.policy.get_value(next_obs, hidden, starts)
                 advantages, returns = compute_gae(
                     rewards=ro.rewards,
                     values=ro.values,
@@ -310,9 +341,16 @@ class Trainer:
                     scaler=self.scaler,
                     amp_mode=cfg.ppo.amp,
                     sync_gradients=sync,
+                    generator=self.update_rng,
                 )
                 stats["explained_variance"] = explained_variance(ro.values.flatten(), returns.flatten())
                 self.timing["update"] += time.perf_counter() - tic
+                self.policy.eval()
+                if pending is not None:
+                    ready, pending = pending.result(), None
+                    slot = 1 - slot
+                elif not last_update:
+                    ready = self._collect(self.policy, ro, state)
                 self.update += 1
                 self.step += self.frames_per_update
                 # --- logging and checkpoints (plumbing)
@@ -329,6 +367,10 @@ class Trainer:
                 print(f"\ninterrupted: checkpoint at step {self.step} in {self.out / CHECKPOINT_NAME}")
             raise
         finally:
+            if pending is not None:  # an interrupted run: let the collector finish its steps
+                pending.result()
+            if self.pool is not None:
+                self.pool.shutdown()
             if bar is not None:
                 bar.close()
             if writer is not None:
