@@ -102,10 +102,13 @@ def test_sound_bank_surface() -> None:
     samples = avsim.sound_samples("telephone")
     assert samples.dtype == np.float32 and samples.ndim == 1
     assert 1.0 <= len(samples) / 16000 <= 10.0
-    # The North-American ring: energy at 440 and 480 Hz.
-    spectrum = np.abs(np.fft.rfft(samples))
+    # A bell ringer: gongs at 1150 and 1420 Hz whose partials and strike clicks put much of the
+    # energy above 2 kHz, where a head casts a shadow (a pure 440 + 480 Hz tone would not).
+    power = np.abs(np.fft.rfft(samples)) ** 2
     freqs = np.fft.rfftfreq(len(samples), 1 / 16000)
-    assert abs(freqs[np.argmax(spectrum)] - 460) < 25
+    assert freqs[np.argmax(power)] > 1000
+    assert power[freqs >= 2000].sum() > 0.4 * power.sum()
+    assert power[freqs < 500].sum() < 0.02 * power.sum()
 
 
 def write_stereo(path: Path, sample_rate: int, data: np.ndarray, writer: str) -> None:

@@ -8,6 +8,7 @@
 mod alerts;
 mod impacts;
 mod machines;
+mod modal;
 mod music;
 mod nature;
 pub mod synth;

@@ -1,5 +1,7 @@
-//! Small synthesis toolkit shared by the sound families: oscillators, envelopes, filters, noise,
-//! loop-aware cross-fading and loudness normalisation. Everything works at [`SYNTH_RATE_HZ`].
+//! Small synthesis toolkit shared by the sound families: oscillators (sine partials and
+//! band-limited harmonic series), envelopes, filters, white and pink noise, broadband contact
+//! clicks, loop-aware cross-fading and loudness normalisation. Everything works at
+//! [`SYNTH_RATE_HZ`]. Struck objects (modes excited by strikes) live in `modal.rs`.
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -86,6 +88,52 @@ pub fn add_sweep(
     }
 }
 
+/// Amplitudes `k^−tilt` of harmonics k = 1..=n, for [`add_harmonic_sweep`] (tilt 1 is a
+/// sawtooth, 0 an impulse train).
+pub fn harmonic_amps(n: usize, tilt: f32) -> Vec<f32> {
+    (1..=n).map(|k| (k as f32).powf(-tilt)).collect()
+}
+
+/// Adds a band-limited harmonic series `Σ_k amps[k−1] sin(2π k φ(t))` whose fundamental follows
+/// `freq(t_seconds)` (Hz), times `gain · env(t_seconds)`. Harmonics fade out between 80 % and
+/// 100 % of 18 kHz, so a sweep never aliases and never clicks as harmonics come and go. The
+/// harmonics come from the Chebyshev recurrence `sin kθ = 2 cos θ sin (k−1)θ − sin (k−2)θ`: a
+/// hundred harmonics cost about as much as a few sines.
+pub fn add_harmonic_sweep(
+    out: &mut [f32],
+    start: usize,
+    len: usize,
+    amps: &[f32],
+    gain: f32,
+    freq: impl Fn(f32) -> f32,
+    env: impl Fn(f32) -> f32,
+) {
+    let end = (start + len).min(out.len());
+    let fade_from = 0.8 * MAX_PARTIAL_HZ;
+    let mut phase = 0.0f64;
+    for (i, o) in out[start.min(end)..end].iter_mut().enumerate() {
+        let t = i as f32 / SR;
+        let f = freq(t).max(1.0);
+        let theta = (phase.fract() as f32) * TAU;
+        let (s1, c) = theta.sin_cos();
+        let (mut prev, mut cur) = (0.0f32, s1);
+        let mut v = 0.0f32;
+        for (k, amp) in amps.iter().enumerate() {
+            let fk = f * (k + 1) as f32;
+            if fk >= MAX_PARTIAL_HZ {
+                break;
+            }
+            let taper = ((MAX_PARTIAL_HZ - fk) / (MAX_PARTIAL_HZ - fade_from)).min(1.0);
+            v += amp * taper * cur;
+            let next = 2.0 * c * cur - prev;
+            prev = cur;
+            cur = next;
+        }
+        *o += gain * v * env(t);
+        phase += (f / SR) as f64;
+    }
+}
+
 /// Attack–decay envelope: linear rise over `attack_s`, then `exp(−(t − attack)/decay_s)`.
 pub fn attack_decay(t: f32, attack_s: f32, decay_s: f32) -> f32 {
     if t < attack_s {
@@ -109,9 +157,28 @@ pub fn harmonics(n: usize, tilt: f32) -> Vec<(f32, f32)> {
     (1..=n).map(|k| (k as f32, 1.0 / (k as f32).powf(tilt))).collect()
 }
 
-/// Odd harmonics 1, 3, 5, … (square-like) up to `n` partials with amplitudes `1/k`.
-pub fn odd_harmonics(n: usize) -> Vec<(f32, f32)> {
-    (0..n).map(|i| ((2 * i + 1) as f32, 1.0 / (2 * i + 1) as f32)).collect()
+/// Pink (−3 dB/octave) noise from white noise, Paul Kellet's economy filter: the spectrum of
+/// wind, water, fans and engine noise, which white noise overstates in the highs and low-passed
+/// noise understates.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PinkNoise {
+    b: [f32; 3],
+}
+
+impl PinkNoise {
+    /// A pink-noise generator with zero state.
+    pub fn new() -> PinkNoise {
+        PinkNoise::default()
+    }
+
+    /// Next sample (roughly unit variance in the audible band).
+    pub fn next(&mut self, rng: &mut ChaCha8Rng) -> f32 {
+        let w = white(rng);
+        self.b[0] = 0.99765 * self.b[0] + w * 0.0990460;
+        self.b[1] = 0.96300 * self.b[1] + w * 0.2965164;
+        self.b[2] = 0.57000 * self.b[2] + w * 1.0526913;
+        0.25 * (self.b[0] + self.b[1] + self.b[2] + w * 0.1848)
+    }
 }
 
 /// RBJ biquad filter (direct form I).
@@ -149,6 +216,16 @@ impl Biquad {
         let alpha = w.sin() / (2.0 * q);
         let c = w.cos();
         Biquad::from_coeffs((1.0 + c) / 2.0, -(1.0 + c), (1.0 + c) / 2.0, 1.0 + alpha, -2.0 * c, 1.0 - alpha)
+    }
+
+    /// Peaking equaliser: `gain_db` at `freq_hz` with quality factor `q`, 0 dB far from it (a
+    /// horn's, a piezo disc's or a body's resonance).
+    pub fn peaking(freq_hz: f32, q: f32, gain_db: f32) -> Biquad {
+        let w = TAU * freq_hz.clamp(10.0, 0.45 * SR) / SR;
+        let alpha = w.sin() / (2.0 * q);
+        let a = 10f32.powf(gain_db / 40.0);
+        let c = w.cos();
+        Biquad::from_coeffs(1.0 + alpha * a, -2.0 * c, 1.0 - alpha * a, 1.0 + alpha / a, -2.0 * c, 1.0 - alpha / a)
     }
 
     /// Replaces the coefficients with those of `other`, keeping the filter state (for moving
@@ -191,6 +268,59 @@ pub fn add_noise_burst(
     for (i, o) in out[start.min(end)..end].iter_mut().enumerate() {
         *o += gain * filter.process(white(rng)) * env(i as f32 / SR);
     }
+}
+
+/// Adds white noise band-limited to `[lo_hz, hi_hz]` (second-order high-pass then low-pass),
+/// starting at `start` for `len` samples, times `gain · env(t_seconds)`.
+#[allow(clippy::too_many_arguments)]
+pub fn add_band_noise(
+    out: &mut [f32],
+    rng: &mut ChaCha8Rng,
+    start: usize,
+    len: usize,
+    lo_hz: f32,
+    hi_hz: f32,
+    gain: f32,
+    env: impl Fn(f32) -> f32,
+) {
+    let (mut hp, mut lp) = (Biquad::highpass(lo_hz, 0.707), Biquad::lowpass(hi_hz, 0.707));
+    let end = (start + len).min(out.len());
+    for (i, o) in out[start.min(end)..end].iter_mut().enumerate() {
+        *o += gain * lp.process(hp.process(white(rng))) * env(i as f32 / SR);
+    }
+}
+
+/// Adds a contact click at `at_s`: white noise in `[lo_hz, hi_hz]` with an instant attack and an
+/// exponential decay of `decay_s` — the broadband transient of a hard contact (clapper on a
+/// gong, heel on tiles, knuckle on wood), which spreads over several kHz whatever the struck
+/// body's own modes are. `gain` is the click's RMS amplitude at its onset, whatever the band, so
+/// its energy (sum of squares) is [`click_energy`]`(gain, decay_s)`.
+#[allow(clippy::too_many_arguments)]
+pub fn add_click(out: &mut [f32], rng: &mut ChaCha8Rng, at_s: f32, decay_s: f32, lo_hz: f32, hi_hz: f32, gain: f32) {
+    let start = (at_s.max(0.0) * SR) as usize;
+    // Uniform white noise has variance 1/3 over the whole band up to SR/2.
+    let band_rms = ((hi_hz - lo_hz).max(1.0) / (0.5 * SR) / 3.0).sqrt();
+    let gain = gain / band_rms;
+    add_band_noise(out, rng, start, samples(8.0 * decay_s), lo_hz, hi_hz, gain, |t| (-t / decay_s).exp());
+}
+
+/// Energy (sum of squares of the samples) of an [`add_click`] of onset RMS `gain` decaying over
+/// `decay_s`: `gain² · decay · SR / 2`.
+pub fn click_energy(gain: f32, decay_s: f32) -> f32 {
+    gain * gain * decay_s * SR / 2.0
+}
+
+/// Onset RMS of an [`add_click`] decaying over `decay_s` that carries `share` (0–1) of the
+/// energy of itself plus a sound of energy `other_energy` (sum of squares): how loud a contact
+/// is against the note or body it starts.
+pub fn click_gain_for(other_energy: f32, decay_s: f32, share: f32) -> f32 {
+    let share = share.clamp(0.0, 0.99);
+    (share / (1.0 - share) * other_energy / click_energy(1.0, decay_s)).sqrt()
+}
+
+/// Energy (sum of squares) of `x`.
+pub fn energy(x: &[f32]) -> f32 {
+    x.iter().map(|v| v * v).sum()
 }
 
 /// Karplus–Strong plucked string at `freq_hz`, `len` samples, decay factor `damping` (≈ 0.996).
