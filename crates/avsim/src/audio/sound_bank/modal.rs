@@ -1,10 +1,11 @@
 //! Modal synthesis of struck objects: a strike is a short force pulse, and the object answers
 //! with its modes, exponentially decaying sinusoids at its own (generally inharmonic)
-//! frequencies. Bells, gongs and tone bars are built this way; what differs is the mode set
-//! ([`SHELL_RATIOS`], [`BAR_RATIOS`]) and how hard the strike is (a short contact excites the
-//! high modes, a soft one only the low).
+//! frequencies. Bells, gongs, tone bars, doors, floors and key caps are built this way; what
+//! differs is the mode set ([`SHELL_RATIOS`], [`BAR_RATIOS`], [`random_modes`]) and how hard the
+//! strike is (a short contact excites the high modes, a soft one only the low).
 
-use super::synth::{click_gain_for, SR};
+use super::synth::{click_gain_for, uniform, SR};
+use rand_chacha::ChaCha8Rng;
 use std::f64::consts::TAU;
 
 /// One mode of vibration.
@@ -38,6 +39,21 @@ pub fn tuned_modes(f0_hz: f32, ratios: &[f32], amps: &[f32], decay0_s: f32, deca
         }
     }
     modes
+}
+
+/// `count` modes of an irregular body (a door panel, a floor, a table top) spread log-uniformly
+/// over `[lo_hz, hi_hz]`, with decays from the loss factor, `decay = q / (π f)` (a wooden panel
+/// has q ≈ 20–60, steel hundreds), and amplitudes `√(f/lo)` times a random factor. A plate's
+/// modes are evenly spaced in frequency and each stores energy ∝ decay ∝ 1/f, so it rings with
+/// about equal energy per octave; these few log-spaced modes, louder as they rise, do the same.
+pub fn random_modes(rng: &mut ChaCha8Rng, count: usize, lo_hz: f32, hi_hz: f32, q: f32) -> Vec<Mode> {
+    (0..count)
+        .map(|_| {
+            let f = lo_hz * (hi_hz / lo_hz).powf(uniform(rng, 0.0, 1.0));
+            let amp = (f / lo_hz).sqrt() * uniform(rng, 0.4, 1.0);
+            Mode { freq_hz: f, amp, decay_s: q / (std::f32::consts::PI * f) }
+        })
+        .collect()
 }
 
 /// Adds a strike into an excitation buffer: a half-sine force pulse of unit area times
