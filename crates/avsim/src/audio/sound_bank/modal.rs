@@ -117,3 +117,29 @@ pub fn add_resonance(out: &mut [f32], excitation: &[f32], modes: &[Mode], gain: 
         }
     }
 }
+
+/// Adds the free ring of `modes` struck once (unit area) at sample `start`, times
+/// `gain · env(t_seconds)` (e.g. a damper falling after a piano key is released); each mode stops
+/// once it has decayed by 80 dB or at `len` samples.
+pub fn add_modes(out: &mut [f32], start: usize, len: usize, modes: &[Mode], gain: f32, env: impl Fn(f32) -> f32) {
+    let end = (start + len).min(out.len());
+    if start >= end {
+        return;
+    }
+    let envelope: Vec<f32> = (0..end - start).map(|i| gain * env(i as f32 / SR)).collect();
+    for mode in modes {
+        if mode.freq_hz <= 0.0 || mode.freq_hz >= 0.45 * SR {
+            continue;
+        }
+        let n = ((9.2 * mode.decay_s * SR) as usize).min(end - start);
+        let w = TAU * mode.freq_hz as f64 / SR as f64;
+        let r = (-1.0 / (mode.decay_s.max(1e-5) as f64 * SR as f64)).exp();
+        // The phasor r^i e^{iwi}, advanced by one complex multiplication per sample.
+        let (step_re, step_im) = (r * w.cos(), r * w.sin());
+        let (mut re, mut im) = (1.0f64, 0.0f64);
+        for (o, e) in out[start..start + n].iter_mut().zip(&envelope) {
+            *o += mode.amp * e * im as f32;
+            (re, im) = (re * step_re - im * step_im, re * step_im + im * step_re);
+        }
+    }
+}
