@@ -1,6 +1,15 @@
 //! The sound bank: 102 procedurally synthesised everyday sounds in 22 categories, with a fixed
 //! train/val/test split (73/11/18, stratified across categories), plus user WAV files.
 //!
+//! Each category is synthesised to have the spectral content of real recordings of that thing,
+//! because the agent hears direction only as level differences between its ears, which a head
+//! casts above ~1.5 kHz: struck things (bells, tone bars, doors, floors, keys) are modal — a
+//! strike excites the body's inharmonic modes (`modal.rs`) and its contact radiates a broadband
+//! click —; electronic alerts are square-like waveforms through piezo or horn resonances;
+//! voices are formant-filtered pulse trains with fricatives; machines, water and rain are tones
+//! over broadband noise. `docs/BENCHMARKS.md` ("Sound bank") lists each category's spectral
+//! centroid and energy above 2 kHz (`benchmarks/sound_bank_spectra.py`).
+//!
 //! Built-in sounds are synthesised lazily at 44.1 kHz (deterministically, from a ChaCha8 seed
 //! derived from the sound's name), made loop-seamless and normalised (RMS 0.1, peak ≤ 0.95), then
 //! resampled to whatever rate is requested; every (sound, rate) is cached.

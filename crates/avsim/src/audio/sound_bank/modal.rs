@@ -1,8 +1,9 @@
 //! Modal synthesis of struck objects: a strike is a short force pulse, and the object answers
 //! with its modes, exponentially decaying sinusoids at its own (generally inharmonic)
-//! frequencies. Bells, gongs, tone bars, doors, floors and key caps are built this way; what
-//! differs is the mode set ([`SHELL_RATIOS`], [`BAR_RATIOS`], [`random_modes`]) and how hard the
-//! strike is (a short contact excites the high modes, a soft one only the low).
+//! frequencies. Bells, gongs, tone bars, doors, floors, key caps, window glass and roofs under
+//! rain are built this way; what differs is the mode set ([`SHELL_RATIOS`], [`BAR_RATIOS`],
+//! [`random_modes`]) and how hard the strike is (a short contact excites the high modes, a soft
+//! one only the low).
 
 use super::synth::{click_gain_for, uniform, SR};
 use rand_chacha::ChaCha8Rng;
