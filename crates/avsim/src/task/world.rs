@@ -56,7 +56,7 @@ impl World {
         let sound_bank = SoundBank::new();
         let sound_names: Vec<String> = match config.sounds {
             SoundSetting::Heard => vec!["telephone".to_string()],
-            SoundSetting::Multiple => sound_bank.split(config.split.into()).into_iter().map(str::to_string).collect(),
+            SoundSetting::Multiple => sound_bank.split(config.split).into_iter().map(str::to_string).collect(),
         };
         let dataset = match &config.dataset {
             Some(path) => Some(super::episode::load_dataset(path)?),
@@ -238,12 +238,3 @@ impl World {
 
 // The sound bank still has its own split type; scenes and sounds share one once it uses
 // `crate::split::Split` too.
-impl From<crate::split::Split> for crate::audio::Split {
-    fn from(split: crate::split::Split) -> Self {
-        match split {
-            crate::split::Split::Train => crate::audio::Split::Train,
-            crate::split::Split::Val => crate::audio::Split::Val,
-            crate::split::Split::Test => crate::audio::Split::Test,
-        }
-    }
-}

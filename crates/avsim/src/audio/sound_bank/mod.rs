@@ -23,8 +23,8 @@ mod nature;
 pub mod synth;
 mod voices;
 
+use crate::audio::check_sample_rate;
 use crate::audio::resample::resample;
-use crate::audio::spectrogram::check_sample_rate;
 use crate::audio::wav::load_wav;
 use crate::{Error, Result};
 use parking_lot::Mutex;
@@ -34,37 +34,7 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
-/// Which part of the sound split a sound belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Split {
-    /// Heard during training.
-    Train,
-    /// Held out for validation.
-    Val,
-    /// Held out for testing (unheard sounds).
-    Test,
-}
-
-impl Split {
-    /// Lower-case name: `train`, `val`, `test`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Split::Train => "train",
-            Split::Val => "val",
-            Split::Test => "test",
-        }
-    }
-
-    /// Parses `train`, `val` or `test`.
-    pub fn parse(name: &str) -> Result<Split> {
-        match name {
-            "train" => Ok(Split::Train),
-            "val" => Ok(Split::Val),
-            "test" => Ok(Split::Test),
-            other => Err(Error::invalid("split", format!("'{other}'"), "expected 'train', 'val' or 'test'")),
-        }
-    }
-}
+pub use crate::split::Split;
 
 /// A synthesiser of one sound family: `(variant, rng) → samples at 44.1 kHz`.
 type SynthFn = fn(usize, &mut ChaCha8Rng) -> Vec<f32>;
