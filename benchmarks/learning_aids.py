@@ -1,7 +1,8 @@
 """Frames to a training success rate of 0.5 for each learning aid, next to the plain run.
 
 Every configuration trains the ``cpu-default`` preset (plus ``--set`` overrides) for ``--frames``
-frames with one aid switched on (or none: ``plain``, or all of them: ``all``), and the script reads
+frames with one aid switched on (or none: ``plain``; or the goal head with the curriculum, the
+``cpu-default`` choice), and the script reads
 the run's TensorBoard log back: the training SR is the success rate of the last 100 finished episodes.
 For a curriculum run only episodes of the final stage count (SoundSpaces' own start–goal distances,
 the same episodes the plain run trains on), so "frames to SR 0.5" means the same thing for all.
@@ -32,7 +33,7 @@ AIDS: dict[str, list[str]] = {
     "goal head": [*GOAL, "aids.set_matching_coef=0", "aids.curriculum="],
     "curriculum": ["aids.goal_head_coef=0", "aids.set_matching_coef=0", *CURRICULUM],
     "set matching": ["aids.goal_head_coef=0", *SET, "aids.curriculum="],
-    "all": [*GOAL, *SET, *CURRICULUM],
+    "goal head + curriculum": [*GOAL, "aids.set_matching_coef=0", *CURRICULUM],
 }
 """Configuration name → config overrides (on top of the preset and ``--set``)."""
 THRESHOLD = 0.5

@@ -50,14 +50,16 @@ class GoalFollowerAgent:
     45° go forward, so float32 rounding cannot make it spin); else forward.
     Without it, the spectrogram's interaural level difference (left − right log energy, channel 0 the
     left ear) steers: turn towards the louder ear when |ILD| > ``ild_threshold``, else forward; STOP
-    when the mean level exceeds ``stop_level`` (0 disables). ILD cannot tell front from back and
+    when the mean level exceeds ``stop_level`` (0 disables). The default 0.75 was read off the heard
+    telephone at 16 kHz in val scenes: on the goal node the mean log-spectrogram level has its 5th
+    percentile at 0.74, half a metre away its median at 0.43. ILD cannot tell front from back and
     walls are not avoided: this is a weak, sensor-honest baseline, not a planner.
     """
 
     needs_oracle = False
 
     def __init__(
-        self, stop_radius_m: float = 0.25, ild_threshold: float = 0.05, stop_level: float = 0.0
+        self, stop_radius_m: float = 0.25, ild_threshold: float = 0.05, stop_level: float = 0.75
     ) -> None:
         self.stop_radius_m, self.ild_threshold, self.stop_level = stop_radius_m, ild_threshold, stop_level
 

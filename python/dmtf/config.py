@@ -221,6 +221,9 @@ def _preset_cpu_default() -> Config:
     # replayed as 16-step GRU sequences keep per-operation overhead small (docs/BENCHMARKS.md).
     cfg.ppo.num_steps, cfg.ppo.sequence_length, cfg.ppo.num_minibatches = 64, 16, 2
     cfg.ppo.lr, cfg.ppo.entropy_coef, cfg.ppo.normalize_advantages = 5e-4, 0.02, True
+    # Learning aids (docs/BENCHMARKS.md, "Learning aids"): the goal head teaches the encoders where
+    # the sound comes from; the curriculum makes the first successes (and so STOP) easy to find.
+    cfg.aids.goal_head_coef, cfg.aids.curriculum = 0.5, (2.0, 4.0, 7.0)
     cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 2_000_000, "runs/cpu-default", 2
     # Evaluated on the training scenes (new episodes) and on unseen val scenes: two scenes cannot teach
     # a policy that generalises, so the seen-scene row is the one that shows what was learned.
