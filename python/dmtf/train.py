@@ -1,11 +1,12 @@
-"""``python -m dmtf.train``: train an audio-visual navigation policy (DMTF or a baseline) with PPO.
+"""python -m dmtf.train: train an audio-visual navigation policy (DMTF or a baseline) with PPO.
 
-The config is built as preset → ``--config`` file → ``--set key=value`` overrides → the shortcut flags
-(``--model``, ``--total-steps``, ``--seed``, ``--device``, ``--out``), and fully validated before any
-work starts. Outputs in ``--out``: ``checkpoint.pt`` (atomic, resumable with ``--resume``),
-``tb/`` (TensorBoard), ``summary.json`` and ``eval/report.{json,md}`` from the short final evaluation.
+The config is built as preset → --config file → --set key=value overrides → the shortcut flags
+(--model, --total-steps, --seed, --device, --out), and fully validated before any work starts.
+Outputs in --out: checkpoint.pt (atomic, resumable with --resume), tb/ (TensorBoard), summary.json,
+learning_curves.png, and eval/ from the final evaluation: eval/comparison.md (the policy next to
+the baseline agents on the same episodes) and one folder per agent (report.json, report.md, plots).
 
-Examples::
+Examples:
 
     python -m dmtf.train --preset cpu-default --out runs/first
     python -m dmtf.train --preset paper-replica --model dmtf-wo-mti --set ppo.lr=1e-4
@@ -27,8 +28,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m dmtf.train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    p.add_argument("--preset", default="cpu-default", help=f"one of {', '.join(config_mod.PRESETS)}")
-    p.add_argument("--config", help="a TOML or JSON file with [env] [model] [ppo] [train] tables")
+    p.add_argument(
+        "--preset",
+        default="cpu-default",
+        help=f"one of {', '.join(config_mod.PRESETS)} (default: cpu-default)",
+    )
+    p.add_argument("--config", help="a TOML or JSON file with [env] [model] [ppo] [aids] [train] tables")
     p.add_argument(
         "--set",
         action="append",
@@ -36,7 +41,9 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="dotted override, e.g. --set ppo.lr=1e-4 (repeatable)",
     )
-    p.add_argument("--model", help="policy variant (model.variant)")
+    from dmtf.models import VARIANTS
+
+    p.add_argument("--model", help=f"policy variant (model.variant): {', '.join(VARIANTS)}")
     p.add_argument("--total-steps", type=int, help="environment frames to train (train.total_steps)")
     p.add_argument("--seed", type=int, help="train.seed")
     p.add_argument("--device", choices=["auto", "cpu", "cuda"], help="train.device")
@@ -99,13 +106,15 @@ def main(argv: list[str] | None = None) -> int:
     except USER_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if trainer.ctx.is_main:
+        _banner(args.preset, trainer)
     try:
         summary = trainer.run()
         if trainer.ctx.is_main:
+            split = ", ".join(f"{k} {v:.0%}" for k, v in summary["time_split"].items())
             print(
                 f"trained {summary['variant']} ({summary['parameters']:,} parameters): "
-                f"step {summary['step']:,}, "
-                f"{summary['fps']:.0f} frames/s, env time share {summary['env_time_share']:.0%}"
+                f"step {summary['step']:,}, {summary['fps']:.0f} frames/s (wall time: {split})"
             )
             from dmtf.curves import plot_learning_curves
 
@@ -116,6 +125,11 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"learning curves: {curves}")
             if cfg.train.eval_episodes > 0:
                 _final_evaluation(trainer)
+            written = [
+                trainer.out / n for n in ("checkpoint.pt", "summary.json", "learning_curves.png", "tb")
+            ]
+            written += [trainer.out / "eval" / "comparison.md"] if cfg.train.eval_episodes > 0 else []
+            print("wrote " + ", ".join(str(p) for p in written if p.exists()))
     except KeyboardInterrupt:
         return 130
     finally:
@@ -124,6 +138,31 @@ def main(argv: list[str] | None = None) -> int:
 
             shutdown(trainer.ctx)
     return 0
+
+
+def _banner(preset: str, trainer) -> None:
+    """What this run is: preset, policy, task, budget, aids and where it writes."""
+    from dmtf.models import count_parameters
+
+    cfg = trainer.cfg
+    e, a = cfg.env, cfg.aids
+    aids = [
+        name
+        for name, on in (
+            (f"goal head ×{a.goal_head_coef}", a.goal_head_coef > 0),
+            (f"set matching ×{a.set_matching_coef}", a.set_matching_coef > 0),
+            (f"curriculum {list(a.curriculum)} m", bool(a.curriculum)),
+        )
+        if on
+    ]
+    print(
+        f"dmtf.train: preset {preset}, {cfg.model.variant} ({count_parameters(trainer.policy):,} parameters) "
+        f"on {e.id} {e.preset}/{e.split}, {e.num_scenes or 'default'} scenes, sounds {e.sounds}, "
+        f"{'+'.join(e.sensors)} {e.width}×{e.height} @ {e.sample_rate} Hz; "
+        f"{cfg.train.total_steps:,} frames from step {trainer.step:,} on {trainer.device}; "
+        f"aids: {', '.join(aids) or 'none'}; writing to {trainer.out}",
+        flush=True,
+    )
 
 
 def _final_evaluation(trainer) -> None:
