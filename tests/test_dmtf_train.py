@@ -210,3 +210,15 @@ def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
     )
     assert "test/unheard" in json.loads((ev / "report.json").read_text())["results"]
     assert (ev / "test_unheard_attention.png").stat().st_size > 1000
+
+
+def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episodes(tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    args = _args("train.eval_episodes=4", "train.eval_splits=train,val", out=run, steps=16)
+    assert main(args) == 0
+    table = (run / "eval" / "comparison.md").read_text()
+    for agent in ("dmtf", "random", "goal-follower", "oracle"):
+        for setting in ("train/heard", "val/heard"):
+            assert f"| {setting} | {agent} | 4 |" in table, (agent, setting)
+    assert "| val/heard | oracle | 4 | 1.000 ± 0.000 |" in table
+    assert (run / "learning_curves.png").is_file()

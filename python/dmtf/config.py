@@ -166,6 +166,9 @@ class TrainConfig:
     """Episodes per setting in the short evaluation at the end (0 disables it)."""
     eval_splits: tuple[str, ...] = ("val",)
     """Splits for the final evaluation."""
+    eval_scenes: int = 8
+    """Scenes of each held-out split (val, test) in the final evaluation; the training split is
+    evaluated on the ``env.num_scenes`` scenes it trained on."""
     eval_baselines: tuple[str, ...] = ("random", "goal-follower", "oracle")
     """Baseline agents evaluated on the same episodes next to the trained policy at the end."""
     torch_threads: int = 0
@@ -224,9 +227,12 @@ def _preset_cpu_default() -> Config:
     # Learning aids (docs/BENCHMARKS.md, "Learning aids"): the goal head teaches the encoders where
     # the sound comes from; the curriculum makes the first successes (and so STOP) easy to find.
     cfg.aids.goal_head_coef, cfg.aids.curriculum = 0.5, (2.0, 4.0, 7.0)
-    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 2_000_000, "runs/cpu-default", 2
-    # Evaluated on the training scenes (new episodes) and on unseen val scenes: two scenes cannot teach
-    # a policy that generalises, so the seen-scene row is the one that shows what was learned.
+    # 500k frames: training SR ≈ 0.8 by 400k with these aids (docs/BENCHMARKS.md), and the whole
+    # main job inside 30 minutes on a 2-core machine. One torch thread: idle OpenMP threads spin
+    # and take the second core from the env's workers (measured 3× slower with two).
+    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 500_000, "runs/cpu-default", 1
+    # Evaluated on new episodes in the two training scenes and in eight unseen val scenes, next to
+    # the random, goal-follower and oracle agents on the same episodes.
     cfg.train.eval_episodes, cfg.train.eval_splits = 100, ("train", "val")
     return cfg
 
@@ -413,6 +419,7 @@ def validate(cfg: Config) -> Config:
         "ppo.lr",
         "train.total_steps",
         "train.checkpoint_interval",
+        "train.eval_scenes",
         "train.log_interval",
     ]
     for dotted in positive:

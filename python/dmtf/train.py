@@ -175,20 +175,26 @@ def _final_evaluation(trainer) -> None:
     agents = {cfg.model.variant: (lambda: PolicyAgent(trainer.policy, trainer.device, seed=seed), False)}
     for name in cfg.train.eval_baselines:
         agents[name] = ((lambda name=name: make_baseline(name, seed)), BASELINES[name].needs_oracle)
-    results = {}
-    for name, (factory, needs_oracle) in agents.items():
-        results[name] = evaluate(
-            cfg,
-            factory,
-            list(cfg.train.eval_splits),
-            [cfg.env.sounds],
-            cfg.train.eval_episodes,
-            Path(cfg.train.out) / "eval" / name,
-            record=2 if name == cfg.model.variant else 0,
-            seed=seed,
-            needs_oracle=needs_oracle,
-            name=name,
-        )
+    results: dict = {}
+    for split in cfg.train.eval_splits:
+        split_cfg = config_mod.from_dict(cfg.to_dict())
+        if split != cfg.env.split:  # held-out scenes: more of them than the few trained on
+            split_cfg.env.num_scenes = cfg.train.eval_scenes
+        for name, (factory, needs_oracle) in agents.items():
+            results.setdefault(name, {}).update(
+                evaluate(
+                    split_cfg,
+                    factory,
+                    [split],
+                    [cfg.env.sounds],
+                    cfg.train.eval_episodes,
+                    Path(cfg.train.out) / "eval" / name / split,
+                    record=2 if name == cfg.model.variant else 0,
+                    seed=seed,
+                    needs_oracle=needs_oracle,
+                    name=name,
+                )
+            )
     table = comparison_table(f"{cfg.model.variant} after {trainer.step:,} frames", results)
     (Path(cfg.train.out) / "eval" / "comparison.md").write_text(table)
     print(table)
