@@ -316,7 +316,7 @@ class ScriptedVectorEnv(VectorEnv):
         return self._obs(), reward, term, trunc, infos
 
 
-def scripted_trainer(*, num_steps: int, gamma: float, gae_lambda: float):
+def scripted_trainer(*, num_steps: int, gamma: float, gae_lambda: float, overrides: tuple[str, ...] = ()):
     """A :class:`Trainer` (tiny DMTF on ``pointgoal``) over :class:`ScriptedVectorEnv`, its env, and
     ``value_of(which, env=0)``: V of env 0's final observation (``"final"``) or of the observation
     after the rollout (``"next"``), recomputed by replaying the stored observations."""
@@ -335,11 +335,14 @@ def scripted_trainer(*, num_steps: int, gamma: float, gae_lambda: float):
             f"ppo.num_steps={num_steps}",
             "ppo.sequence_length=0",
             "ppo.num_minibatches=1",
+            "aids.goal_head_coef=0",  # the scripted env has no goal ground truth
+            "aids.curriculum=",
             f"ppo.gamma={gamma}",
             f"ppo.gae_lambda={gae_lambda}",
             "train.progress=false",
             "train.torch_threads=1",
             "train.out=/tmp/dmtf-scripted",
+            *overrides,
         ],
     )
     trainer = Trainer(C.validate(cfg))

@@ -91,6 +91,16 @@ def test_trainer_rollout_bootstraps_truncation_and_cuts_termination_as_by_hand()
         assert adv[:, i].tolist() == pytest.approx([a0.item(), a1.item(), a2.item()], abs=1e-5)
 
 
+def test_trainer_names_the_infos_a_learning_aid_needs_when_the_env_lacks_them() -> None:
+    from dmtf_fakes import scripted_trainer
+
+    trainer, _, _ = scripted_trainer(
+        num_steps=2, gamma=0.9, gae_lambda=0.8, overrides=("aids.goal_head_coef=0.5", "train.total_steps=4")
+    )
+    with pytest.raises(KeyError, match=r"no infos \['goal_vector'\].*goal_info=True"):
+        trainer.run()
+
+
 def test_ppo_loss_matches_hand_computation() -> None:
     clip, vf, ent = 0.1, 0.5, 0.01
     old = [math.log(0.4), math.log(0.21)]

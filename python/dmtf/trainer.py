@@ -286,6 +286,12 @@ class Trainer:
         if self.curriculum is not None:
             self.curriculum.apply(self.env)
         obs, infos = self.env.reset(seed=cfg.train.seed + self.ctx.rank * RANK_SEED_STRIDE + self.update)
+        missing = sorted(set(self.rollouts[0].targets) - set(infos))
+        if missing:
+            raise KeyError(
+                f"env {cfg.env.id!r} gives no infos {missing}, which the learning aids in cfg.aids "
+                "need (avsim envs give them with goal_info=True / oracle_actions=True)"
+            )
         state: EnvState = (
             obs,
             infos,
