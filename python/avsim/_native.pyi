@@ -1,18 +1,39 @@
 """Type stubs of the native module ``avsim._native`` (written by hand, checked by tests)."""
 
 import os
-from typing import Literal
+from collections.abc import Sequence
+from typing import Any, Literal, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 
+# --- what arguments accept ---------------------------------------------------------------------
+# Every point, size, direction and per-band value goes through one conversion in the binding: a
+# tuple, a list or a numpy array of any real dtype (float32/float64, integers) and any memory
+# layout. A wrong length or a non-finite value raises ValueError naming the argument; something
+# that is not numbers (a str, None) raises TypeError.
+
+#: 3 numbers (x, y, z) in metres: ``(1.0, 1.25, 2.0)``, ``[1, 1.25, 2]``, ``graph.positions[0]``.
+_Vector3: TypeAlias = Sequence[float] | npt.NDArray[Any]
+#: Points in metres: an (N, 3) array or a list of points.
+_Points3: TypeAlias = Sequence[Sequence[float]] | npt.NDArray[Any]
+#: One number for every band, or one per band.
+_PerBand: TypeAlias = float | Sequence[float] | npt.NDArray[Any]
+#: A 2-D array (or nested lists) of samples.
+_Signal2: TypeAlias = Sequence[Sequence[float]] | npt.NDArray[Any]
+#: A 1-D array (or a list) of samples.
+_Signal1: TypeAlias = Sequence[float] | npt.NDArray[Any]
+
 class Scene:
     """A 3D indoor scene (metres, y up)."""
 
     @staticmethod
-    def shoebox(size: tuple[float, float, float], absorption: list[float]) -> Scene: ...
+    def shoebox(size: _Vector3, absorption: _PerBand) -> Scene:
+        """An empty room [0, x]×[0, y]×[0, z] for ``size`` (x, y, z) metres, with one broadband
+        absorption coefficient (a number or a 1-list) or one per octave band (7: 125 Hz … 8 kHz)."""
+        ...
     @staticmethod
     def from_file(path: str | os.PathLike[str], up_axis: str = "y") -> Scene: ...
     def export(self, path: str | os.PathLike[str]) -> None: ...
@@ -33,7 +54,7 @@ class Scene:
     def bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
     def render(
         self,
-        position: tuple[float, float, float],
+        position: _Vector3,
         yaw: float,
         width: int = 128,
         height: int = 128,
@@ -59,14 +80,14 @@ class NavGraph:
     def geodesic_distances(self, goal_node: int) -> npt.NDArray[np.float32]: ...
     def oracle_action_count(self, node: int, heading: int, goal: int) -> int | None: ...
     def neighbor(self, node: int, heading: int) -> int | None: ...
-    def nearest_node(self, point: tuple[float, float, float]) -> int | None: ...
+    def nearest_node(self, point: _Vector3) -> int | None:
+        """The node nearest to ``point`` (metres); ValueError for a non-finite point."""
+        ...
     def __len__(self) -> int: ...
 
 # --- audio (avsim::audio) -------------------------------------------------------------------------
 
-def spectrogram(
-    waveform: npt.NDArray[np.float32] | npt.NDArray[np.float64], sample_rate: int
-) -> npt.NDArray[np.float32]:
+def spectrogram(waveform: _Signal2, sample_rate: int) -> npt.NDArray[np.float32]:
     """(2, N) binaural waveform at ``sample_rate`` Hz → (65, T, 2) float32 log-magnitude spectrogram
     (|STFT| n_fft 512, hop 160, Hann 400, centred; 4×4 mean pooling; log1p)."""
 
@@ -88,8 +109,8 @@ def load_wav(
 
 def binaural_rir(
     scene: Scene,
-    source: tuple[float, float, float],
-    receiver: tuple[float, float, float],
+    source: _Vector3,
+    receiver: _Vector3,
     yaw: float,
     sample_rate: int = 16000,
     quality: str = "accurate",
@@ -100,8 +121,8 @@ def binaural_rir(
 
 def direct_to_reverberant_ratio(
     scene: Scene,
-    source: tuple[float, float, float],
-    receivers: list[tuple[float, float, float]],
+    source: _Vector3,
+    receivers: _Points3,
     quality: str = "accurate",
 ) -> npt.NDArray[np.float32]:
     """Direct-to-reverberant ratio (dB, 1 kHz) at each receiver, from one trace of the field."""
@@ -134,7 +155,7 @@ class BatchEnv:
     def buffers(self) -> dict[str, np.ndarray]: ...
     def reset(self, seeds: list[int] | None = None, mask: list[bool] | None = None) -> None: ...
     def step(self, actions: npt.NDArray[np.int64]) -> None: ...
-    def set_distance_range(self, range: tuple[float, float] | None = None) -> None: ...
+    def set_distance_range(self, range: Sequence[float] | npt.NDArray[Any] | None = None) -> None: ...
     def cache_stats(self) -> list[tuple[str, int, int, int]]: ...
     def close(self) -> None: ...
     def current_episodes(self) -> list[dict[str, object]]: ...
@@ -150,15 +171,15 @@ class _testing:
     @staticmethod
     def cast_rays(
         scene: Scene,
-        origins: np.ndarray,
-        dirs: np.ndarray,
+        origins: _Points3,
+        dirs: _Points3,
         num_threads: int = 1,
         max_distance: float = ...,
     ) -> np.ndarray:
         """Hit distances (N,) float32 in metres, inf for a miss, of rays (N, 3) float32 origins / dirs."""
         ...
     @staticmethod
-    def scene_from_arrays(vertices: np.ndarray, triangles: np.ndarray) -> Scene:
+    def scene_from_arrays(vertices: _Points3, triangles: npt.NDArray[np.uint32]) -> Scene:
         """A scene from (N, 3) float32 vertices in metres and (M, 3) uint32 triangles."""
         ...
     @staticmethod
@@ -167,8 +188,8 @@ class _testing:
         ...
     @staticmethod
     def step_audio(
-        sound_samples: npt.NDArray[np.float32] | npt.NDArray[np.float64],
-        rir: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+        sound_samples: _Signal1,
+        rir: _Signal2,
         t: int,
         sample_rate: int,
     ) -> npt.NDArray[np.float32]:
@@ -176,8 +197,8 @@ class _testing:
         ...
     @staticmethod
     def step_audio_loop(
-        sound_samples: npt.NDArray[np.float32] | npt.NDArray[np.float64],
-        rir: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+        sound_samples: _Signal1,
+        rir: _Signal2,
         num_steps: int,
         sample_rate: int,
     ) -> npt.NDArray[np.float32]:
@@ -186,8 +207,8 @@ class _testing:
     @staticmethod
     def acoustic_field_stats(
         scene: Scene,
-        source: tuple[float, float, float],
-        receivers: list[tuple[float, float, float]],
+        source: _Vector3,
+        receivers: _Points3,
         quality: str = "fast",
         num_rays: int | None = None,
         yaws: list[float] = ...,

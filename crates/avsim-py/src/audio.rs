@@ -3,56 +3,23 @@
 
 use crate::errors::{rate_hz, IntoPyResult};
 use avsim::audio::{load_wav as core_load_wav, resample, SoundBank};
-use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// A 2-D float array from Python, float32 or float64.
-#[derive(FromPyObject)]
-pub(crate) enum Floats2<'py> {
-    F32(PyReadonlyArray2<'py, f32>),
-    F64(PyReadonlyArray2<'py, f64>),
-}
-
-/// A 1-D float array from Python, float32 or float64.
-#[derive(FromPyObject)]
-pub(crate) enum Floats1<'py> {
-    F32(PyReadonlyArray1<'py, f32>),
-    F64(PyReadonlyArray1<'py, f64>),
-}
-
-/// Copies a (2, N) array into two channel vectors, checking the shape.
-pub(crate) fn two_channels(name: &str, array: &Floats2<'_>) -> PyResult<(Vec<f32>, Vec<f32>)> {
-    let (shape, flat): (Vec<usize>, Vec<f32>) = match array {
-        Floats2::F32(a) => (a.shape().to_vec(), a.as_array().iter().copied().collect()),
-        Floats2::F64(a) => (a.shape().to_vec(), a.as_array().iter().map(|&v| v as f32).collect()),
-    };
-    if shape.first() != Some(&2) || shape.get(1).is_none_or(|&n| n == 0) {
-        return Err(PyValueError::new_err(format!("invalid {name} shape = {shape:?}: expected (2, N) with N ≥ 1")));
-    }
-    let n = shape[1];
-    let right = flat[n..].to_vec();
-    let mut left = flat;
-    left.truncate(n);
-    Ok((left, right))
-}
-
-pub(crate) fn mono(array: &Floats1<'_>) -> Vec<f32> {
-    match array {
-        Floats1::F32(a) => a.as_array().iter().copied().collect(),
-        Floats1::F64(a) => a.as_array().iter().map(|&v| v as f32).collect(),
-    }
-}
-
-/// The SoundSpaces spectrogram of a binaural waveform: `waveform` (2, N) float32 (or float64) at
+/// The SoundSpaces spectrogram of a binaural waveform: `waveform` (2, N) float32 or float64 (any
+/// layout, or nested lists) at
 /// `sample_rate` Hz → (65, T, 2) float32: |STFT| (n_fft 512, hop 160, Hann window 400, centred),
 /// 4×4 mean pooling, log1p. T = 26 for 1 s at 16 kHz, 69 at 44.1 kHz.
 #[pyfunction]
 #[pyo3(signature = (waveform, sample_rate))]
-fn spectrogram<'py>(py: Python<'py>, waveform: Floats2<'py>, sample_rate: i64) -> PyResult<Bound<'py, PyArray3<f32>>> {
+fn spectrogram<'py>(
+    py: Python<'py>,
+    waveform: &Bound<'py, PyAny>,
+    sample_rate: i64,
+) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let rate = rate_hz("sample_rate", sample_rate)?;
-    let (left, right) = two_channels("waveform", &waveform)?;
+    let (left, right) = crate::args::two_channels(waveform, "waveform")?;
     let (out, shape) = py.detach(|| avsim::audio::spectrogram(&left, &right, rate)).py()?;
     PyArray1::from_vec(py, out).reshape([shape.0, shape.1, shape.2])
 }

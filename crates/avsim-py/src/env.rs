@@ -165,9 +165,9 @@ impl PyBatchEnv {
 
     /// Steps every env with `actions` (int64, shape (num_envs,)): action `i` is
     /// `ACTION_NAMES[i]` (0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT). Invalid actions
-    /// raise ValueError before any env moves.
+    /// raise ValueError before any env moves. Any memory layout.
     fn step(&mut self, py: Python<'_>, actions: PyReadonlyArray1<'_, i64>) -> PyResult<()> {
-        let actions = actions.as_slice().map_err(|_| PyValueError::new_err("actions must be contiguous"))?.to_vec();
+        let actions: Vec<i64> = actions.as_array().iter().copied().collect();
         let mut borrows = self.borrow_all(py)?;
         let buffers = Buffers::from_named(named(&mut borrows)?).py()?;
         let inner = &mut self.inner;
@@ -176,10 +176,12 @@ impl PyBatchEnv {
 
     /// Start–goal geodesic distances (min_m, max_m) of the episodes generated from each env's
     /// next reset on — a distance curriculum; None restores SoundSpaces' filter. ValueError unless
-    /// 0 < min_m ≤ max_m.
+    /// 0 < min_m ≤ max_m. `range` is 2 numbers (a tuple, list or numpy array).
     #[pyo3(signature = (range=None))]
-    fn set_distance_range(&mut self, range: Option<(f32, f32)>) -> PyResult<()> {
-        let range = range.map(|(lo, hi)| avsim::task::DistanceRange::new(lo, hi)).transpose().py()?;
+    fn set_distance_range(&mut self, range: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let range =
+            range.map(|r| crate::args::fixed::<2>(r, "range", "2 numbers (min_m, max_m) in metres")).transpose()?;
+        let range = range.map(|[lo, hi]| avsim::task::DistanceRange::new(lo, hi)).transpose().py()?;
         self.inner.set_distance_range(range);
         Ok(())
     }

@@ -3,6 +3,7 @@
 //! No simulation logic lives here.
 
 mod acoustics;
+mod args;
 mod audio;
 mod env;
 mod errors;

@@ -90,9 +90,10 @@ impl PyNavGraph {
         Ok(self.inner.neighbor(node, heading_arg(heading)?))
     }
 
-    /// The node nearest to `point` (x, y, z) metres, or None for a non-finite point.
-    fn nearest_node(&self, point: (f32, f32, f32)) -> Option<u32> {
-        self.inner.nearest_node(avsim::Vec3::new(point.0, point.1, point.2))
+    /// The node nearest to `point` (x, y, z) metres: 3 numbers (a tuple, list or numpy array).
+    /// ValueError for a wrong length or a non-finite coordinate.
+    fn nearest_node(&self, point: &Bound<'_, PyAny>) -> PyResult<Option<u32>> {
+        Ok(self.inner.nearest_node(crate::args::point(point, "point")?))
     }
 
     fn __len__(&self) -> usize {

@@ -17,9 +17,12 @@ pub struct PyScene {
 #[pymethods]
 impl PyScene {
     /// An empty room spanning [0,x]×[0,y]×[0,z] for size = (x, y, z) metres, y the height, with one
-    /// broadband absorption coefficient or one per octave band (125 Hz … 8 kHz).
+    /// broadband absorption coefficient or one per octave band (125 Hz … 8 kHz). `size` and
+    /// `absorption` may be tuples, lists or numpy arrays; `absorption` may be a single number.
     #[staticmethod]
-    fn shoebox(py: Python<'_>, size: [f32; 3], absorption: Vec<f32>) -> PyResult<Self> {
+    fn shoebox(py: Python<'_>, size: &Bound<'_, PyAny>, absorption: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let size = crate::args::point(size, "size")?.to_array();
+        let absorption = crate::args::per_band(absorption, "absorption", "one absorption coefficient or one per band")?;
         let scene = py.detach(|| avsim::scene::Scene::shoebox(size, &absorption)).py()?;
         Ok(PyScene { inner: Arc::new(scene) })
     }
@@ -132,17 +135,19 @@ impl PyScene {
 
     /// Depth and RGB seen from `position` (metres, the eye) facing `yaw` (degrees, 0 faces −z,
     /// +90 faces −x): `{"depth": (H, W) float32 z-depth in metres (0 where nothing is hit),
-    /// "rgb": (H, W, 3) uint8}`. Rendered with the GIL released.
+    /// "rgb": (H, W, 3) uint8}`. `position` is 3 numbers (a tuple, list or numpy array). Rendered
+    /// with the GIL released.
     #[pyo3(signature = (position, yaw, width=128, height=128, hfov=90.0))]
     fn render<'py>(
         &self,
         py: Python<'py>,
-        position: Point3,
+        position: &Bound<'py, PyAny>,
         yaw: f32,
         width: i64,
         height: i64,
         hfov: f64,
     ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let position = crate::args::point(position, "position")?;
         crate::render::scene_render(py, &self.inner, position, yaw, width, height, hfov)
     }
 

@@ -2,17 +2,15 @@
 //! not in `__all__` (so neither `from avsim._native import *` nor `avsim` exposes it). Nothing
 //! user-facing calls these; they may change without notice.
 
-use crate::acoustics::{config, stereo, vec3, Point3, BAND_1KHZ};
-use crate::audio::{mono, two_channels, Floats1, Floats2};
+use crate::acoustics::{config, stereo, BAND_1KHZ};
+use crate::args;
 use crate::env::PyBatchEnv;
 use crate::errors::{rate_hz, IntoPyResult};
-use crate::render::rows3;
 use crate::scene::PyScene;
 use avsim::acoustics::AcousticField;
 use avsim::audio::convolve::{SegmentKey, SourceSpectrum, StepConvolver};
 use avsim::audio::Spectrogram;
 use avsim::scene::{Scene, SceneSource};
-use avsim::Vec3;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -23,6 +21,16 @@ use std::sync::Arc;
 
 // --- rays and meshes -------------------------------------------------------------------------
 
+/// Triangles as an `(M, 3)` uint32 array (any memory layout), named `triangles` in errors.
+fn triangle_rows(a: &PyReadonlyArray2<'_, u32>) -> PyResult<Vec<[u32; 3]>> {
+    let view = a.as_array();
+    if view.ncols() != 3 {
+        let shape = view.shape().to_vec();
+        return Err(PyValueError::new_err(format!("invalid triangles = array of shape {shape:?}: expected (M, 3)")));
+    }
+    Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
 /// Benchmark/test hook: hit distances (metres, `inf` for a miss) of N rays, `origins` and unit
 /// `dirs` float32 arrays of shape (N, 3), on `num_threads` threads, GIL released.
 #[pyfunction]
@@ -30,13 +38,13 @@ use std::sync::Arc;
 fn cast_rays<'py>(
     py: Python<'py>,
     scene: &PyScene,
-    origins: PyReadonlyArray2<'py, f32>,
-    dirs: PyReadonlyArray2<'py, f32>,
+    origins: &Bound<'py, PyAny>,
+    dirs: &Bound<'py, PyAny>,
     num_threads: usize,
     max_distance: f32,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let origins = rows3("origins", &origins)?;
-    let dirs = rows3("dirs", &dirs)?;
+    let origins = args::rows::<3>(origins, "origins", "an (N, 3) array of points in metres")?;
+    let dirs = args::rows::<3>(dirs, "dirs", "an (N, 3) array of unit directions")?;
     let scene = scene.inner.clone();
     let mut out = vec![0.0f32; dirs.len()];
     py.detach(|| scene.rays.cast_distances(&origins, &dirs, max_distance, num_threads, &mut out)).py()?;
@@ -48,11 +56,11 @@ fn cast_rays<'py>(
 #[pyfunction]
 fn scene_from_arrays(
     py: Python<'_>,
-    vertices: PyReadonlyArray2<'_, f32>,
+    vertices: &Bound<'_, PyAny>,
     triangles: PyReadonlyArray2<'_, u32>,
 ) -> PyResult<PyScene> {
-    let positions: Vec<Vec3> = rows3("vertices", &vertices)?.into_iter().map(Vec3::from_array).collect();
-    let triangles = rows3("triangles", &triangles)?;
+    let positions = args::points(vertices, "vertices")?;
+    let triangles = triangle_rows(&triangles)?;
     let scene = py
         .detach(|| {
             let mut mesh = avsim::geometry::TriangleMesh::default();
@@ -88,14 +96,14 @@ fn box_apartment_arrays<'py>(
 #[pyfunction]
 fn step_audio<'py>(
     py: Python<'py>,
-    sound_samples: Floats1<'py>,
-    rir: Floats2<'py>,
+    sound_samples: &Bound<'py, PyAny>,
+    rir: &Bound<'py, PyAny>,
     t: u64,
     sample_rate: i64,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
     let rate = rate_hz("sample_rate", sample_rate)?;
-    let sound = mono(&sound_samples);
-    let (left, right) = two_channels("rir", &rir)?;
+    let sound = args::mono(sound_samples, "sound_samples")?;
+    let (left, right) = args::two_channels(rir, "rir")?;
     let out = py
         .detach(|| -> avsim::Result<Vec<f32>> {
             let mut conv = StepConvolver::new(rate, left.len())?;
@@ -114,14 +122,14 @@ fn step_audio<'py>(
 #[pyfunction]
 fn step_audio_loop<'py>(
     py: Python<'py>,
-    sound_samples: Floats1<'py>,
-    rir: Floats2<'py>,
+    sound_samples: &Bound<'py, PyAny>,
+    rir: &Bound<'py, PyAny>,
     num_steps: u64,
     sample_rate: i64,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let rate = rate_hz("sample_rate", sample_rate)?;
-    let sound = mono(&sound_samples);
-    let (left, right) = two_channels("rir", &rir)?;
+    let sound = args::mono(sound_samples, "sound_samples")?;
+    let (left, right) = args::two_channels(rir, "rir")?;
     let (out, shape) = py
         .detach(|| -> avsim::Result<(Vec<f32>, (usize, usize, usize))> {
             let n = rate as usize;
@@ -160,8 +168,8 @@ fn step_audio_loop<'py>(
 fn acoustic_field_stats<'py>(
     py: Python<'py>,
     scene: &PyScene,
-    source: Point3,
-    receivers: Vec<Point3>,
+    source: &Bound<'py, PyAny>,
+    receivers: &Bound<'py, PyAny>,
     quality: &str,
     num_rays: Option<u32>,
     yaws: Vec<f32>,
@@ -175,11 +183,11 @@ fn acoustic_field_stats<'py>(
         return Err(PyValueError::new_err("invalid yaws = []: need at least one heading"));
     }
     let scene = scene.inner.clone();
-    let receivers: Vec<Vec3> = receivers.into_iter().map(vec3).collect();
+    let (source, receivers) = (args::point(source, "source")?, args::points(receivers, "receivers")?);
     let (field, trace_s, synth_s, rir0, rt60) = py
         .detach(|| -> avsim::Result<_> {
             let t0 = std::time::Instant::now();
-            let field = AcousticField::trace(&scene, vec3(source), &receivers, &config)?;
+            let field = AcousticField::trace(&scene, source, &receivers, &config)?;
             let trace_s = t0.elapsed().as_secs_f64();
             let rir0 = field.binaural_rir(0, yaws[0], rate)?;
             let t1 = std::time::Instant::now();
