@@ -49,7 +49,8 @@ fn binaural_rir<'py>(
     let rate = rate_hz("sample_rate", sample_rate)?;
     let config = config(quality, None, None)?;
     let scene = scene.inner.clone();
-    let rir = py.detach(|| avsim::acoustics::binaural_rir(&scene, source, receiver, yaw, rate, &config)).py()?;
+    let rir = crate::pool::detach(py, || avsim::acoustics::binaural_rir(&scene, source, receiver, yaw, rate, &config))
+        .py()?;
     stereo(py, rir.left, rir.right)
 }
 
@@ -70,12 +71,11 @@ fn direct_to_reverberant_ratio<'py>(
     let receivers = crate::args::points(receivers, "receivers")?;
     let config = config(quality, None, None)?;
     let scene = scene.inner.clone();
-    let drr = py
-        .detach(|| -> avsim::Result<Vec<f32>> {
-            let field = AcousticField::trace(&scene, source, &receivers, &config)?;
-            Ok((0..field.num_receivers()).map(|i| field.direct_to_reverberant_db(i, BAND_1KHZ)).collect())
-        })
-        .py()?;
+    let drr = crate::pool::detach(py, || -> avsim::Result<Vec<f32>> {
+        let field = AcousticField::trace(&scene, source, &receivers, &config)?;
+        Ok((0..field.num_receivers()).map(|i| field.direct_to_reverberant_db(i, BAND_1KHZ)).collect())
+    })
+    .py()?;
     Ok(PyArray1::from_vec(py, drr))
 }
 

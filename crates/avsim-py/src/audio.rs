@@ -20,7 +20,7 @@ fn spectrogram<'py>(
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let rate = rate_hz("sample_rate", sample_rate)?;
     let (left, right) = crate::args::two_channels(waveform, "waveform")?;
-    let (out, shape) = py.detach(|| avsim::audio::spectrogram(&left, &right, rate)).py()?;
+    let (out, shape) = crate::pool::detach(py, || avsim::audio::spectrogram(&left, &right, rate)).py()?;
     PyArray1::from_vec(py, out).reshape([shape.0, shape.1, shape.2])
 }
 
@@ -52,7 +52,7 @@ fn sound_info<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> 
 #[pyo3(signature = (name, sample_rate=16_000))]
 fn sound_samples<'py>(py: Python<'py>, name: &str, sample_rate: i64) -> PyResult<Bound<'py, PyArray1<f32>>> {
     let rate = rate_hz("sample_rate", sample_rate)?;
-    let samples = py.detach(|| SoundBank::builtin().samples(name, rate)).py()?;
+    let samples = crate::pool::detach(py, || SoundBank::builtin().samples(name, rate)).py()?;
     Ok(PyArray1::from_slice(py, &samples))
 }
 
@@ -66,18 +66,17 @@ fn load_wav<'py>(
     sample_rate: Option<i64>,
 ) -> PyResult<(Bound<'py, PyArray1<f32>>, u32)> {
     let target = sample_rate.map(|r| rate_hz("sample_rate", r)).transpose()?;
-    let (samples, rate) = py
-        .detach(|| -> avsim::Result<(Vec<f32>, u32)> {
-            let (samples, rate) = core_load_wav(&path)?;
-            match target {
-                Some(to) if to != rate => {
-                    avsim::audio::check_sample_rate(to)?;
-                    Ok((resample(&samples, rate, to), to))
-                }
-                _ => Ok((samples, rate)),
+    let (samples, rate) = crate::pool::detach(py, || -> avsim::Result<(Vec<f32>, u32)> {
+        let (samples, rate) = core_load_wav(&path)?;
+        match target {
+            Some(to) if to != rate => {
+                avsim::audio::check_sample_rate(to)?;
+                Ok((resample(&samples, rate, to), to))
             }
-        })
-        .py()?;
+            _ => Ok((samples, rate)),
+        }
+    })
+    .py()?;
     Ok((PyArray1::from_vec(py, samples), rate))
 }
 

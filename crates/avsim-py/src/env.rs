@@ -85,8 +85,10 @@ impl PyBatchEnv {
     #[new]
     fn new(py: Python<'_>, num_envs: usize, config: &Bound<'_, PyDict>) -> PyResult<Self> {
         let config = crate::value::from_python(config.as_any(), "")?;
-        let inner =
-            py.detach(|| EnvConfig::deserialize_validated(config).and_then(|c| BatchEnv::new(num_envs, c))).py()?;
+        let inner = crate::pool::detach(py, || {
+            EnvConfig::deserialize_validated(config).and_then(|c| BatchEnv::new(num_envs, c))
+        })
+        .py()?;
         let n = inner.num_envs();
         let buffers = inner
             .buffer_specs()
@@ -160,7 +162,7 @@ impl PyBatchEnv {
         let mut borrows = self.borrow_all(py)?;
         let buffers = Buffers::from_named(named(&mut borrows)?).py()?;
         let inner = &mut self.inner;
-        py.detach(|| inner.reset(seeds.as_deref(), mask.as_deref(), buffers)).py()
+        crate::pool::detach(py, || inner.reset(seeds.as_deref(), mask.as_deref(), buffers)).py()
     }
 
     /// Steps every env with `actions` (int64, shape (num_envs,)): action `i` is
@@ -171,7 +173,7 @@ impl PyBatchEnv {
         let mut borrows = self.borrow_all(py)?;
         let buffers = Buffers::from_named(named(&mut borrows)?).py()?;
         let inner = &mut self.inner;
-        py.detach(|| inner.step(&actions, buffers)).py()
+        crate::pool::detach(py, || inner.step(&actions, buffers)).py()
     }
 
     /// Start–goal geodesic distances (min_m, max_m) of the episodes generated from each env's
@@ -243,7 +245,7 @@ impl PyBatchEnv {
         height: u32,
     ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
         let env = self.inner.env(i).py()?;
-        let rgb = py.detach(|| avsim::task::view::first_person_rgb(env, width, height)).py()?;
+        let rgb = crate::pool::detach(py, || avsim::task::view::first_person_rgb(env, width, height)).py()?;
         numpy::PyArray1::from_vec(py, rgb).reshape([height as usize, width as usize, 3])
     }
 }

@@ -1,5 +1,5 @@
 //! Python binding of avsim. This crate only translates: it extracts arguments with the GIL held,
-//! runs the core inside `py.detach` (GIL released), and maps [`avsim::Error`] to Python exceptions.
+//! runs the core inside `pool::detach` (GIL released, on a thread pool that survives `fork`), and maps [`avsim::Error`] to Python exceptions.
 //! No simulation logic lives here.
 
 mod acoustics;
@@ -8,6 +8,7 @@ mod audio;
 mod env;
 mod errors;
 mod nav;
+mod pool;
 mod render;
 mod scene;
 mod testing;

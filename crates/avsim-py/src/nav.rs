@@ -70,7 +70,7 @@ impl PyNavGraph {
     fn geodesic_distances<'py>(&self, py: Python<'py>, goal_node: i64) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let goal = node_arg(&self.inner, "goal_node", goal_node)?;
         let graph = self.inner.clone();
-        let d = py.detach(move || graph.geodesic_distances(goal)).py()?;
+        let d = crate::pool::detach(py, move || graph.geodesic_distances(goal)).py()?;
         Ok(PyArray1::from_vec(py, d))
     }
 
@@ -81,7 +81,7 @@ impl PyNavGraph {
         let goal = node_arg(&self.inner, "goal", goal)?;
         let heading = heading_arg(heading)?;
         let graph = self.inner.clone();
-        py.detach(move || graph.oracle_action_count(node, heading, goal)).py()
+        crate::pool::detach(py, move || graph.oracle_action_count(node, heading, goal)).py()
     }
 
     /// The neighbour of `node` in `heading` (0..3), or None.

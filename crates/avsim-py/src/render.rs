@@ -22,7 +22,7 @@ pub fn scene_render<'py>(
     hfov: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let camera = CameraSpec::from_user(width, height, hfov).py()?;
-    let frame = py.detach(|| render(scene, eye, yaw, &camera, Sensors::BOTH)).py()?;
+    let frame = crate::pool::detach(py, || render(scene, eye, yaw, &camera, Sensors::BOTH)).py()?;
     let (h, w) = (camera.height() as usize, camera.width() as usize);
     let out = PyDict::new(py);
     if let Some(depth) = frame.depth {

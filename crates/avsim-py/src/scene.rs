@@ -23,7 +23,7 @@ impl PyScene {
     fn shoebox(py: Python<'_>, size: &Bound<'_, PyAny>, absorption: &Bound<'_, PyAny>) -> PyResult<Self> {
         let size = crate::args::point(size, "size")?.to_array();
         let absorption = crate::args::per_band(absorption, "absorption", "one absorption coefficient or one per band")?;
-        let scene = py.detach(|| avsim::scene::Scene::shoebox(size, &absorption)).py()?;
+        let scene = crate::pool::detach(py, || avsim::scene::Scene::shoebox(size, &absorption)).py()?;
         Ok(PyScene { inner: Arc::new(scene) })
     }
 
@@ -34,7 +34,7 @@ impl PyScene {
     #[pyo3(signature = (path, up_axis = "y"))]
     fn from_file(py: Python<'_>, path: std::path::PathBuf, up_axis: &str) -> PyResult<Self> {
         let up_axis: avsim::geometry::UpAxis = up_axis.parse().py()?;
-        let scene = py.detach(|| avsim::scene::Scene::from_file(&path, up_axis)).py()?;
+        let scene = crate::pool::detach(py, || avsim::scene::Scene::from_file(&path, up_axis)).py()?;
         Ok(PyScene { inner: Arc::new(scene) })
     }
 
@@ -42,7 +42,7 @@ impl PyScene {
     /// material names and colours.
     fn export(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
         let scene = Arc::clone(&self.inner);
-        py.detach(move || scene.export(&path)).py()
+        crate::pool::detach(py, move || scene.export(&path)).py()
     }
 
     /// A procedural home for `seed` and `preset` ("replica": 1–6 rooms, 10–150 m²; "mp3d":
@@ -51,7 +51,7 @@ impl PyScene {
     #[pyo3(signature = (seed, preset = "replica"))]
     fn procedural(py: Python<'_>, seed: u64, preset: &str) -> PyResult<Self> {
         let preset: avsim::scene::Preset = preset.parse().py()?;
-        let scene = py.detach(move || avsim::scene::Scene::procedural(seed, preset)).py()?;
+        let scene = crate::pool::detach(py, move || avsim::scene::Scene::procedural(seed, preset)).py()?;
         Ok(PyScene { inner: Arc::new(scene) })
     }
 
@@ -66,7 +66,7 @@ impl PyScene {
             (None, _) => NavConfig::default(),
         };
         let scene = self.inner.clone();
-        let graph = py.detach(move || avsim::nav::NavGraph::build(&scene, &config)).py()?;
+        let graph = crate::pool::detach(py, move || avsim::nav::NavGraph::build(&scene, &config)).py()?;
         Ok(crate::nav::PyNavGraph { inner: Arc::new(graph) })
     }
 

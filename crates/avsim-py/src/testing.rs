@@ -47,7 +47,7 @@ fn cast_rays<'py>(
     let dirs = args::rows::<3>(dirs, "dirs", "an (N, 3) array of unit directions")?;
     let scene = scene.inner.clone();
     let mut out = vec![0.0f32; dirs.len()];
-    py.detach(|| scene.rays.cast_distances(&origins, &dirs, max_distance, num_threads, &mut out)).py()?;
+    crate::pool::detach(py, || scene.rays.cast_distances(&origins, &dirs, max_distance, num_threads, &mut out)).py()?;
     Ok(PyArray1::from_vec(py, out))
 }
 
@@ -61,16 +61,15 @@ fn scene_from_arrays(
 ) -> PyResult<PyScene> {
     let positions = args::points(vertices, "vertices")?;
     let triangles = triangle_rows(&triangles)?;
-    let scene = py
-        .detach(|| {
-            let mut mesh = avsim::geometry::TriangleMesh::default();
-            let m = mesh.add_material(avsim::geometry::MaterialKind::Plaster.material());
-            mesh.triangle_materials = vec![m; triangles.len()];
-            mesh.positions = positions;
-            mesh.triangles = triangles;
-            Scene::from_mesh(mesh, SceneSource::Mesh, vec![])
-        })
-        .py()?;
+    let scene = crate::pool::detach(py, || {
+        let mut mesh = avsim::geometry::TriangleMesh::default();
+        let m = mesh.add_material(avsim::geometry::MaterialKind::Plaster.material());
+        mesh.triangle_materials = vec![m; triangles.len()];
+        mesh.positions = positions;
+        mesh.triangles = triangles;
+        Scene::from_mesh(mesh, SceneSource::Mesh, vec![])
+    })
+    .py()?;
     Ok(PyScene { inner: Arc::new(scene) })
 }
 
@@ -83,7 +82,7 @@ fn box_apartment_arrays<'py>(
     furniture_per_room: usize,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let furniture_per_room = furniture_per_room.min(100);
-    let mesh = py.detach(|| avsim::testing::box_apartment(seed, furniture_per_room));
+    let mesh = crate::pool::detach(py, || Ok(avsim::testing::box_apartment(seed, furniture_per_room))).py()?;
     let (nv, nt) = (mesh.positions.len(), mesh.triangles.len());
     let v: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
     let t: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
@@ -104,16 +103,15 @@ fn step_audio<'py>(
     let rate = rate_hz("sample_rate", sample_rate)?;
     let sound = args::mono(sound_samples, "sound_samples")?;
     let (left, right) = args::two_channels(rir, "rir")?;
-    let out = py
-        .detach(|| -> avsim::Result<Vec<f32>> {
-            let mut conv = StepConvolver::new(rate, left.len())?;
-            let n = rate as usize;
-            let mut out = vec![0.0; 2 * n];
-            let (l, r) = out.split_at_mut(n);
-            conv.step(&sound, &left, &right, t, l, r)?;
-            Ok(out)
-        })
-        .py()?;
+    let out = crate::pool::detach(py, || -> avsim::Result<Vec<f32>> {
+        let mut conv = StepConvolver::new(rate, left.len())?;
+        let n = rate as usize;
+        let mut out = vec![0.0; 2 * n];
+        let (l, r) = out.split_at_mut(n);
+        conv.step(&sound, &left, &right, t, l, r)?;
+        Ok(out)
+    })
+    .py()?;
     PyArray1::from_vec(py, out).reshape([2, rate as usize])
 }
 
@@ -130,27 +128,26 @@ fn step_audio_loop<'py>(
     let rate = rate_hz("sample_rate", sample_rate)?;
     let sound = args::mono(sound_samples, "sound_samples")?;
     let (left, right) = args::two_channels(rir, "rir")?;
-    let (out, shape) = py
-        .detach(|| -> avsim::Result<(Vec<f32>, (usize, usize, usize))> {
-            let n = rate as usize;
-            let mut conv = StepConvolver::new(rate, left.len())?;
-            let mut spec = Spectrogram::new(rate, n)?;
-            let rir = conv.rir_spectrum(&left, &right)?;
-            let mut cache: HashMap<SegmentKey, SourceSpectrum> = HashMap::new();
-            let (mut l, mut r) = (vec![0.0; n], vec![0.0; n]);
-            let mut out = vec![0.0; spec.len()];
-            for t in 0..num_steps {
-                let key = conv.segment_key(sound.len(), t);
-                let src = match cache.entry(key) {
-                    Entry::Occupied(e) => e.into_mut(),
-                    Entry::Vacant(e) => e.insert(conv.source_spectrum(&sound, t)?),
-                };
-                conv.render(src, &rir, &mut l, &mut r)?;
-                spec.compute(&l, &r, &mut out)?;
-            }
-            Ok((out, spec.shape()))
-        })
-        .py()?;
+    let (out, shape) = crate::pool::detach(py, || -> avsim::Result<(Vec<f32>, (usize, usize, usize))> {
+        let n = rate as usize;
+        let mut conv = StepConvolver::new(rate, left.len())?;
+        let mut spec = Spectrogram::new(rate, n)?;
+        let rir = conv.rir_spectrum(&left, &right)?;
+        let mut cache: HashMap<SegmentKey, SourceSpectrum> = HashMap::new();
+        let (mut l, mut r) = (vec![0.0; n], vec![0.0; n]);
+        let mut out = vec![0.0; spec.len()];
+        for t in 0..num_steps {
+            let key = conv.segment_key(sound.len(), t);
+            let src = match cache.entry(key) {
+                Entry::Occupied(e) => e.into_mut(),
+                Entry::Vacant(e) => e.insert(conv.source_spectrum(&sound, t)?),
+            };
+            conv.render(src, &rir, &mut l, &mut r)?;
+            spec.compute(&l, &r, &mut out)?;
+        }
+        Ok((out, spec.shape()))
+    })
+    .py()?;
     PyArray1::from_vec(py, out).reshape([shape.0, shape.1, shape.2])
 }
 
@@ -184,28 +181,27 @@ fn acoustic_field_stats<'py>(
     }
     let scene = scene.inner.clone();
     let (source, receivers) = (args::point(source, "source")?, args::points(receivers, "receivers")?);
-    let (field, trace_s, synth_s, rir0, rt60) = py
-        .detach(|| -> avsim::Result<_> {
-            let t0 = std::time::Instant::now();
-            let field = AcousticField::trace(&scene, source, &receivers, &config)?;
-            let trace_s = t0.elapsed().as_secs_f64();
-            let rir0 = field.binaural_rir(0, yaws[0], rate)?;
-            let t1 = std::time::Instant::now();
-            for i in 0..field.num_receivers() {
-                for &yaw in &yaws {
-                    std::hint::black_box(field.binaural_rir(i, yaw, rate)?);
-                }
+    let (field, trace_s, synth_s, rir0, rt60) = crate::pool::detach(py, || -> avsim::Result<_> {
+        let t0 = std::time::Instant::now();
+        let field = AcousticField::trace(&scene, source, &receivers, &config)?;
+        let trace_s = t0.elapsed().as_secs_f64();
+        let rir0 = field.binaural_rir(0, yaws[0], rate)?;
+        let t1 = std::time::Instant::now();
+        for i in 0..field.num_receivers() {
+            for &yaw in &yaws {
+                std::hint::black_box(field.binaural_rir(i, yaw, rate)?);
             }
-            let synth_s = t1.elapsed().as_secs_f64() / (field.num_receivers() * yaws.len()) as f64;
-            let mut rt60 = Vec::new();
-            for i in 0..rt60_receivers.min(field.num_receivers()) {
-                let left = field.binaural_rir(i, yaws[0], rate)?.left;
-                let band = avsim::acoustics::bands::band_filter(&left, rate, BAND_1KHZ);
-                rt60.push(avsim::acoustics::metrics::schroeder_rt60(&band, rate, 30.0).unwrap_or(f32::NAN));
-            }
-            Ok((field, trace_s, synth_s, rir0, rt60))
-        })
-        .py()?;
+        }
+        let synth_s = t1.elapsed().as_secs_f64() / (field.num_receivers() * yaws.len()) as f64;
+        let mut rt60 = Vec::new();
+        for i in 0..rt60_receivers.min(field.num_receivers()) {
+            let left = field.binaural_rir(i, yaws[0], rate)?.left;
+            let band = avsim::acoustics::bands::band_filter(&left, rate, BAND_1KHZ);
+            rt60.push(avsim::acoustics::metrics::schroeder_rt60(&band, rate, 30.0).unwrap_or(f32::NAN));
+        }
+        Ok((field, trace_s, synth_s, rir0, rt60))
+    })
+    .py()?;
     let d = PyDict::new(py);
     d.set_item("trace_s", trace_s)?;
     d.set_item("synth_s", synth_s)?;
@@ -241,7 +237,7 @@ fn goal_rirs<'py>(
 ) -> PyResult<Bound<'py, PyArray4<f32>>> {
     let world = env.inner.world();
     let index = world.scene_index(scene).py()?;
-    let (data, nodes, len) = py.detach(|| world.goal_rirs(index, goal_node)).py()?;
+    let (data, nodes, len) = crate::pool::detach(py, || world.goal_rirs(index, goal_node)).py()?;
     PyArray1::from_vec(py, data).reshape([nodes, 4, 2, len])
 }
 
