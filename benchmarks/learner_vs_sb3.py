@@ -31,81 +31,21 @@ import time
 from pathlib import Path
 
 import gymnasium
-import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
-from stable_baselines3.common.vec_env import VecEnv
 
 import avsim  # noqa: F401  (registers the avsim/ env ids)
+from avsim.integrations.sb3 import AvsimVecEnv
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 from dmtf import config as C
-from dmtf.envs import env_kwargs, finished_episodes
+from dmtf.envs import env_kwargs
 from dmtf.models import VARIANTS
 from dmtf.models.encoders import ObsSpec
 from dmtf.trainer import Trainer
 
 DEFAULT_THREADS = torch.get_num_threads()
-
-
-class AvsimVecEnv(VecEnv):
-    """SB3 ``VecEnv`` over an avsim ``AudioGoalVectorEnv`` in SAME_STEP autoreset mode.
-
-    Observations are copied (avsim returns views of buffers the next step overwrites, and SB3 keeps
-    the previous observation across a step). Ended episodes put ``terminal_observation``,
-    ``TimeLimit.truncated`` and SB3's ``episode`` dict (``r``, ``l``) into that env's info.
-    """
-
-    def __init__(self, env: gymnasium.vector.VectorEnv) -> None:
-        super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
-        self.env, self.actions, self.env_time = env, None, 0.0
-
-    def reset(self):
-        obs, _ = self.env.reset(seed=self._seeds[0] if self._seeds and self._seeds[0] is not None else None)
-        self._reset_seeds()
-        return {k: np.array(v) for k, v in obs.items()}
-
-    def step_async(self, actions: np.ndarray) -> None:
-        self.actions = np.asarray(actions, np.int64)
-
-    def step_wait(self):
-        tic = time.perf_counter()
-        obs, rewards, terminated, truncated, infos = self.env.step(self.actions)
-        self.env_time += time.perf_counter() - tic
-        obs = {k: np.array(v) for k, v in obs.items()}
-        dones = np.asarray(terminated) | np.asarray(truncated)
-        out = [{} for _ in range(self.num_envs)]
-        ended = finished_episodes(infos)
-        final = infos.get("final_obs")
-        for i in np.flatnonzero(dones):
-            info = out[i]
-            info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
-            if final is not None:
-                info["terminal_observation"] = final[i]
-            if ended is not None and ended[1][i]:
-                info["episode"] = {"r": float(ended[0]["r"][i]), "l": int(ended[0]["l"][i])}
-        return obs, np.asarray(rewards, np.float32), dones, out
-
-    def close(self) -> None:
-        self.env.close()
-
-    def get_attr(self, attr_name, indices=None):
-        return [getattr(self.env, attr_name, None) for _ in self._get_indices(indices)]
-
-    def set_attr(self, attr_name, value, indices=None) -> None:
-        setattr(self.env, attr_name, value)
-
-    def env_method(self, method_name, *args, indices=None, **kwargs):
-        return [getattr(self.env, method_name)(*args, **kwargs) for _ in self._get_indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class, indices=None):
-        return [False for _ in self._get_indices(indices)]
-
-    def _get_indices(self, indices):
-        if indices is None:
-            return range(self.num_envs)
-        return [indices] if isinstance(indices, int) else indices
 
 
 class FusionExtractor(BaseFeaturesExtractor):

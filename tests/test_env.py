@@ -189,3 +189,11 @@ def test_goal_info_is_the_agent_frame_goal_and_a_distance_range_bounds_new_episo
         env.set_distance_range(3.0)
     env.set_distance_range()
     env.close()
+
+
+def test_frameskip_one_is_accepted_and_others_are_an_unknown_keyword() -> None:
+    """Wrappers such as TorchRL's GymEnv pass frameskip=1 to every env, and repeat actions
+    themselves when the env answers a larger one with the TypeError of an unknown keyword."""
+    gymnasium.make("avsim/AudioGoal-v0", frameskip=1, **SMALL).close()
+    with pytest.raises(TypeError, match="unexpected keyword argument 'frameskip'"):
+        gymnasium.make("avsim/AudioGoal-v0", frameskip=4, **SMALL)

@@ -21,11 +21,27 @@ class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
 
     Keyword arguments configure the task as for :class:`avsim.AudioGoalVectorEnv`
     (``preset``, ``split``, ``sounds``, ``sensors``, ``sample_rate``, ``seed``, …).
+
+    ``frameskip`` is accepted as 1 (what wrappers such as TorchRL's ``GymEnv`` pass to every env);
+    any other value raises the ``TypeError`` of an unknown keyword, which tells those wrappers to
+    repeat actions themselves.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, *, task: str = "audiogoal", render_mode: str | None = None, **config: Any) -> None:
+    def __init__(
+        self,
+        *,
+        task: str = "audiogoal",
+        render_mode: str | None = None,
+        frameskip: int | None = None,
+        **config: Any,
+    ) -> None:
+        if frameskip not in (None, 1):
+            raise TypeError(
+                f"AudioGoalEnv.__init__() got an unexpected keyword argument 'frameskip' = {frameskip!r}: "
+                "avsim does not repeat actions (1 is accepted); repeat them in a wrapper"
+            )
         self._batch = AudioGoalVectorEnv(
             1, task=task, autoreset_mode=AutoresetMode.DISABLED, copy=True, render_mode=render_mode, **config
         )
