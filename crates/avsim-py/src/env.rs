@@ -85,8 +85,10 @@ impl PyBatchEnv {
     #[new]
     fn new(py: Python<'_>, num_envs: usize, config: &Bound<'_, PyDict>) -> PyResult<Self> {
         let config = crate::value::from_python(config.as_any(), "")?;
-        let inner =
-            py.detach(|| EnvConfig::deserialize_validated(config).and_then(|c| BatchEnv::new(num_envs, c))).py()?;
+        let inner = crate::pool::detach(py, || {
+            EnvConfig::deserialize_validated(config).and_then(|c| BatchEnv::new(num_envs, c))
+        })
+        .py()?;
         let n = inner.num_envs();
         let buffers = inner
             .buffer_specs()
@@ -160,26 +162,28 @@ impl PyBatchEnv {
         let mut borrows = self.borrow_all(py)?;
         let buffers = Buffers::from_named(named(&mut borrows)?).py()?;
         let inner = &mut self.inner;
-        py.detach(|| inner.reset(seeds.as_deref(), mask.as_deref(), buffers)).py()
+        crate::pool::detach(py, || inner.reset(seeds.as_deref(), mask.as_deref(), buffers)).py()
     }
 
     /// Steps every env with `actions` (int64, shape (num_envs,)): action `i` is
     /// `ACTION_NAMES[i]` (0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT). Invalid actions
-    /// raise ValueError before any env moves.
+    /// raise ValueError before any env moves. Any memory layout.
     fn step(&mut self, py: Python<'_>, actions: PyReadonlyArray1<'_, i64>) -> PyResult<()> {
-        let actions = actions.as_slice().map_err(|_| PyValueError::new_err("actions must be contiguous"))?.to_vec();
+        let actions: Vec<i64> = actions.as_array().iter().copied().collect();
         let mut borrows = self.borrow_all(py)?;
         let buffers = Buffers::from_named(named(&mut borrows)?).py()?;
         let inner = &mut self.inner;
-        py.detach(|| inner.step(&actions, buffers)).py()
+        crate::pool::detach(py, || inner.step(&actions, buffers)).py()
     }
 
     /// Start–goal geodesic distances (min_m, max_m) of the episodes generated from each env's
     /// next reset on — a distance curriculum; None restores SoundSpaces' filter. ValueError unless
-    /// 0 < min_m ≤ max_m.
+    /// 0 < min_m ≤ max_m. `range` is 2 numbers (a tuple, list or numpy array).
     #[pyo3(signature = (range=None))]
-    fn set_distance_range(&mut self, range: Option<(f32, f32)>) -> PyResult<()> {
-        let range = range.map(|(lo, hi)| avsim::task::DistanceRange::new(lo, hi)).transpose().py()?;
+    fn set_distance_range(&mut self, range: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let range =
+            range.map(|r| crate::args::fixed::<2>(r, "range", "2 numbers (min_m, max_m) in metres")).transpose()?;
+        let range = range.map(|[lo, hi]| avsim::task::DistanceRange::new(lo, hi)).transpose().py()?;
         self.inner.set_distance_range(range);
         Ok(())
     }
@@ -241,7 +245,7 @@ impl PyBatchEnv {
         height: u32,
     ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
         let env = self.inner.env(i).py()?;
-        let rgb = py.detach(|| avsim::task::view::first_person_rgb(env, width, height)).py()?;
+        let rgb = crate::pool::detach(py, || avsim::task::view::first_person_rgb(env, width, height)).py()?;
         numpy::PyArray1::from_vec(py, rgb).reshape([height as usize, width as usize, 3])
     }
 }
