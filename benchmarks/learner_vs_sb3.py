@@ -84,7 +84,8 @@ def run_dmtf(args, out: Path) -> dict:
     return {
         "learner": f"dmtf cpu-default ({cfg.model.variant}, GRU {cfg.model.hidden_size})",
         "settings": f"{cfg.ppo.epochs} epochs × {cfg.ppo.num_minibatches} minibatches, "
-        f"{cfg.train.torch_threads} torch threads",
+        f"{cfg.train.torch_threads} torch threads"
+        + (", next rollout collected during the update" if cfg.train.overlap_rollout else ""),
         "parameters": summary["parameters"],
         "fps": summary["fps"],
         "env": split["env"],
@@ -202,6 +203,8 @@ def main() -> None:
             f"| {r['learner']} | {r['settings']} | {r['parameters']:,} | {r['fps']:.0f} | "
             f"{ratio:.2f}× | {r['env']:.0%} | {r['act']:.0%} | {r['update']:.0%} |"
         )
+    if any(r["env"] + r["act"] + r["update"] > 1.01 for r in rows):
+        print("\n(env and act of an overlapped rollout run during the update: their shares add up to more than 100 %)")
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2))
 

@@ -224,13 +224,16 @@ def _preset_cpu_default() -> Config:
     # replayed as 16-step GRU sequences keep per-operation overhead small (docs/BENCHMARKS.md).
     cfg.ppo.num_steps, cfg.ppo.sequence_length, cfg.ppo.num_minibatches = 64, 16, 2
     cfg.ppo.lr, cfg.ppo.entropy_coef, cfg.ppo.normalize_advantages = 5e-4, 0.02, True
+    # Two epochs and the next rollout collected during the update: 2.0× the frames/s of four epochs
+    # collected in turn (docs/BENCHMARKS.md, "Learner"), at about the same SR per frame.
+    cfg.ppo.epochs, cfg.train.overlap_rollout = 2, True
     # Learning aids (docs/BENCHMARKS.md, "Learning aids"): the goal head teaches the encoders where
     # the sound comes from; the curriculum makes the first successes (and so STOP) easy to find.
     cfg.aids.goal_head_coef, cfg.aids.curriculum = 0.5, (2.0, 4.0, 7.0)
-    # 500k frames: training SR ≈ 0.8 by 400k with these aids (docs/BENCHMARKS.md), and the whole
-    # main job inside 30 minutes on a 2-core machine. One torch thread: idle OpenMP threads spin
-    # and take the second core from the env's workers (measured 3× slower with two).
-    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 500_000, "runs/cpu-default", 1
+    # 1M frames: the whole main job inside 30 minutes on an idle 2-core machine (docs/BENCHMARKS.md).
+    # One torch thread: idle OpenMP threads spin and take the second core from the env's workers
+    # (measured 3× slower with two).
+    cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 1_000_000, "runs/cpu-default", 1
     # Evaluated on new episodes in the two training scenes and in eight unseen val scenes, next to
     # the random, goal-follower and oracle agents on the same episodes.
     cfg.train.eval_episodes, cfg.train.eval_splits = 100, ("train", "val")
