@@ -204,7 +204,7 @@ def main() -> None:
             f"{ratio:.2f}× | {r['env']:.0%} | {r['act']:.0%} | {r['update']:.0%} |"
         )
     if any(r["env"] + r["act"] + r["update"] > 1.01 for r in rows):
-        print("\n(env and act of an overlapped rollout run during the update: their shares add up to more than 100 %)")
+        print("\n(an overlapped rollout runs its env and act during the update: shares add up to > 100 %)")
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2))
 
