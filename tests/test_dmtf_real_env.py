@@ -117,3 +117,31 @@ def test_short_training_run_on_a_tiny_real_scene_improves_return(tmp_path) -> No
     # ≈ 0.3 and ~7 steps per episode after 32k frames): it stops less and walks toward the goal.
     assert after["l"]["mean"] > before["l"]["mean"] + 2.0, (before["l"], after["l"])
     assert after["r"]["mean"] > before["r"]["mean"] + 0.15, (before["r"], after["r"])
+
+
+@pytest.mark.parametrize("overlap", [False, True])
+def test_the_same_seed_trains_to_the_same_losses_and_weights(tmp_path, overlap: bool) -> None:
+    """CPU training is deterministic: env, action sampling and minibatch order all come from the seed
+    (with the overlapped rollout too: the collector thread is the only one drawing actions)."""
+
+    def train(out: str, seed: int = 0) -> tuple[dict, dict]:
+        cfg = _cfg(
+            f"train.seed={seed}",
+            "env.num_envs=4",
+            "ppo.num_steps=16",
+            "ppo.sequence_length=8",
+            "aids.goal_head_coef=0.5",  # the aids' ground truth and curriculum are part of the run
+            "aids.curriculum=2,4",
+            f"train.overlap_rollout={str(overlap).lower()}",
+            "train.total_steps=256",
+            f"train.out={tmp_path / out}",
+        )
+        trainer = Trainer(cfg)
+        summary = trainer.run()
+        return summary["losses"], {k: v.clone() for k, v in trainer.policy.state_dict().items()}
+
+    (losses_a, weights_a), (losses_b, weights_b) = train("a"), train("b")
+    assert losses_a == losses_b
+    assert weights_a.keys() == weights_b.keys()
+    assert all(torch.equal(weights_a[k], weights_b[k]) for k in weights_a)
+    assert train("c", seed=7)[0] != losses_a  # and the seed matters
