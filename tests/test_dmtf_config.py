@@ -13,7 +13,10 @@ from dmtf.config import ConfigError
 @pytest.mark.parametrize("name", list(C.PRESETS))
 def test_presets_validate(name: str) -> None:
     cfg = C.validate(C.preset(name))
-    assert cfg.ppo.epochs == 4 and cfg.ppo.clip_coef == 0.1 and cfg.ppo.gamma == 0.99
+    assert cfg.ppo.clip_coef == 0.1 and cfg.ppo.gamma == 0.99
+    # SoundSpaces' 4 PPO epochs in the paper presets; the CPU default trades them for throughput.
+    assert cfg.ppo.epochs == (2 if name == "cpu-default" else 4)
+    assert cfg.train.overlap_rollout == (name == "cpu-default")
 
 
 def test_paper_presets_use_the_dmtf_learning_rates() -> None:

@@ -29,10 +29,12 @@ TINY_REAL = [
     "train.progress=false",
     "train.torch_threads=1",
     "train.eval_episodes=0",
-    # Without the learning aids: the expectations below were measured on plain PPO, and the
-    # curriculum would train on shorter episodes than the ones measured before and after.
+    # Plain PPO, four epochs, rollouts in turn: the expectations below were measured so (and the
+    # curriculum would train on shorter episodes than the ones measured before and after).
     "aids.goal_head_coef=0",
     "aids.curriculum=",
+    "ppo.epochs=4",
+    "train.overlap_rollout=false",
 ]
 
 

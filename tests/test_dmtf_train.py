@@ -58,6 +58,8 @@ def test_short_training_run_improves_reward(tmp_path: Path) -> None:
             "ppo.normalize_advantages=true",
             "ppo.entropy_coef=0.01",
             "ppo.num_minibatches=2",
+            "ppo.epochs=4",  # the settings the expectations below were measured with
+            "train.overlap_rollout=false",
             "train.eval_episodes=0",
             f"train.out={tmp_path}",
             "train.total_steps=6144",
@@ -97,9 +99,8 @@ def test_resume_continues_the_step_count_and_lr_schedule(tmp_path: Path) -> None
     assert b["lr"] == pytest.approx(a["lr"]) == pytest.approx(2.5e-4 * (1 - 3 / 4))
     ca, cb = load_checkpoint(straight / "checkpoint.pt"), load_checkpoint(split / "checkpoint.pt")
     assert ca["optimizer"]["param_groups"][0]["lr"] == cb["optimizer"]["param_groups"][0]["lr"]
-    assert (
-        ca["optimizer"]["state"][0]["step"] == cb["optimizer"]["state"][0]["step"] == 4 * 4
-    )  # Adam steps: 4 epochs
+    epochs = C.preset("cpu-default").ppo.epochs  # one minibatch: one Adam step per epoch and update
+    assert ca["optimizer"]["state"][0]["step"] == cb["optimizer"]["state"][0]["step"] == 4 * epochs
 
 
 def test_learning_curves_are_read_back_and_drawn(tmp_path: Path) -> None:
@@ -222,3 +223,77 @@ def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episode
             assert f"| {setting} | {agent} | 4 |" in table, (agent, setting)
     assert "| val/heard | oracle | 4 | 1.000 ± 0.000 |" in table
     assert (run / "learning_curves.png").is_file()
+
+
+def test_sigkill_at_random_points_then_resume_ends_on_the_uninterrupted_schedule(tmp_path: Path) -> None:
+    """Crash safety: ``python -m dmtf.train`` killed with SIGKILL at random moments (checkpoint after
+    every update), each time resumed with ``--resume``; the checkpoint is readable after every kill,
+    and the run ends on the step count and lr of an uninterrupted one."""
+    import os
+    import random
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    steps = 2 * 8 * 48  # 48 updates
+    extra = ("train.checkpoint_interval=1",)
+    straight, killed = tmp_path / "straight", tmp_path / "killed"
+    assert main(_args(*extra, out=straight, steps=steps)) == 0
+    tests = Path(__file__).resolve().parent
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tests), str(tests.parent / "python")])}
+    command = [sys.executable, "-m", "dmtf.train", *_args(*extra, out=killed, steps=steps)]
+    checkpoint, rng, kills, steps_at_kill = killed / "checkpoint.pt", random.Random(0), 0, []
+    for _ in range(12):
+        resume = ["--resume"] if checkpoint.is_file() else []
+        start_step = load_checkpoint(checkpoint)["step"] if resume else -1
+        proc = subprocess.Popen([*command, *resume], cwd=tests, env=env, stdout=subprocess.DEVNULL)
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and time.monotonic() < deadline:  # wait for progress, then kill
+            if checkpoint.is_file() and load_checkpoint(checkpoint)["step"] > start_step:
+                time.sleep(rng.uniform(0.0, 0.4))
+                break
+            time.sleep(0.05)
+        if proc.poll() is not None:
+            assert proc.returncode == 0, proc.returncode
+            break
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+        kills += 1
+        ck = load_checkpoint(checkpoint)  # never unreadable, whatever the moment of the kill
+        steps_at_kill.append(ck["step"])
+        assert ck["step"] > start_step
+    assert kills >= 3, steps_at_kill  # it was interrupted several times before it finished
+    assert (
+        steps_at_kill == sorted(steps_at_kill) and steps_at_kill[-1] <= steps
+    )  # (= steps: killed while writing the summary)
+    a = json.loads((straight / "summary.json").read_text())
+    b = json.loads((killed / "summary.json").read_text())
+    assert (b["step"], b["update"]) == (a["step"], a["update"]) == (steps, 48)
+    assert b["lr"] == pytest.approx(a["lr"])
+    ca, cb = load_checkpoint(straight / "checkpoint.pt"), load_checkpoint(killed / "checkpoint.pt")
+    assert ca["optimizer"]["state"][0]["step"] == cb["optimizer"]["state"][0]["step"]
+
+
+def test_a_full_disk_while_saving_leaves_the_previous_checkpoint_intact(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import errno
+
+    from dmtf import checkpoint as ckpt
+
+    path = tmp_path / "checkpoint.pt"
+    fields = {"optimizer": {}, "config": {}, "update": 1}
+    ckpt.save_checkpoint(path, state_dict={"w": torch.ones(3)}, step=16, **fields)
+
+    def disk_full(obj, f) -> None:
+        f.write(b"\0" * 1000)  # part of the payload got out before the disk filled up
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(ckpt.torch, "save", disk_full)
+    with pytest.raises(OSError, match="No space left"):
+        ckpt.save_checkpoint(path, state_dict={"w": torch.zeros(3)}, step=32, **fields)
+    monkeypatch.undo()
+    kept = load_checkpoint(path)
+    assert kept["step"] == 16 and torch.equal(kept["state_dict"]["w"], torch.ones(3))
+    assert [p.name for p in tmp_path.iterdir()] == ["checkpoint.pt"]  # no temp file left behind

@@ -172,6 +172,7 @@ class Trainer:
                 f"checkpoint {str(path)!r}: optimizer state does not match: {exc}"
             ) from None
         self.update, self.step = int(ck["update"]), int(ck["step"])
+        self.lr = float(self.optimizer.param_groups[0]["lr"])  # the annealed lr, even if no update follows
         set_rng_state(ck["rng"])
         if self.curriculum is not None and "curriculum" in ck.get("extra", {}):
             self.curriculum.load_state_dict(ck["extra"]["curriculum"])
