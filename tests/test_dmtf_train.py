@@ -131,9 +131,12 @@ def test_resume_rejects_bad_checkpoints(tmp_path: Path, capsys: pytest.CaptureFi
     assert main(_args(out=run, steps=16)) == 0
     assert main([*_args(out=run, steps=32), "--resume", "--model", "av-nav"]) == 2
     assert "different model: model.variant='dmtf' (now 'av-nav')" in capsys.readouterr().err
-    (run / "checkpoint.pt").write_bytes(b"\x80\x02garbage")
-    assert main([*_args(out=run, steps=32), "--resume"]) == 2
-    assert "corrupted or not a dmtf checkpoint" in capsys.readouterr().err
+    whole = (run / "checkpoint.pt").read_bytes()
+    for bad in (b"\x80\x02garbage", whole[: len(whole) // 2]):  # foreign bytes; a truncated checkpoint
+        (run / "checkpoint.pt").write_bytes(bad)
+        assert main([*_args(out=run, steps=32), "--resume"]) == 2
+        err = capsys.readouterr().err
+        assert f"checkpoint {str(run / 'checkpoint.pt')!r} is corrupted or not a dmtf checkpoint" in err
 
 
 def test_unwritable_output_dir_fails_before_training(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -261,6 +264,7 @@ def test_sigkill_at_random_points_then_resume_ends_on_the_uninterrupted_schedule
         proc.wait(timeout=30)
         kills += 1
         ck = load_checkpoint(checkpoint)  # never unreadable, whatever the moment of the kill
+        print(f"killed at step {ck['step']}")  # -s shows where the kills fell
         steps_at_kill.append(ck["step"])
         assert ck["step"] > start_step
     assert kills >= 3, steps_at_kill  # it was interrupted several times before it finished
