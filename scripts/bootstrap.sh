@@ -47,5 +47,8 @@ PY
 fi
 
 echo "[bootstrap] building the native module (maturin develop --release)"
-maturin develop --release --quiet 2>&1 | grep -vE '^(📦|🔗|🐍|⚠️ +Warning: .*patchelf)' || true
+# maturin's pip step repeats what the dependency install above did: keep only its news and errors.
+maturin develop --release --quiet 2>&1 \
+  | grep -vE '^(📦|🔗|🐍|⚠️ +Warning: .*patchelf|Looking in links|Ignoring .*markers|Requirement already satisfied)' \
+  || true
 python -c "import avsim" || { echo "[bootstrap] avsim failed to import after the build" >&2; exit 1; }

@@ -107,6 +107,7 @@ def test_bad_files_are_rejected(tmp_path: Path, text: str, pattern: str) -> None
         ("model.num_heads=3", r"'model.d_model' \(64\) must be divisible"),
         ("ppo.lr=0", r"'ppo.lr' must be > 0"),
         ("model.num_decoder_layers=0", r"'model.num_decoder_layers' must be >= 1 for 'dmtf'"),
+        ("env.sounds=loud", r"unknown sound setting 'loud'; valid: heard, multiple, unheard"),
     ],
 )
 def test_bad_values_are_rejected(item: str, pattern: str) -> None:
@@ -131,3 +132,9 @@ def test_cli_rejects_bad_config_before_any_work(tmp_path: Path, capsys: pytest.C
     assert main(["--preset", "gpu-huge", "--out", str(out)]) == 2
     assert "valid presets: cpu-default" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_unheard_names_the_multiple_sound_setting() -> None:
+    cfg = C.validate(C.apply_overrides(C.preset("cpu-default"), ["env.sounds=unheard"]))
+    assert cfg.env.sounds == "multiple"
+    assert C.sound_setting("heard") == "heard" and C.sound_setting("unheard") == "multiple"

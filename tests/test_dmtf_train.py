@@ -214,6 +214,21 @@ def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
     )
     assert "test/unheard" in json.loads((ev / "report.json").read_text())["results"]
     assert (ev / "test_unheard_attention.png").stat().st_size > 1000
+    # no --out: next to the checkpoint, never over an earlier report; "unheard" names "multiple"
+    quick = [
+        "--checkpoint",
+        str(run / "checkpoint.pt"),
+        "--splits",
+        "test",
+        "--episodes",
+        "2",
+        "--plots",
+        "0",
+    ]
+    assert evaluate_main([*quick, "--sounds", "unheard"]) == 0
+    assert evaluate_main([*quick, "--sounds", "heard"]) == 0
+    assert "test/unheard" in json.loads((run / "eval" / "report.json").read_text())["results"]
+    assert "test/heard" in json.loads((run / "eval-2" / "report.json").read_text())["results"]
 
 
 def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episodes(tmp_path: Path) -> None:
@@ -301,3 +316,28 @@ def test_a_full_disk_while_saving_leaves_the_previous_checkpoint_intact(
     kept = load_checkpoint(path)
     assert kept["step"] == 16 and torch.equal(kept["state_dict"]["w"], torch.ones(3))
     assert [p.name for p in tmp_path.iterdir()] == ["checkpoint.pt"]  # no temp file left behind
+
+
+def test_a_second_run_into_the_same_folder_writes_next_to_the_first(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "run"
+    assert main(_args(out=out, steps=16)) == 0
+    first = (out / "checkpoint.pt").read_bytes()
+    assert main(_args(out=out, steps=32)) == 0  # no --resume: the first run must survive
+    assert "holds an earlier run (continue it with --resume); this run writes to" in capsys.readouterr().out
+    assert (out / "checkpoint.pt").read_bytes() == first
+    assert load_checkpoint(tmp_path / "run-2" / "checkpoint.pt")["step"] == 32
+    assert main([*_args(out=out, steps=32), "--resume"]) == 0  # --resume continues the first in place
+    assert load_checkpoint(out / "checkpoint.pt")["step"] == 32 and not (tmp_path / "run-3").exists()
+
+
+def test_unused_dir_counts_up_past_used_folders(tmp_path: Path) -> None:
+    from dmtf.rundir import unused_dir
+
+    assert unused_dir(tmp_path / "eval") == tmp_path / "eval"
+    (tmp_path / "eval").mkdir()
+    (tmp_path / "eval-2").mkdir()
+    assert unused_dir(tmp_path / "eval") == tmp_path / "eval-3"
+    (tmp_path / "run").mkdir()  # a folder without a checkpoint is not a run yet: reused
+    assert unused_dir(tmp_path / "run", taken="checkpoint.pt") == tmp_path / "run"
+    (tmp_path / "run" / "checkpoint.pt").write_bytes(b"")
+    assert unused_dir(tmp_path / "run", taken="checkpoint.pt") == tmp_path / "run-2"

@@ -383,12 +383,25 @@ _CHOICES: dict[str, tuple[Any, ...]] = {
     "train.device": ("auto", "cpu", "cuda"),
 }
 _SENSORS = ("depth", "rgb", "spectrogram", "pointgoal")
+SOUND_ALIASES = {"unheard": "multiple"}
+"""Other names of the sound settings (the paper's tables say "unheard" for ``multiple``)."""
+
+
+def sound_setting(name: str) -> str:
+    """The sound setting ``name`` stands for (``unheard`` → ``multiple``); raises :class:`ConfigError`
+    naming the valid names for anything else."""
+    setting = SOUND_ALIASES.get(name, name)
+    if setting not in _CHOICES["env.sounds"]:
+        valid = ", ".join([*_CHOICES["env.sounds"], *SOUND_ALIASES])
+        raise ConfigError(f"unknown sound setting {name!r}; valid: {valid}")
+    return setting
 
 
 def validate(cfg: Config) -> Config:
     """Check value ranges and choices; returns ``cfg`` or raises :class:`ConfigError`."""
     from dmtf.models import VARIANTS  # local: models import torch
 
+    cfg.env.sounds = sound_setting(cfg.env.sounds)
     for dotted, choices in _CHOICES.items():
         sec, key = dotted.split(".")
         value = getattr(getattr(cfg, sec), key)

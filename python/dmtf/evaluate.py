@@ -25,10 +25,11 @@ import torch
 from dmtf import config as config_mod
 from dmtf.agents import BASELINES, PolicyAgent, make_baseline
 from dmtf.checkpoint import USER_ERRORS, load_checkpoint, load_policy_state
-from dmtf.config import Config
+from dmtf.config import Config, sound_setting
 from dmtf.envs import finished_episodes, make_vector_env, require_same_step
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
+from dmtf.rundir import unused_dir
 
 METRICS = ("success", "spl", "sna", "distance_to_goal", "num_actions", "collisions", "r", "l")
 """Per-episode metrics reported (env names; ``r`` return, ``l`` length)."""
@@ -252,7 +253,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="dotted override")
     parser.add_argument("--splits", default="val,test", help="comma-separated splits")
     parser.add_argument(
-        "--sounds", default="heard,multiple", help="comma-separated: heard, multiple (unheard)"
+        "--sounds",
+        default="heard,multiple",
+        help="comma-separated: heard (the telephone), multiple (alias: unheard; the test split's sounds)",
     )
     parser.add_argument("--episodes", type=int, default=20, help="episodes per setting")
     parser.add_argument(
@@ -284,14 +287,15 @@ def main(argv: list[str] | None = None) -> int:
         if args.checkpoint:
             factory = checkpoint_agent_factory(ck, cfg, device, args.checkpoint, args.greedy, args.seed)
             name, needs_oracle = f"{cfg.model.variant} ({Path(args.checkpoint).name})", False
-            out = Path(args.out) if args.out else Path(args.checkpoint).parent / "eval"
+            # next to the run's own final report (eval/), never over it
+            out = Path(args.out) if args.out else unused_dir(Path(args.checkpoint).parent / "eval")
         else:
             agent_name = args.agent
             factory = lambda: make_baseline(agent_name, args.seed)  # noqa: E731
             name, needs_oracle = agent_name, BASELINES[agent_name].needs_oracle
             out = Path(args.out) if args.out else Path("runs") / f"eval-{agent_name}"
         splits = [s for s in args.splits.split(",") if s]
-        sounds = [s for s in args.sounds.split(",") if s]
+        sounds = [sound_setting(s) for s in args.sounds.split(",") if s]
         results = evaluate(
             cfg, factory, splits, sounds, args.episodes, out, args.plots, args.seed, needs_oracle, name
         )

@@ -22,6 +22,7 @@ from pathlib import Path
 from dmtf import config as config_mod
 from dmtf.checkpoint import USER_ERRORS, CheckpointError
 from dmtf.config import Config
+from dmtf.rundir import unused_dir
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -94,6 +95,10 @@ def main(argv: list[str] | None = None) -> int:
         from dmtf.trainer import CHECKPOINT_NAME, Trainer, ensure_writable, resolve_device
 
         out = Path(cfg.train.out)
+        if not args.resume and (out / CHECKPOINT_NAME).is_file():
+            fresh = unused_dir(out, taken=CHECKPOINT_NAME)
+            print(f"{out} holds an earlier run (continue it with --resume); this run writes to {fresh}")
+            out, cfg.train.out = fresh, str(fresh)
         ensure_writable(out)
         if args.resume and not (out / CHECKPOINT_NAME).is_file():
             raise CheckpointError(f"--resume: no checkpoint at {str(out / CHECKPOINT_NAME)!r}")
