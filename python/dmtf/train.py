@@ -168,6 +168,13 @@ def _banner(preset: str, trainer) -> None:
         f"aids: {', '.join(aids) or 'none'}; writing to {trainer.out}",
         flush=True,
     )
+    if cfg.train.progress:
+        stage = " of the current curriculum stage" if a.curriculum else ""
+        print(
+            f"progress bar: R (return), SR (success rate), SPL: means over the last 100 finished "
+            f"training episodes{stage}; the final evaluation scores new episodes, a fixed number per env",
+            flush=True,
+        )
 
 
 def _final_evaluation(trainer) -> None:

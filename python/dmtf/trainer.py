@@ -432,8 +432,7 @@ class Trainer:
                 writer.add_scalar("charts/curriculum_stage", self.curriculum.stage, self.step)
         if bar is not None:
             bar.update(self.frames_per_update)
-            postfix = {
-                "fps": f"{fps:.0f}",
+            postfix = {  # tqdm shows the frame rate itself; the banner explains these keys
                 "R": f"{metrics.get('r', float('nan')):.2f}",
                 "SR": f"{metrics.get('success', float('nan')):.2f}",
                 "SPL": f"{metrics.get('spl', float('nan')):.2f}",
