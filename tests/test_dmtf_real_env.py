@@ -85,6 +85,7 @@ def test_oracle_is_perfect_and_random_is_poor_on_the_real_env() -> None:
     assert random_["l"]["mean"] < oracle["l"]["mean"]
 
 
+@pytest.mark.slow
 def test_short_training_run_on_a_tiny_real_scene_improves_return(tmp_path) -> None:
     # AudioPointGoal: the point goal (distance, angle) makes the task learnable in 32k frames.
     cfg = _cfg(

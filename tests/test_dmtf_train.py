@@ -243,6 +243,7 @@ def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episode
     assert (run / "learning_curves.png").is_file()
 
 
+@pytest.mark.slow
 def test_sigkill_at_random_points_then_resume_ends_on_the_uninterrupted_schedule(tmp_path: Path) -> None:
     """Crash safety: ``python -m dmtf.train`` killed with SIGKILL at random moments (checkpoint after
     every update), each time resumed with ``--resume``; the checkpoint is readable after every kill,

@@ -155,6 +155,7 @@ def two_deterministic_threads() -> Iterator[None]:
 # With the old bank (a 440 + 480 Hz telephone, many sounds with nothing above 2 kHz) this probe
 # scored 0.47 (heard) and 0.88 (multiple; 0.86-0.90 over other seeds), with the current one 0.99
 # and 0.94 (0.92-0.96): 0.9 for multiple, not 0.85, is what tells the two banks apart.
+@pytest.mark.slow
 @pytest.mark.parametrize(("sounds", "threshold"), [("heard", 0.9), ("multiple", 0.9)])
 def test_one_spectrogram_tells_whether_the_goal_is_left_or_right(sounds: str, threshold: float) -> None:
     seed = 7
