@@ -107,7 +107,8 @@ def test_bad_files_are_rejected(tmp_path: Path, text: str, pattern: str) -> None
         ("model.num_heads=3", r"'model.d_model' \(64\) must be divisible"),
         ("ppo.lr=0", r"'ppo.lr' must be > 0"),
         ("model.num_decoder_layers=0", r"'model.num_decoder_layers' must be >= 1 for 'dmtf'"),
-        ("env.sounds=loud", r"unknown sound setting 'loud'; valid: heard, multiple, unheard"),
+        ("env.sounds=files", r"'env.sounds' is 'files' but 'env.sound_dir' is empty"),
+        ("env.sounds=loud", r"unknown sound setting 'loud'; valid: heard, multiple, files, unheard"),
     ],
 )
 def test_bad_values_are_rejected(item: str, pattern: str) -> None:

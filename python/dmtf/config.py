@@ -36,7 +36,11 @@ class EnvConfig:
     split: str = "train"
     """Episode split used for training: ``train``, ``val`` or ``test``."""
     sounds: str = "heard"
-    """Sound setting: ``heard`` (one telephone sound) or ``multiple`` (unheard test sounds)."""
+    """Sound setting: ``heard`` (one telephone sound), ``multiple`` (alias ``unheard``: the bank's
+    sounds of each split) or ``files`` (your WAV files in ``sound_dir``)."""
+    sound_dir: str = ""
+    """Folder of your own sounds: ``train/``, ``val/``, ``test/`` subfolders of WAV files (used with
+    ``sounds=files``); empty: none."""
     sensors: tuple[str, ...] = ("depth", "spectrogram")
     """Observation keys requested from the env: any of ``depth``, ``rgb``, ``spectrogram``, ``pointgoal``."""
     sample_rate: int = 16000
@@ -377,7 +381,7 @@ def from_dict(data: dict[str, Any]) -> Config:
 _CHOICES: dict[str, tuple[Any, ...]] = {
     "env.preset": ("replica", "mp3d"),
     "env.split": ("train", "val", "test"),
-    "env.sounds": ("heard", "multiple"),
+    "env.sounds": ("heard", "multiple", "files"),
     "env.sample_rate": (16000, 44100),
     "ppo.amp": ("off", "bf16", "fp16"),
     "train.device": ("auto", "cpu", "cuda"),
@@ -402,6 +406,8 @@ def validate(cfg: Config) -> Config:
     from dmtf.models import VARIANTS  # local: models import torch
 
     cfg.env.sounds = sound_setting(cfg.env.sounds)
+    if cfg.env.sounds == "files" and not cfg.env.sound_dir:
+        raise ConfigError("config key 'env.sounds' is 'files' but 'env.sound_dir' is empty")
     for dotted, choices in _CHOICES.items():
         sec, key = dotted.split(".")
         value = getattr(getattr(cfg, sec), key)

@@ -43,6 +43,7 @@ def env_kwargs(
         "oracle_actions": e.oracle_actions if oracle_actions is None else oracle_actions,
         "autoreset_mode": "same_step",
         **({"goal_info": True} if goal_info else {}),
+        **({"sound_dir": e.sound_dir} if e.sound_dir else {}),
     }
 
 

@@ -33,7 +33,7 @@ from dmtf.rundir import unused_dir
 
 METRICS = ("success", "spl", "sna", "distance_to_goal", "num_actions", "collisions", "r", "l")
 """Per-episode metrics reported (env names; ``r`` return, ``l`` length)."""
-SOUND_LABEL = {"heard": "heard", "multiple": "unheard"}
+SOUND_LABEL = {"heard": "heard", "multiple": "unheard", "files": "files"}
 
 
 def run_episodes(
@@ -255,7 +255,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--sounds",
         default="heard,multiple",
-        help="comma-separated: heard (the telephone), multiple (alias: unheard; the test split's sounds)",
+        help="comma-separated: heard (the telephone), multiple (alias: unheard; the split's sounds), "
+        "files (your WAVs: --set env.sound_dir=DIR)",
     )
     parser.add_argument("--episodes", type=int, default=20, help="episodes per setting")
     parser.add_argument(

@@ -26,6 +26,8 @@ pub enum SoundSetting {
     Heard,
     /// The sound bank's split matching the scene split: val/test sounds are unheard in training.
     Multiple,
+    /// Your own recordings: the WAV files in `sound_dir/<split>/` for the env's split.
+    Files,
 }
 
 /// Gymnasium's autoreset modes.
@@ -108,6 +110,11 @@ pub struct EnvConfig {
     pub sources_per_scene: u32,
     /// Episodes read from this JSON-lines file instead of generated (see [`super::episode`]).
     pub dataset: Option<PathBuf>,
+    /// A folder of your own sounds with one subfolder per split (`train/`, `val/`, `test/`), each
+    /// holding WAV files (any rate and channel count: mixed to mono, resampled to `sample_rate`).
+    /// They join the sound bank as `user` sounds named by file stem; `sounds = "files"` makes
+    /// episodes use those of the env's split.
+    pub sound_dir: Option<PathBuf>,
     /// Acoustic simulation quality: `"fast"` (training) or `"accurate"` (validation).
     pub acoustic_quality: String,
     /// Autoreset behaviour of the batch.
@@ -153,6 +160,7 @@ impl Default for EnvConfig {
             num_scenes: 8,
             sources_per_scene: 16,
             dataset: None,
+            sound_dir: None,
             acoustic_quality: "fast".into(),
             autoreset_mode: AutoresetMode::NextStep,
             frame_cache_frames: 20_000,
@@ -203,6 +211,13 @@ impl EnvConfig {
             return Err(Error::invalid("sources_per_scene", self.sources_per_scene, "must be ≥ 1"));
         }
         crate::audio::check_sample_rate_named("sample_rate", self.sample_rate)?;
+        if self.sounds == SoundSetting::Files && self.sound_dir.is_none() {
+            return Err(Error::invalid(
+                "sounds",
+                "'files'",
+                "needs sound_dir, a folder with train/ val/ test/ of WAV files",
+            ));
+        }
         if !matches!(self.acoustic_quality.as_str(), "fast" | "accurate") {
             return Err(Error::invalid("acoustic_quality", &self.acoustic_quality, "expected 'fast' or 'accurate'"));
         }

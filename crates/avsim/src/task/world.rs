@@ -13,6 +13,7 @@ use crate::cache::SharedCache;
 use crate::error::{Error, Result};
 use crate::nav::{Heading, OracleTable};
 use crate::render::{CameraSpec, Frame};
+use crate::split::Split;
 use std::sync::Arc;
 
 /// Key of a rendered frame: (scene index, node, heading).
@@ -53,10 +54,29 @@ impl World {
         config.validate()?;
         let camera = CameraSpec::new(config.width, config.height, config.hfov)?;
         let acoustic = AcousticConfig::preset(&config.acoustic_quality)?;
-        let sound_bank = SoundBank::new();
+        let mut sound_bank = SoundBank::new();
+        let user_sounds = match &config.sound_dir {
+            Some(dir) => sound_bank.add_wav_dir(dir)?,
+            None => Default::default(),
+        };
         let sound_names: Vec<String> = match config.sounds {
             SoundSetting::Heard => vec!["telephone".to_string()],
-            SoundSetting::Multiple => sound_bank.split(config.split).into_iter().map(str::to_string).collect(),
+            SoundSetting::Multiple => sound_bank
+                .split(config.split)
+                .into_iter()
+                .filter(|name| sound_bank.info(name).is_ok_and(|info| info.category != "user"))
+                .map(str::to_string)
+                .collect(),
+            SoundSetting::Files => {
+                let index = Split::ALL.iter().position(|s| *s == config.split).unwrap_or(0);
+                let names = user_sounds[index].clone();
+                if names.is_empty() {
+                    let dir =
+                        config.sound_dir.as_deref().unwrap_or(std::path::Path::new("")).join(config.split.as_str());
+                    return Err(Error::invalid("sound_dir", dir.display(), "holds no .wav file for this split"));
+                }
+                names
+            }
         };
         let dataset = match &config.dataset {
             Some(path) => Some(super::episode::load_dataset(path)?),

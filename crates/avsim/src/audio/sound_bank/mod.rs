@@ -288,6 +288,42 @@ impl SoundBank {
         self.add_samples(name, samples, rate, split)
     }
 
+    /// Adds every WAV file of `root/train/`, `root/val/` and `root/test/` (a missing subfolder adds
+    /// nothing) with [`SoundBank::add_wav`], named by file stem, in file-name order. Returns the
+    /// names added per split, in [`Split::ALL`] order. Errors name the folder or the file: `root`
+    /// is not a folder, no WAV file in any subfolder, a file that does not load, a name taken twice.
+    pub fn add_wav_dir(&mut self, root: impl AsRef<Path>) -> Result<[Vec<String>; 3]> {
+        let root = root.as_ref();
+        if !root.is_dir() {
+            return Err(Error::invalid("sound_dir", root.display(), "is not a folder"));
+        }
+        let mut added: [Vec<String>; 3] = Default::default();
+        for (split, names) in Split::ALL.into_iter().zip(added.iter_mut()) {
+            let folder = root.join(split.as_str());
+            if !folder.is_dir() {
+                continue;
+            }
+            let mut files: Vec<_> = std::fs::read_dir(&folder)
+                .map_err(|e| Error::io(&folder, e))?
+                .filter_map(|entry| entry.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("wav")))
+                .collect();
+            files.sort();
+            for path in files {
+                let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                if self.index.contains_key(&name) {
+                    return Err(Error::invalid("sound_dir", path.display(), "another sound has this name"));
+                }
+                self.add_wav(&name, &path, split)?;
+                names.push(name);
+            }
+        }
+        if added.iter().all(Vec::is_empty) {
+            return Err(Error::invalid("sound_dir", root.display(), "holds no .wav file in train/, val/ or test/"));
+        }
+        Ok(added)
+    }
+
     /// Adds mono `samples` at `sample_rate_hz` as sound `name` in `split`, category `user`.
     pub fn add_samples(&mut self, name: &str, samples: Vec<f32>, sample_rate_hz: u32, split: Split) -> Result<()> {
         if self.index.contains_key(name) || name.is_empty() {
