@@ -138,6 +138,9 @@ def test_viz_scene_writes_a_png(tmp_path: Path) -> None:
         assert pixels.std() > 5, f"{p.name} is nearly uniform"
     assert any(p.name.endswith("_map.png") for p in pngs)
     assert any(p.name.endswith("_depth.png") for p in pngs), "the renderer is built, so views are written"
+    for p in (p for p in pngs if p.name.endswith("_depth.png")):  # a colour map with its scale, not grey
+        rgb = np.asarray(Image.open(p).convert("RGB"), dtype=np.float32)
+        assert np.abs(rgb[..., 0] - rgb[..., 2]).mean() > 10, f"{p.name} has no colour map"
 
 
 def test_viz_rejects_unknown_subcommand() -> None:

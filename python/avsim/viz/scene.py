@@ -152,14 +152,28 @@ def render_views(scene: avsim.Scene, graph: avsim.NavGraph, out: Path, stem: str
         yaw = max((90.0 * h for h in range(4)), key=openness)
         obs = scene.render(eye, yaw, 256, 256)
         depth = np.asarray(obs["depth"], dtype=np.float32).squeeze()
-        # Near is bright, far is dark, scaled to this view's farthest point.
-        depth_img = (255 * (1.0 - np.clip(depth / max(float(depth.max()), 1e-6), 0.0, 1.0))).astype(np.uint8)
-        rgb = np.asarray(obs["rgb"], dtype=np.uint8)
-        for suffix, img in (("depth", depth_img), ("rgb", rgb)):
-            p = out / f"{stem}_view{k}_{suffix}.png"
-            Image.fromarray(img).save(p)
-            written.append(p)
+        written.append(_depth_figure(depth, out / f"{stem}_view{k}_depth.png", f"view {k}, yaw {yaw:.0f}°"))
+        p = out / f"{stem}_view{k}_rgb.png"
+        Image.fromarray(np.asarray(obs["rgb"], dtype=np.uint8)).save(p)
+        written.append(p)
     return written
+
+
+def _depth_figure(depth: np.ndarray, path: Path, title: str) -> Path:
+    """``depth`` (H, W) metres as a colour map with its scale in metres (near is bright)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(4.0, 3.4), dpi=100)
+    image = ax.imshow(depth, cmap="magma_r", vmin=0.0, vmax=max(float(depth.max()), 1e-3))
+    ax.set_title(f"depth, {title}", fontsize=9)
+    ax.set_axis_off()
+    fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04).set_label("distance along the view axis (m)")
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
 
 
 def run(args: argparse.Namespace) -> int:
