@@ -21,15 +21,6 @@ from avsim.integrations.sb3 import AvsimVecEnv, make_vec_env
 SMALL: dict[str, Any] = {"width": 16, "height": 16, "num_scenes": 1, "sources_per_scene": 2, "max_steps": 20}
 
 
-@pytest.fixture
-def one_torch_thread():
-    """Tiny networks train fastest on one thread (and do not fight avsim's threads for the cores)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
-
 def test_sb3_check_env_passes_on_the_registered_env() -> None:
     env = gymnasium.make("avsim/AudioGoal-v0", **SMALL)
     check_env(env, warn=True, skip_render_check=True)

@@ -28,15 +28,6 @@ except ImportError:
 SMALL: dict[str, Any] = {"width": 16, "height": 16, "num_scenes": 1, "sources_per_scene": 2, "max_steps": 20}
 
 
-@pytest.fixture
-def one_torch_thread():
-    """Tiny networks train fastest on one thread (and do not fight avsim's threads for the cores)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
-
 def test_gym_env_by_id_builds_and_rolls_out() -> None:
     """TorchRL passes frameskip=1 to every env it makes; a frame_skip > 1 it applies itself."""
     env = GymEnv("avsim/AudioGoal-v0", **SMALL)

@@ -378,10 +378,12 @@ def from_dict(data: dict[str, Any]) -> Config:
     return validate(apply_mapping(Config(), copy.deepcopy(data)))
 
 
+SOUND_SETTINGS = ("heard", "multiple", "files")
+"""The env's sound settings (``env.sounds``); :data:`SOUND_ALIASES` gives other names for some."""
 _CHOICES: dict[str, tuple[Any, ...]] = {
     "env.preset": ("replica", "mp3d"),
     "env.split": ("train", "val", "test"),
-    "env.sounds": ("heard", "multiple", "files"),
+    "env.sounds": SOUND_SETTINGS,
     "env.sample_rate": (16000, 44100),
     "ppo.amp": ("off", "bf16", "fp16"),
     "train.device": ("auto", "cpu", "cuda"),

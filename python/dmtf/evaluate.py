@@ -25,7 +25,7 @@ import torch
 from dmtf import config as config_mod
 from dmtf.agents import BASELINES, PolicyAgent, make_baseline
 from dmtf.checkpoint import USER_ERRORS, load_checkpoint, load_policy_state
-from dmtf.config import Config, sound_setting
+from dmtf.config import SOUND_ALIASES, SOUND_SETTINGS, Config, sound_setting
 from dmtf.envs import finished_episodes, make_vector_env, require_same_step
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
@@ -33,7 +33,8 @@ from dmtf.rundir import unused_dir
 
 METRICS = ("success", "spl", "sna", "distance_to_goal", "num_actions", "collisions", "r", "l")
 """Per-episode metrics reported (env names; ``r`` return, ``l`` length)."""
-SOUND_LABEL = {"heard": "heard", "multiple": "unheard", "files": "files"}
+SOUND_LABEL = {setting: setting for setting in SOUND_SETTINGS} | {v: k for k, v in SOUND_ALIASES.items()}
+"""Each sound setting's name in report keys and file names (the paper's "unheard" for ``multiple``)."""
 
 
 def run_episodes(
