@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
             if cfg.train.eval_episodes > 0:
                 _final_evaluation(trainer)
             written = [
-                trainer.out / n for n in ("checkpoint.pt", "summary.json", "learning_curves.png", "tb")
+                trainer.out / n for n in (CHECKPOINT_NAME, "summary.json", "learning_curves.png", "tb")
             ]
             written += [trainer.out / "eval" / "comparison.md"] if cfg.train.eval_episodes > 0 else []
             print("wrote " + ", ".join(str(p) for p in written if p.exists()))
