@@ -1,12 +1,14 @@
 //! Test and benchmark support (feature `test-support`, not part of the simulator): a box-built
 //! apartment, 12 m × 12 m, 2.7 m high, six rooms behind interior walls with 0.9 m door gaps, and
-//! seeded furniture boxes (~40), all from [`TriangleMesh::push_box`]; and the random-ray workload
-//! of the ray benchmarks.
+//! seeded furniture boxes (~40), all from [`TriangleMesh::push_box`]; the random-ray workload
+//! of the ray benchmarks; and the bodies of the fuzz targets ([`fuzz`]).
 
 use crate::geometry::{MaterialKind, TriangleMesh};
 use crate::math::Vec3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+pub mod fuzz;
 
 /// Apartment edge length in metres.
 pub const APARTMENT_SIZE_M: f32 = 12.0;

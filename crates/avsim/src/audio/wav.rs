@@ -12,8 +12,17 @@ use std::path::Path;
 pub fn load_wav(path: impl AsRef<Path>) -> Result<(Vec<f32>, u32)> {
     let path = path.as_ref();
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    read_wav(std::io::BufReader::new(file), path)
+}
+
+/// Decodes the WAV file `bytes` (read from `path`, which names it in errors) as [`load_wav`] does.
+pub fn parse_wav(bytes: &[u8], path: &Path) -> Result<(Vec<f32>, u32)> {
+    read_wav(std::io::Cursor::new(bytes), path)
+}
+
+fn read_wav<R: std::io::Read>(source: R, path: &Path) -> Result<(Vec<f32>, u32)> {
     let bad = |message: String| Error::format("WAV", path, message);
-    let reader = hound::WavReader::new(std::io::BufReader::new(file)).map_err(|e| bad(e.to_string()))?;
+    let reader = hound::WavReader::new(source).map_err(|e| bad(e.to_string()))?;
     let spec = reader.spec();
     let channels = spec.channels as usize;
     if channels == 0 {

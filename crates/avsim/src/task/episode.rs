@@ -176,9 +176,20 @@ pub fn save_dataset(path: &Path, episodes: &[Episode]) -> Result<()> {
 /// Reads a JSON-lines episode file; blank lines are skipped, malformed ones name their line.
 pub fn load_dataset(path: &Path) -> Result<Vec<Episode>> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    parse_dataset(std::io::BufReader::new(file), path)
+}
+
+/// Reads JSON-lines episodes from `source` (read from `path`, which names it in errors) as
+/// [`load_dataset`] does.
+pub fn parse_dataset(source: impl BufRead, path: &Path) -> Result<Vec<Episode>> {
     let mut episodes = Vec::new();
-    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.map_err(|e| Error::io(path, e))?;
+    for (i, line) in source.lines().enumerate() {
+        let line = line.map_err(|e| match e.kind() {
+            std::io::ErrorKind::InvalidData => {
+                Error::format("episode dataset", path, format!("line {}: not UTF-8 text", i + 1))
+            }
+            _ => Error::io(path, e),
+        })?;
         if line.trim().is_empty() {
             continue;
         }

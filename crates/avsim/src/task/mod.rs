@@ -15,7 +15,7 @@ pub mod world;
 pub use assets::{GoalData, SceneAssets};
 pub use config::{AutoresetMode, EnvConfig, Sensor, SoundSetting, Split, TaskKind};
 pub use env::{Env, StepOutcome};
-pub use episode::{load_dataset, save_dataset, DistanceRange, Episode};
+pub use episode::{load_dataset, parse_dataset, save_dataset, DistanceRange, Episode};
 pub use metrics::EpisodeMetrics;
 pub use percept::Percept;
 pub use world::World;

@@ -1,0 +1,4 @@
+//! Fuzz target `mesh_obj`: see `avsim::testing::fuzz::mesh_obj` (also replayed by `tests/fuzz_corpus.rs`).
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| avsim::testing::fuzz::mesh_obj(data));
