@@ -253,3 +253,35 @@ fn a_distance_range_bounds_the_start_goal_geodesic_and_none_restores_the_filter(
     assert!(avsim::task::DistanceRange::new(0.0, 1.0).is_err());
     assert!(avsim::task::DistanceRange::new(1.0, f32::NAN).is_err());
 }
+
+/// The `sources` row of the cache statistics after `steps` random batch steps of 4 envs hearing
+/// many sounds (every new sound and loop phase is a new source-segment spectrum).
+fn source_cache_after(source_cache_mb: usize, steps: usize) -> (u64, u64, usize) {
+    let json = format!(
+        r#"{{"width": 8, "height": 8, "num_scenes": 1, "sources_per_scene": 2, "sounds": "multiple",
+            "sensors": ["spectrogram"], "autoreset_mode": "same_step", "source_cache_mb": {source_cache_mb}}}"#
+    );
+    let (mut env, mut buffers) = batch(4, &json);
+    env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..steps {
+        let actions: Vec<i64> = (0..4).map(|_| rng.random_range(0..4)).collect();
+        env.step(&actions, buffers.buffers().unwrap()).unwrap();
+    }
+    let (_, hits, misses, entries) = env.world().cache_stats().into_iter().find(|s| s.0 == "sources").unwrap();
+    (hits, misses, entries)
+}
+
+#[test]
+fn the_source_spectrum_cache_stays_within_source_cache_mb() {
+    // A spectrum of the 32,000-point FFT at 16 kHz is 16,001 complex bins, 128,008 bytes: 1 MiB
+    // holds 8. The soak found this cache bounded only by its 4,096 entries (~0.5 GiB).
+    let (_, misses, entries) = source_cache_after(1, 300);
+    assert_eq!(entries, 8);
+    assert!(misses > 8, "the bound never evicted: {misses} misses");
+    // The default 512 MiB holds all of the few hundred this run heard (4,096 at most).
+    let (_, misses_default, entries_default) = source_cache_after(512, 300);
+    assert!(entries_default > 100, "the default bound holds more: {entries_default} of {misses_default}");
+    let zero = EnvConfig::from_json(r#"{"source_cache_mb": 0}"#).unwrap_err().to_string();
+    assert!(zero.contains("source_cache_mb"), "{zero}");
+}

@@ -130,6 +130,11 @@ pub struct EnvConfig {
     /// Memory bound of the RIR-spectrum cache, MiB (one spectrum is 4·FFT size bytes: 128 KiB at
     /// 16 kHz, 353 KiB at 44.1 kHz, so the default 1024 MiB holds ~8,000 / ~2,900 of them).
     pub rir_cache_mb: usize,
+    /// Memory bound of the source-segment spectrum cache, MiB (at most 4,096 spectra either way;
+    /// one is 2·FFT size bytes: 128 KiB at 16 kHz, so the default 512 MiB holds all 4,096 there,
+    /// and ~1,500 at 44.1 kHz). Without it the cache grew with every new (sound, loop phase) a run
+    /// heard, to ~1.4 GiB at 44.1 kHz: the soak (benchmarks/soak.py) saw RSS climb for it.
+    pub source_cache_mb: usize,
     /// When a scene is first used, trace the acoustic fields of its whole source pool and render
     /// every (node, heading) frame, in parallel, before any env steps in it (the cost of first
     /// visits, paid once per scene at full parallelism instead of one env at a time).
@@ -168,6 +173,7 @@ impl Default for EnvConfig {
             field_cache_entries: 256,
             frame_cache_mb: 1024,
             rir_cache_mb: 1024,
+            source_cache_mb: 512,
             precompute: true,
             #[cfg(feature = "test-support")]
             test_probe: false,
@@ -224,9 +230,14 @@ impl EnvConfig {
         if self.sensors.is_empty() && self.task == TaskKind::AudioGoal {
             return Err(Error::invalid("sensors", "[]", "at least one sensor is needed"));
         }
-        if self.frame_cache_mb == 0 || self.rir_cache_mb == 0 {
-            let bad = if self.frame_cache_mb == 0 { "frame_cache_mb" } else { "rir_cache_mb" };
-            return Err(Error::invalid(bad, 0, "must be ≥ 1 MiB"));
+        for (name, mb) in [
+            ("frame_cache_mb", self.frame_cache_mb),
+            ("rir_cache_mb", self.rir_cache_mb),
+            ("source_cache_mb", self.source_cache_mb),
+        ] {
+            if mb == 0 {
+                return Err(Error::invalid(name, 0, "must be ≥ 1 MiB"));
+            }
         }
         crate::render::CameraSpec::new(self.width, self.height, self.hfov)?;
         Ok(())

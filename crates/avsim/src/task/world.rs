@@ -119,7 +119,7 @@ impl World {
                 mib(config.rir_cache_mb),
                 RirSpectrum::size_bytes,
             )?,
-            sources: SharedCache::new(4096),
+            sources: SharedCache::weighted(4096, mib(config.source_cache_mb), SourceSpectrum::size_bytes)?,
             sounds: SharedCache::new(256),
             config,
         };
