@@ -3,11 +3,11 @@
 16 envs (``--envs``) step ``--steps`` env steps in total (batch steps × envs) in SAME_STEP mode
 with uniformly random actions, so episodes end all the time (a random STOP ends one after ~4
 steps) and restart with new starts, goals (sources) and sounds; every ``--reset-every`` batch steps
-the whole batch is also reset with a new seed. The frame and RIR-spectrum caches are kept small
-(16 MiB each), so that they fill during the warm-up and evict from then on; the acoustic field
-cache holds every source of the pool (4 scenes × 8 sources), because re-tracing a field costs
-0.1–0.2 s and would make a million steps take hours. What the soak watches is what stays after
-the warm-up.
+the whole batch is also reset with a new seed. The frame, RIR-spectrum and source-segment
+spectrum caches are kept small (16 MiB each), so that they fill during the warm-up and evict from
+then on; the acoustic field cache holds every source of the pool (4 scenes × 8 sources), because
+re-tracing a field costs 0.1–0.2 s and would make a million steps take hours. What the soak
+watches is what stays after the warm-up.
 
 Every ``--sample-every`` batch steps it records the resident memory (VmRSS), the open file
 descriptors and the threads of the process. It passes when, after the warm-up (the first
@@ -41,6 +41,7 @@ CONFIG = {
     # Small caches: full after the warm-up, evicting afterwards.
     "frame_cache_mb": 16,
     "rir_cache_mb": 16,
+    "source_cache_mb": 16,
     # Every source of the pool (num_scenes × sources_per_scene): fields are traced once.
     "field_cache_entries": 32,
 }
