@@ -19,19 +19,47 @@ def test_presets_validate(name: str) -> None:
     assert cfg.train.overlap_rollout == (name == "cpu-default")
 
 
-def test_paper_presets_use_the_dmtf_learning_rates() -> None:
-    assert C.preset("paper-replica").ppo.lr == 1e-4
-    assert C.preset("paper-mp3d").ppo.lr == 5e-5
-    assert C.preset("paper-mp3d").env.preset == "mp3d"
-    ref = C.preset("paper-replica").model
-    assert (ref.d_model, ref.num_heads, ref.ff_dim, ref.num_encoder_layers, ref.num_decoder_layers) == (
-        256,
-        2,
-        384,
-        2,
-        2,
-    )
+# The DMTF authors' runs (zzzmmm-svg/DMTF, "main code/": av_nav/config/*/train_*/audiogoal_depth.yaml,
+# configs/*/audiogoal.yaml, av_nav/rl/ppo/policy.py), written out here rather than derived.
+PAPER_RUNS = {
+    # preset: (dataset, sounds, sample rate, envs, updates, lr)
+    "paper-replica": ("replica", "heard", 44100, 5, 80_000, 1e-4),
+    "paper-replica-unheard": ("replica", "multiple", 44100, 5, 80_000, 8e-5),
+    "paper-mp3d": ("mp3d", "heard", 16000, 10, 40_000, 5e-5),
+    "paper-mp3d-unheard": ("mp3d", "multiple", 16000, 10, 40_000, 5e-5),
+}
+
+
+@pytest.mark.parametrize("name", PAPER_RUNS)
+def test_paper_presets_are_the_authors_runs(name: str) -> None:
+    dataset, sounds, rate, envs, updates, lr = PAPER_RUNS[name]
+    cfg = C.validate(C.preset(name))
+    e, m, p = cfg.env, cfg.model, cfg.ppo
+    assert (e.preset, e.sounds, e.sample_rate, e.num_envs) == (dataset, sounds, rate, envs)
+    assert (e.width, e.height, e.max_steps, e.success_distance_m) == (128, 128, 500, 0.0)
+    assert p.num_steps == 150 and cfg.train.total_steps == updates * envs * 150
+    assert p.lr == lr and p.normalize_advantages is True
+    assert (p.epochs, p.num_minibatches, p.clip_coef, p.entropy_coef, p.value_coef) == (4, 1, 0.1, 0.2, 0.5)
+    assert (p.linear_lr_decay, p.linear_clip_decay, p.gamma, p.gae_lambda) == (True, True, 0.99, 0.95)
+    assert p.amp == "off", "fp32, as SoundSpaces trains"
+    assert p.bootstrap_truncated is False, "SoundSpaces: a time-limit cut is terminal"
+    assert (m.variant, m.d_model, m.num_heads, m.ff_dim, m.hidden_size) == ("dmtf", 256, 2, 384, 512)
+    assert (m.num_encoder_layers, m.num_decoder_layers, m.dropout) == (6, 6, 0.5)
+
+
+def test_default_ppo_is_soundspaces_av_nav() -> None:
     assert C.Config().ppo.num_steps == 150 and C.Config().ppo.entropy_coef == 0.2
+
+
+def test_success_radius_reaches_the_env_and_must_not_be_negative() -> None:
+    from dmtf.envs import env_kwargs
+
+    cfg = C.preset("cpu-default")
+    assert "success_distance_m" not in env_kwargs(cfg), "0 leaves the env's default (goal node)"
+    C.apply_overrides(cfg, ["env.success_distance_m=1.0"])
+    assert env_kwargs(cfg)["success_distance_m"] == 1.0
+    with pytest.raises(C.ConfigError, match=r"env\.success_distance_m"):
+        C.validate(C.apply_overrides(cfg, ["env.success_distance_m=-1"]))
 
 
 def test_overrides_parse_each_type() -> None:

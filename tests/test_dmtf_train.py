@@ -202,6 +202,7 @@ def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
                 "test",
                 "--sounds",
                 "multiple",
+                "--cross-sounds",
                 "--episodes",
                 "4",
                 "--out",
@@ -212,7 +213,9 @@ def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
         )
         == 0
     )
-    assert "test/unheard" in json.loads((ev / "report.json").read_text())["results"]
+    report = json.loads((ev / "report.json").read_text())
+    assert list(report["results"]) == ["test/unheard (trained: heard)"]
+    assert report["success"] == "STOP on the goal node"
     assert (ev / "test_unheard_attention.png").stat().st_size > 1000
     # no --out: next to the checkpoint, never over an earlier report; "unheard" names "multiple"
     quick = [
@@ -225,10 +228,35 @@ def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
         "--plots",
         "0",
     ]
-    assert evaluate_main([*quick, "--sounds", "unheard"]) == 0
-    assert evaluate_main([*quick, "--sounds", "heard"]) == 0
-    assert "test/unheard" in json.loads((run / "eval" / "report.json").read_text())["results"]
-    assert "test/heard" in json.loads((run / "eval-2" / "report.json").read_text())["results"]
+    assert evaluate_main(quick) == 0  # the sound it trained with: heard
+    assert evaluate_main([*quick, "--sounds", "unheard", "--cross-sounds"]) == 0
+    assert list(json.loads((run / "eval" / "report.json").read_text())["results"]) == ["test/heard"]
+    results = json.loads((run / "eval-2" / "report.json").read_text())["results"]
+    assert list(results) == ["test/unheard (trained: heard)"]
+
+
+def test_evaluate_refuses_other_sounds_than_the_checkpoint_trained_with(tmp_path: Path, capsys) -> None:
+    from dmtf.evaluate import main as evaluate_main
+
+    run = tmp_path / "run"
+    assert main(_args(out=run, steps=16)) == 0
+    argv = ["--checkpoint", str(run / "checkpoint.pt"), "--splits", "test", "--episodes", "2"]
+    capsys.readouterr()
+    assert evaluate_main([*argv, "--sounds", "unheard", "--plots", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "trained with sounds 'heard'" in err and "--cross-sounds" in err and "'unheard'" in err
+    assert not (run / "eval").exists(), "nothing written"
+    # a model trained for unheard sounds is evaluated on unheard sounds by default
+    unheard = tmp_path / "unheard"
+    assert main(_args("env.sounds=unheard", out=unheard, steps=16)) == 0
+    capsys.readouterr()
+    assert (
+        evaluate_main(["--checkpoint", str(unheard / "checkpoint.pt"), "--splits", "test", "--episodes", "2"])
+        == 0
+    )
+    assert "sounds: unheard (the setting this checkpoint trained with" in capsys.readouterr().out
+    results = json.loads((unheard / "eval" / "report.json").read_text())["results"]
+    assert list(results) == ["test/unheard"]
 
 
 def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episodes(tmp_path: Path) -> None:

@@ -53,6 +53,9 @@ class EnvConfig:
     """Ask the env for ``info["oracle_action"]`` (needed by the oracle agent)."""
     max_steps: int = 0
     """Episode step limit passed to the env (0: the env's default, 500)."""
+    success_distance_m: float = 0.0
+    """Success radius in metres of geodesic distance: 0 counts STOP on the goal node only (the DMTF
+    authors' 0.2 m on the grid), 1.0 is SoundSpaces' later metric. Named in every report."""
     num_scenes: int = 0
     """Scenes of the split the env draws episodes from (0: the env's default); few scenes keep caches warm."""
     sources_per_scene: int = 0
@@ -244,22 +247,59 @@ def _preset_cpu_default() -> Config:
     return cfg
 
 
-def _preset_paper(preset: str) -> Config:
+PAPER_UPDATES = {"replica": 80_000, "mp3d": 40_000}
+"""PPO updates of the DMTF authors' runs (``NUM_UPDATES`` in their ``train_*/audiogoal_depth.yaml``)."""
+
+
+def _preset_paper(dataset: str, sounds: str) -> Config:
+    """The DMTF authors' training setup on ``dataset`` with ``sounds`` (``heard`` or ``multiple``).
+
+    Sources (github.com/zzzmmm-svg/DMTF, ``main code/``): ``av_nav/config/<dataset>/train_<setting>/
+    audiogoal_depth.yaml`` (envs, updates, PPO), ``configs/<dataset>/audiogoal.yaml`` (128×128 depth,
+    RIR rate, 500-step limit, ``SUCCESS_DISTANCE`` 0.2), ``av_nav/rl/ppo/policy.py`` (the transformer
+    they build); github.com/facebookresearch/sound-spaces ``ss_baselines/av_nav/ppo/ppo_trainer.py``
+    (PPO built without ``use_normalized_advantage``, so the class default True; masks zero on every
+    ``done``, so a time-limit cut is terminal).
+    """
     cfg = Config()
-    cfg.env.preset, cfg.env.num_envs = preset, 10
-    cfg.ppo.lr = 1e-4 if preset == "replica" else 5e-5
-    cfg.train.total_steps = 30_000_000 if preset == "replica" else 60_000_000
-    cfg.train.out, cfg.train.checkpoint_interval = f"runs/paper-{preset}", 200
-    cfg.train.eval_episodes, cfg.train.eval_splits = 100, ("val", "test")
+    e, m, p, t = cfg.env, cfg.model, cfg.ppo, cfg.train
+    e.preset, e.sounds, e.max_steps = dataset, sounds, 500
+    # NUM_PROCESSES 5 (Replica) / 10 (MP3D); RIR_SAMPLING_RATE 44100 / 16000.
+    e.num_envs, e.sample_rate = (5, 44100) if dataset == "replica" else (10, 16000)
+    # SUCCESS_DISTANCE 0.2 m on a 0.5 m / 1.0 m grid: STOP on the goal node, our default rule.
+    e.success_distance_m = 0.0
+    # policy.py: Transformer(d_model=256, nhead=2, dim_feedforward=384, dropout=0.5,
+    # num_encoder_layers=6, num_decoder_layers=6); GRU hidden_size 512 (the yaml).
+    m.variant, m.hidden_size, m.feature_size = "dmtf", 512, 512
+    m.d_model, m.num_heads, m.ff_dim, m.dropout = 256, 2, 384, 0.5
+    m.num_encoder_layers, m.num_decoder_layers = 6, 6
+    # train_*/audiogoal_depth.yaml: clip 0.1, 4 epochs, 1 minibatch, value 0.5, entropy 0.2, eps 1e-5,
+    # grad norm 0.5, 150 steps, γ 0.99, τ 0.95, linear lr and clip decay (all also our defaults); lr
+    # 1e-4 Replica heard, 8e-5 Replica unheard, 5e-5 MP3D (the repository holds MP3D's unheard config
+    # only; its lr is used for heard too).
+    p.num_steps, p.epochs, p.num_minibatches, p.sequence_length = 150, 4, 1, 0
+    p.clip_coef, p.value_coef, p.entropy_coef, p.adam_eps, p.max_grad_norm = 0.1, 0.5, 0.2, 1e-5, 0.5
+    p.gamma, p.gae_lambda, p.linear_lr_decay, p.linear_clip_decay = 0.99, 0.95, True, True
+    p.lr = {"replica": 1e-4 if sounds == "heard" else 8e-5, "mp3d": 5e-5}[dataset]
+    p.normalize_advantages = True
+    p.bootstrap_truncated = False  # SoundSpaces' time-limit semantics; True is the correct bootstrap
+    p.amp = "off"  # SoundSpaces trains in fp32; ppo.amp=bf16 is the faster option on a GPU
+    t.total_steps = PAPER_UPDATES[dataset] * e.num_envs * p.num_steps
+    setting = "" if sounds == "heard" else "-unheard"
+    t.out, t.checkpoint_interval = f"runs/paper-{dataset}{setting}", 50
+    t.eval_episodes, t.eval_splits = 100, ("val", "test")
     return cfg
 
 
 PRESETS: dict[str, typing.Callable[[], Config]] = {
     "cpu-default": _preset_cpu_default,
-    "paper-replica": lambda: _preset_paper("replica"),
-    "paper-mp3d": lambda: _preset_paper("mp3d"),
+    "paper-replica": lambda: _preset_paper("replica", "heard"),
+    "paper-replica-unheard": lambda: _preset_paper("replica", "multiple"),
+    "paper-mp3d": lambda: _preset_paper("mp3d", "heard"),
+    "paper-mp3d-unheard": lambda: _preset_paper("mp3d", "multiple"),
 }
-"""Named starting points: a small CPU run and the paper's Replica / Matterport3D settings."""
+"""Named starting points: a small CPU run and the paper's Replica / Matterport3D runs, heard and
+unheard (trained on the split's many sounds, tested on unseen ones)."""
 
 
 def preset(name: str) -> Config:
@@ -460,7 +500,7 @@ def validate(cfg: Config) -> Config:
             f"config key 'model.d_model' ({cfg.model.d_model}) must be divisible by "
             f"model.num_heads ({cfg.model.num_heads})"
         )
-    for dotted in ("env.max_steps", "env.num_scenes", "env.sources_per_scene"):
+    for dotted in ("env.max_steps", "env.num_scenes", "env.sources_per_scene", "env.success_distance_m"):
         sec, key = dotted.split(".")
         if getattr(getattr(cfg, sec), key) < 0:
             raise ConfigError(f"config key {dotted!r} must be >= 0 (0: the env's default)")

@@ -29,6 +29,7 @@ def env_kwargs(
         "max_steps": e.max_steps,
         "num_scenes": e.num_scenes,
         "sources_per_scene": e.sources_per_scene,
+        "success_distance_m": e.success_distance_m,
     }
     return {
         **{k: v for k, v in optional.items() if v > 0},

@@ -37,6 +37,22 @@ SOUND_LABEL = {setting: setting for setting in SOUND_SETTINGS} | {v: k for k, v 
 """Each sound setting's name in report keys and file names (the paper's "unheard" for ``multiple``)."""
 
 
+def success_rule(cfg: Config) -> str:
+    """What counts as a success under ``cfg`` (named in every report: papers differ)."""
+    radius = cfg.env.success_distance_m
+    if radius == 0:
+        return "STOP on the goal node"
+    return f"STOP within {radius:g} m (geodesic) of the goal"
+
+
+def sound_label(sound: str, trained: str | None = None) -> str:
+    """A sound setting's name in reports; marked when it is not the one the policy trained with."""
+    label = SOUND_LABEL.get(sound, sound)
+    if trained is None or sound == trained:
+        return label
+    return f"{label} (trained: {SOUND_LABEL.get(trained, trained)})"
+
+
 def run_episodes(
     env, agent, episodes: int, seed: int = 0, record: int = 0, max_env_steps: int = 100_000
 ) -> tuple[list[dict[str, float]], list[dict[str, Any]]]:
@@ -103,11 +119,13 @@ def summarize(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
     return out
 
 
-def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]]) -> str:
-    """A Markdown table: one row per setting, SR / SPL / SNA / distance to goal as mean ± CI."""
+def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]], rule: str = "") -> str:
+    """A Markdown table: one row per setting, SR / SPL / SNA / distance to goal as mean ± CI; ``rule``
+    (see :func:`success_rule`) is stated under the title."""
     lines = [
         f"### {name}",
         "",
+        *([f"Success: {rule}.", ""] if rule else []),
         "| setting | episodes | SR | SPL | SNA | distance to goal (m) |",
         "|---|---|---|---|---|---|",
     ]
@@ -125,12 +143,16 @@ def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]]) -
     return "\n".join(lines) + "\n"
 
 
-def comparison_table(title: str, results: dict[str, dict[str, dict[str, dict[str, float]]]]) -> str:
+def comparison_table(
+    title: str, results: dict[str, dict[str, dict[str, dict[str, float]]]], rule: str = ""
+) -> str:
     """A Markdown table of several agents on the same settings: setting × agent rows, SR / SPL / SNA /
-    distance to goal as mean ± 95 % half-width, agents in the order given."""
+    distance to goal as mean ± 95 % half-width, agents in the order given; ``rule`` as in
+    :func:`markdown_table`."""
     lines = [
         f"### {title}",
         "",
+        *([f"Success: {rule}.", ""] if rule else []),
         "| setting | agent | episodes | SR | SPL | SNA | distance to goal (m) |",
         "|---|---|---|---|---|---|---|",
     ]
@@ -204,14 +226,18 @@ def evaluate(
     seed: int = 0,
     needs_oracle: bool = False,
     name: str = "agent",
+    trained_sounds: str | None = None,
 ) -> dict[str, dict[str, dict[str, float]]]:
-    """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if given."""
+    """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if given.
+
+    ``trained_sounds``: the sound setting a trained policy learned with; settings other than it are
+    labelled as such in the report (``test/unheard (trained: heard)``)."""
     results: dict[str, dict[str, dict[str, float]]] = {}
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
     for split in splits:
         for sound in sounds:
-            setting = f"{split}/{SOUND_LABEL.get(sound, sound)}"
+            setting = f"{split}/{sound_label(sound, trained_sounds)}"
             env = make_vector_env(cfg, split=split, sounds=sound, oracle_actions=needs_oracle or None)
             try:
                 rows, traces = run_episodes(env, make_agent(), episodes, seed=seed, record=record)
@@ -223,8 +249,9 @@ def evaluate(
                     traces, out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}.png", f"{name} {setting}"
                 )
     if out_dir is not None:
-        (out_dir / "report.json").write_text(json.dumps({"agent": name, "results": results}, indent=2))
-        (out_dir / "report.md").write_text(markdown_table(name, results))
+        report = {"agent": name, "success": success_rule(cfg), "results": results}
+        (out_dir / "report.json").write_text(json.dumps(report, indent=2))
+        (out_dir / "report.md").write_text(markdown_table(name, results, success_rule(cfg)))
     return results
 
 
@@ -238,6 +265,29 @@ def checkpoint_agent_factory(
     policy = build_policy(cfg.model.variant, spec, cfg.model, cfg.aids).to(device)
     load_policy_state(policy, ck, path)
     return lambda: PolicyAgent(policy, device, deterministic, seed)
+
+
+def _sounds_to_evaluate(requested: str | None, trained: str | None, cross: bool) -> list[str]:
+    """The sound settings to evaluate: by default the one a checkpoint trained with (SoundSpaces
+    tests a heard model on the heard sound and an unheard model on unseen sounds); another needs
+    ``cross`` (ConfigError otherwise, naming the flag)."""
+    if requested is None:
+        if trained is None:
+            return ["heard", "multiple"]
+        print(
+            f"sounds: {SOUND_LABEL[trained]} (the setting this checkpoint trained with; --sounds to choose)"
+        )
+        return [trained]
+    sounds = [sound_setting(s) for s in requested.split(",") if s]
+    other = [SOUND_LABEL[s] for s in sounds if trained is not None and s != trained]
+    if other and not cross:
+        raise config_mod.ConfigError(
+            f"this checkpoint trained with sounds {SOUND_LABEL[trained]!r}; evaluating it on "
+            f"{', '.join(map(repr, other))} leaves SoundSpaces' protocol (a heard model is tested on the "
+            "heard sound, an unheard one, trained with sounds=multiple, on unseen sounds). Pass "
+            "--cross-sounds to do it anyway; the report labels those rows."
+        )
+    return sounds
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -255,9 +305,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--splits", default="val,test", help="comma-separated splits")
     parser.add_argument(
         "--sounds",
-        default="heard,multiple",
+        default=None,
         help="comma-separated: heard (the telephone), multiple (alias: unheard; the split's sounds), "
-        "files (your WAVs: --set env.sound_dir=DIR)",
+        "files (your WAVs: --set env.sound_dir=DIR). Default: a checkpoint's own training setting "
+        "(SoundSpaces' protocol), heard,multiple for a baseline agent",
+    )
+    parser.add_argument(
+        "--cross-sounds",
+        action="store_true",
+        help="allow sound settings other than the checkpoint trained with (e.g. a heard model on "
+        "unheard sounds); the report labels those rows '(trained: ...)'",
     )
     parser.add_argument("--episodes", type=int, default=20, help="episodes per setting")
     parser.add_argument(
@@ -297,14 +354,25 @@ def main(argv: list[str] | None = None) -> int:
             name, needs_oracle = agent_name, BASELINES[agent_name].needs_oracle
             out = Path(args.out) if args.out else Path("runs") / f"eval-{agent_name}"
         splits = [s for s in args.splits.split(",") if s]
-        sounds = [sound_setting(s) for s in args.sounds.split(",") if s]
+        trained = sound_setting(ck["config"]["env"]["sounds"]) if args.checkpoint else None
+        sounds = _sounds_to_evaluate(args.sounds, trained, args.cross_sounds)
         results = evaluate(
-            cfg, factory, splits, sounds, args.episodes, out, args.plots, args.seed, needs_oracle, name
+            cfg,
+            factory,
+            splits,
+            sounds,
+            args.episodes,
+            out,
+            args.plots,
+            args.seed,
+            needs_oracle,
+            name,
+            trained,
         )
     except USER_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(markdown_table(name, results))
+    print(markdown_table(name, results, success_rule(cfg)))
     print(f"reports written to {out}/report.json and report.md")
     return 0
 

@@ -180,7 +180,7 @@ def _banner(preset: str, trainer) -> None:
 def _final_evaluation(trainer) -> None:
     """The trained policy next to the baseline agents on the same episodes of every setting."""
     from dmtf.agents import BASELINES, PolicyAgent, make_baseline
-    from dmtf.evaluate import comparison_table, evaluate
+    from dmtf.evaluate import comparison_table, evaluate, success_rule
 
     cfg = trainer.cfg
     seed = cfg.train.seed + 1
@@ -207,7 +207,7 @@ def _final_evaluation(trainer) -> None:
                     name=name,
                 )
             )
-    table = comparison_table(f"{cfg.model.variant} after {trainer.step:,} frames", results)
+    table = comparison_table(f"{cfg.model.variant} after {trainer.step:,} frames", results, success_rule(cfg))
     (Path(cfg.train.out) / "eval" / "comparison.md").write_text(table)
     print(table)
 

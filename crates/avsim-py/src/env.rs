@@ -34,7 +34,7 @@ enum Borrow<'py> {
 /// N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
 ///
 /// `config` is a dict of task settings (preset, split, sounds, sensors, width, height, hfov,
-/// sample_rate, max_steps, seed, oracle_actions, goal_info, num_scenes, sources_per_scene,
+/// sample_rate, max_steps, success_distance_m, seed, oracle_actions, goal_info, num_scenes, sources_per_scene,
 /// dataset, acoustic_quality, autoreset_mode, cache sizes, precompute); unknown keys, wrong types
 /// and out-of-range values raise ValueError naming the key and what is valid.
 #[pyclass(name = "BatchEnv", module = "avsim._native")]

@@ -253,3 +253,48 @@ fn a_distance_range_bounds_the_start_goal_geodesic_and_none_restores_the_filter(
     assert!(avsim::task::DistanceRange::new(0.0, 1.0).is_err());
     assert!(avsim::task::DistanceRange::new(1.0, f32::NAN).is_err());
 }
+
+/// Success rate of an agent that follows the oracle but STOPs as soon as it is within 1 m (one or
+/// two 0.5 m grid steps short of the goal), under the given success radius.
+fn stop_short_success_rate(success_distance_m: f32) -> f64 {
+    let json = format!(
+        r#"{{"task": "audiopointgoal", "sensors": [], "oracle_actions": true, "num_scenes": 2,
+            "autoreset_mode": "same_step", "success_distance_m": {success_distance_m}}}"#
+    );
+    let (mut env, mut buffers) = batch(4, &json);
+    env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+    let mut outcomes = Vec::new();
+    for _ in 0..2_000 {
+        let actions: Vec<i64> = (0..4)
+            .map(|i| {
+                let distance = env.env(i).unwrap().distance_to_goal();
+                if distance <= 1.0 {
+                    0
+                } else {
+                    buffers.i64s["oracle_action"][i]
+                }
+            })
+            .collect();
+        env.step(&actions, buffers.buffers().unwrap()).unwrap();
+        for i in 0..4 {
+            if buffers.bools["episode_done"][i] {
+                let end = buffers.f32s["episode_distance_to_goal"][i];
+                assert!(end > 0.0 && end <= 1.0, "stopped short of the goal node: {end} m");
+                outcomes.push(buffers.bools["episode_success"][i]);
+            }
+        }
+        if outcomes.len() >= 12 {
+            break;
+        }
+    }
+    assert!(outcomes.len() >= 12, "episodes end");
+    outcomes.iter().filter(|&&s| s).count() as f64 / outcomes.len() as f64
+}
+
+#[test]
+fn the_success_radius_decides_whether_stopping_short_of_the_goal_node_succeeds() {
+    assert_eq!(stop_short_success_rate(0.0), 0.0, "radius 0: only the goal node succeeds");
+    assert_eq!(stop_short_success_rate(1.0), 1.0, "radius 1 m: stopping within 1 m succeeds");
+    let error = EnvConfig::from_json(r#"{"success_distance_m": -0.5}"#).unwrap_err().to_string();
+    assert!(error.contains("success_distance_m") && error.contains("-0.5"), "{error}");
+}

@@ -96,6 +96,10 @@ pub struct EnvConfig {
     pub sample_rate: u32,
     /// Steps before truncation.
     pub max_steps: u32,
+    /// Success radius, metres of geodesic distance: STOP succeeds on the goal node, or within this
+    /// distance of it. 0 (the default) is the goal node only: the DMTF authors' `SUCCESS_DISTANCE`
+    /// 0.2 m on a 0.5 m / 1.0 m grid; SoundSpaces' later metric is 1.0 m.
+    pub success_distance_m: f32,
     /// Base seed: env `i` draws its episode stream from `seed + i`.
     pub seed: u64,
     /// Report the oracle's next action in the info.
@@ -154,6 +158,7 @@ impl Default for EnvConfig {
             hfov: 90.0,
             sample_rate: 16_000,
             max_steps: 500,
+            success_distance_m: 0.0,
             seed: 0,
             oracle_actions: false,
             goal_info: false,
@@ -203,6 +208,9 @@ impl EnvConfig {
     pub fn validate(&self) -> Result<()> {
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps", self.max_steps, "must be ≥ 1"));
+        }
+        if !(self.success_distance_m.is_finite() && self.success_distance_m >= 0.0) {
+            return Err(Error::invalid("success_distance_m", self.success_distance_m, "must be finite and ≥ 0 m"));
         }
         if self.num_scenes == 0 && self.dataset.is_none() {
             return Err(Error::invalid("num_scenes", self.num_scenes, "must be ≥ 1"));

@@ -238,7 +238,7 @@ impl Env {
         self.trajectory.push((self.node, self.heading.index() as u8));
         let after = goal.distances[self.node as usize];
         let terminated = action == Action::Stop;
-        let success = terminated && self.node == episode.goal_node;
+        let success = terminated && (self.node == episode.goal_node || after <= world.config.success_distance_m);
         let mut reward = SLACK_REWARD + (before - after);
         if success {
             reward += SUCCESS_REWARD;
