@@ -1,26 +1,33 @@
-"""The learning benchmark: every policy variant trained on the same budget and seeds, then tested on the
-test split with heard and unheard sounds, tabulated in the DMTF paper's layout.
+"""The learning benchmark: the DMTF paper's Tables 1–4 at CPU scale, with seeds and intervals.
 
-Each variant trains ``--frames`` frames per seed from the ``cpu-default`` preset (plus ``--set``
-overrides) on the train split with the heard sound, then runs ``--episodes`` episodes per setting:
-``train/heard`` (new episodes in the training scenes: what a CPU budget can show), ``test/heard``
-(unseen test scenes, ``sounds="heard"``) and ``test/unheard`` (unseen scenes, ``sounds="multiple"``:
-test-split sounds never heard in training). The random agent is the untrained baseline. Tables:
+Every cell is one (variant, sound setting, seed): a policy trained ``--frames`` frames from the
+``--preset`` (default ``cpu-bench``) and tested on new episodes, following SoundSpaces' protocol:
+
+- *heard* models train with ``sounds="heard"`` (the telephone) and are tested on it in the unseen
+  test scenes (``test/heard``) and in new episodes of their training scenes (``train/heard``,
+  "seen scenes": what a CPU budget can show first);
+- *unheard* models train with ``sounds="multiple"`` (the train split's sounds) and are tested in the
+  unseen test scenes on the test split's sounds, never heard in training (``test/unheard``).
+
+The random agent is the untrained baseline. Each cell writes ``<out>/<variant>-<sounds>-s<seed>/``
+(checkpoint, ``summary.json``, ``test.json``); ``--reuse`` keeps finished cells and resumes
+interrupted ones, so the grid can be filled over several runs. Tables (mean ± 95 % interval over
+seeds, Student's t):
 
 - Table 1: Random, AV-Nav, DMTF
 - Table 2 (fusion): EM (mean), EMul (product), Concat (AV-Nav), SA (self-attention), DMTF
 - Tables 3–4 (ablations): DMTF, w/o MTI, w/o PE, w/o ENSA
 
-    python benchmarks/learning.py --frames 20000 --seeds 0 --episodes 20 --out runs/learning --jobs 2
-    python benchmarks/learning.py --preset paper-replica --frames 30000000 --seeds 0,1,2   # GPU scale
+    python benchmarks/learning.py --seeds 0,1,2 --reuse                       # the CPU grid
+    python benchmarks/learning.py --variants av-nav,dmtf --sounds heard --seeds 0 --reuse
+    python benchmarks/learning.py --preset paper-replica --frames 60000000 --seeds 0,1,2  # GPU scale
 """
 
 from __future__ import annotations
 
 import argparse
-import concurrent.futures
 import json
-import multiprocessing
+import math
 import sys
 import time
 from pathlib import Path
@@ -61,103 +68,143 @@ TABLES = [
     ("Table 2: fusion strategies", ["mean", "product", "av-nav", "self-attention", "dmtf"]),
     ("Tables 3-4: ablations", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"]),
 ]
-SETTINGS = ["train/heard", "test/heard", "test/unheard"]
-SETTING_LABELS = {"train/heard": "seen scenes", "test/heard": "heard", "test/unheard": "unheard"}
+TRAINING_SOUNDS = {"heard": "heard", "unheard": "multiple"}
+"""Each table column's training sound setting (``env.sounds``)."""
+TESTS = {"heard": [("train", "heard"), ("test", "heard")], "unheard": [("test", "multiple")]}
+"""Each column's test settings (split, sounds): SoundSpaces' protocol."""
+COLUMNS = [("train/heard", "seen scenes"), ("test/heard", "heard"), ("test/unheard", "unheard")]
+"""Result keys and their column names in the tables."""
+T_975 = {2: 12.706, 3: 4.303, 4: 3.182, 5: 2.776, 6: 2.571, 8: 2.365, 10: 2.262}
+"""Student's t quantile 0.975 by number of seeds (n − 1 degrees of freedom)."""
 
 
-def _config(args, variant: str, seed: int) -> C.Config:
+def cell_dir(args, variant: str, sounds: str, seed: int) -> Path:
+    return Path(args.out) / f"{variant}-{sounds}-s{seed}"
+
+
+def cell_config(args, variant: str, sounds: str, seed: int) -> C.Config:
     cfg = C.preset(args.preset)
     C.apply_overrides(cfg, args.set)
     C.apply_overrides(
         cfg,
         [
-            f"model.variant={variant}",
+            *([f"model.variant={variant}"] if variant != "random" else []),
+            f"env.sounds={TRAINING_SOUNDS[sounds]}",
             f"train.seed={seed}",
-            f"train.total_steps={args.frames}",
-            f"train.out={args.out}/{variant}-s{seed}",
+            f"train.out={cell_dir(args, variant, sounds, seed)}",
             "train.eval_episodes=0",
             "train.progress=false",
+            *([f"train.total_steps={args.frames}"] if args.frames else []),
         ],
     )
     return C.validate(cfg)
 
 
-def _test(cfg: C.Config, make_agent, episodes: int, seed: int) -> dict:
-    results = evaluate(cfg, make_agent, ["train"], ["heard"], episodes, seed=seed + 1000)
-    return results | evaluate(cfg, make_agent, ["test"], ["heard", "multiple"], episodes, seed=seed + 1000)
-
-
-def _finished(cfg: C.Config) -> bool:
+def _trained_steps(cfg: C.Config) -> int:
     ck = Path(cfg.train.out) / CHECKPOINT_NAME
-    return ck.is_file() and load_checkpoint(ck)["step"] >= cfg.train.total_steps
+    return load_checkpoint(ck)["step"] if ck.is_file() else 0
 
 
-def _train(args, variant: str, seed: int) -> dict:
-    """Train one (variant, seed) to its checkpoint (skipped with --reuse when it is finished)."""
-    torch.set_num_threads(1)
-    cfg = _config(args, variant, seed)
+def train_cell(args, variant: str, sounds: str, seed: int) -> dict:
+    """Train one cell to its checkpoint; with ``--reuse`` a finished cell is kept and an interrupted
+    one resumes from its checkpoint."""
+    cfg = cell_config(args, variant, sounds, seed)
     summary_path = Path(cfg.train.out) / "summary.json"
-    if args.reuse and _finished(cfg) and summary_path.is_file():
+    done = _trained_steps(cfg)
+    if args.reuse and done >= cfg.train.total_steps and summary_path.is_file():
         return json.loads(summary_path.read_text())
     tic = time.perf_counter()
-    summary = Trainer(cfg).run()
+    summary = Trainer(cfg, resume=args.reuse and done > 0).run()
     summary["seconds"] = time.perf_counter() - tic
     summary_path.write_text(json.dumps(summary, indent=2))
-    print(f"trained {variant} seed {seed}: {summary['fps']:.0f} frames/s", flush=True)
+    print(f"trained {variant} {sounds} seed {seed}: {summary['fps']:.0f} frames/s", flush=True)
     return summary
 
 
-def run(args) -> dict:
-    jobs = [(variant, seed) for seed in args.seeds for variant in args.variants]
-    if args.jobs > 1:
-        # Separate processes (spawned: a forked child would inherit rayon's pool without its threads).
-        # Each trainer's update runs on one thread, so two jobs keep both cores of a 2-core box busy.
-        ctx = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(args.jobs, mp_context=ctx) as pool:
-            summaries = list(pool.map(_train, [args] * len(jobs), *zip(*jobs, strict=True)))
-    else:
-        summaries = [_train(args, variant, seed) for variant, seed in jobs]
-    results: dict[str, list[dict]] = {}
-    for seed in args.seeds:
-        cfg = _config(args, "av-nav", seed)
-        results.setdefault("random", []).append(
-            _test(cfg, lambda s=seed: RandomAgent(s), args.episodes, seed)
-        )
-    for (variant, seed), summary in zip(jobs, summaries, strict=True):
-        cfg = _config(args, variant, seed)
-        path = Path(cfg.train.out) / CHECKPOINT_NAME
-        agent = checkpoint_agent_factory(
-            load_checkpoint(path), cfg, torch.device("cpu"), str(path), False, seed
-        )
-        res = _test(cfg, agent, args.episodes, seed)
-        res["train"] = {k: summary.get(k) for k in ("seconds", "fps", "env_time_share", "episodes")}
-        results.setdefault(variant, []).append(res)
-        (Path(args.out) / "results.json").write_text(json.dumps(results, indent=2))
-        print(variant, seed, json.dumps({k: v for k, v in res.items() if k != "train"})[:300], flush=True)
+def test_cell(args, variant: str, sounds: str, seed: int, make_agent) -> dict:
+    """The cell's test results (``test.json``; kept with ``--reuse``)."""
+    cfg = cell_config(args, variant, sounds, seed)
+    path = Path(cfg.train.out) / "test.json"
+    if args.reuse and path.is_file():
+        return json.loads(path.read_text())
+    results: dict = {}
+    for split, test_sounds in TESTS[sounds]:
+        split_cfg = C.from_dict(cfg.to_dict())
+        if split != cfg.env.split:  # unseen scenes: more of them than the few trained on
+            split_cfg.env.num_scenes = cfg.train.eval_scenes
+        results |= evaluate(split_cfg, make_agent, [split], [test_sounds], args.episodes, seed=seed + 1000)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(results, indent=2))
     return results
 
 
-def _cell(runs: list[dict], setting: str, metric: str, scale: float = 100.0) -> str:
-    values = [r[setting][metric]["mean"] for r in runs if setting in r and metric in r[setting]]
+def run(args) -> None:
+    """Fill every requested cell (random agent first: it needs no training)."""
+    torch.set_num_threads(1)
+    for seed in args.seeds:
+        for sounds in args.sounds:
+            test_cell(args, "random", sounds, seed, lambda s=seed: RandomAgent(s))
+    for seed in args.seeds:
+        for sounds in args.sounds:
+            for variant in args.variants:
+                summary = train_cell(args, variant, sounds, seed)
+                cfg = cell_config(args, variant, sounds, seed)
+                ck_path = Path(cfg.train.out) / CHECKPOINT_NAME
+                agent = checkpoint_agent_factory(
+                    load_checkpoint(ck_path), cfg, torch.device("cpu"), str(ck_path), False, seed
+                )
+                res = test_cell(args, variant, sounds, seed, agent)
+                print(
+                    f"{variant} {sounds} seed {seed} ({summary['seconds']:.0f} s):", _brief(res), flush=True
+                )
+
+
+def collect(out: Path) -> dict[str, list[dict]]:
+    """Every tested cell under ``out`` (this run's and earlier ones'), as per variant a list of one
+    result dict per seed (its heard and unheard cells merged)."""
+    per_seed: dict[str, dict[int, dict]] = {}
+    for path in sorted(out.glob("*-s*/test.json")):
+        variant, _sounds, seed = path.parent.name.rsplit("-", 2)
+        per_seed.setdefault(variant, {}).setdefault(int(seed[1:]), {}).update(json.loads(path.read_text()))
+    return {name: list(seeds.values()) for name, seeds in per_seed.items()}
+
+
+def _brief(res: dict) -> str:
+    return ", ".join(f"{k} SR {v['success']['mean']:.2f}" for k, v in res.items() if "success" in v)
+
+
+def interval(values: list[float]) -> tuple[float, float]:
+    """Mean and 95 % half-width over seeds (Student's t; 0 for one seed)."""
+    n = len(values)
+    mean = float(np.mean(values))
+    if n < 2:
+        return mean, 0.0
+    t = T_975.get(n, 1.96)
+    return mean, t * float(np.std(values, ddof=1)) / math.sqrt(n)
+
+
+def _cell(runs: list[dict], setting: str, metric: str) -> str:
+    values = [100.0 * r[setting][metric]["mean"] for r in runs if setting in r and metric in r[setting]]
     if not values:
-        return "n/a"
-    mean = scale * float(np.mean(values))
-    return f"{mean:.1f}" if len(values) == 1 else f"{mean:.1f} ± {scale * float(np.std(values)):.1f}"
+        return "–"
+    mean, half = interval(values)
+    return f"{mean:.1f}" if len(values) == 1 else f"{mean:.1f} ± {half:.1f}"
 
 
-def markdown(results: dict, args) -> str:
+def markdown(results: dict[str, list[dict]], args) -> str:
+    """The tables in the paper's layout (SR / SPL / SNA in %, per column)."""
+    cfg = cell_config(args, "dmtf", args.sounds[0], args.seeds[0])
     lines = [
-        f"Budget: {args.frames:,} training frames per variant and seed, seeds {args.seeds}, "
-        f"{args.episodes} test episodes per setting; preset `{args.preset}` "
-        f"with {args.set or 'no overrides'}. "
-        "SR / SPL / SNA in %; *seen scenes*: new episodes in the training scenes, heard sound; "
-        "*heard* / *unheard*: the unseen test scenes; DTG: mean distance to the goal at the end of an "
-        "episode in metres (what separates methods before they succeed).",
+        f"Budget: {cfg.train.total_steps:,} training frames per cell, preset `{args.preset}` "
+        f"({', '.join(args.set) or 'no overrides'}), seeds {args.seeds}, {args.episodes} test episodes per "
+        "setting and seed; mean ± 95 % interval over seeds (Student's t), in %. *seen scenes*: new "
+        "episodes in the training scenes (heard models); *heard*: unseen test scenes, heard models on "
+        "the heard sound; *unheard*: unseen test scenes, models trained with the train split's sounds "
+        "tested on the test split's sounds. –: cell not run.",
         "",
     ]
     for title, rows in TABLES:
-        header = [f"{SETTING_LABELS[s]} {m}" for s in SETTINGS for m in ("SR", "SPL", "SNA")]
-        header += [f"{SETTING_LABELS[s]} DTG" for s in SETTINGS]
+        header = [f"{label} {m}" for _, label in COLUMNS for m in ("SR", "SPL", "SNA")]
         lines += [
             f"#### {title}",
             "",
@@ -165,10 +212,8 @@ def markdown(results: dict, args) -> str:
             "|---" * (len(header) + 1) + "|",
         ]
         for name in rows:
-            if name not in results:
-                continue
-            cells = [_cell(results[name], s, m) for s in SETTINGS for m in ("success", "spl", "sna")]
-            cells += [_cell(results[name], s, "distance_to_goal", scale=1.0) for s in SETTINGS]
+            runs = results.get(name, [])
+            cells = [_cell(runs, key, m) for key, _ in COLUMNS for m in ("success", "spl", "sna")]
             lines.append(f"| {LABELS[name]} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)
@@ -176,19 +221,32 @@ def markdown(results: dict, args) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--preset", default="cpu-default")
-    ap.add_argument("--frames", type=int, default=20_000, help="training frames per variant and seed")
-    ap.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=[0])
-    ap.add_argument("--episodes", type=int, default=20, help="test episodes per setting")
+    ap.add_argument(
+        "--preset", default="cpu-bench", help="config preset of every cell (default: %(default)s)"
+    )
+    ap.add_argument("--frames", type=int, default=0, help="training frames per cell (0: the preset's)")
+    ap.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=[0, 1, 2])
+    ap.add_argument(
+        "--sounds", type=lambda s: s.split(","), default=list(TRAINING_SOUNDS), help="heard,unheard"
+    )
+    ap.add_argument(
+        "--episodes", type=int, default=100, help="test episodes per setting (default: %(default)s)"
+    )
     ap.add_argument("--variants", type=lambda s: s.split(","), default=VARIANTS)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
     ap.add_argument("--out", default="runs/learning")
-    ap.add_argument("--reuse", action="store_true", help="re-test finished checkpoints in --out, no training")
-    ap.add_argument("--jobs", type=int, default=1, help="variants trained at once, in separate processes")
+    ap.add_argument(
+        "--reuse", action="store_true", help="keep finished cells in --out, resume interrupted ones"
+    )
     args = ap.parse_args()
-    torch.set_num_threads(1)
+    bad = [s for s in args.sounds if s not in TRAINING_SOUNDS] + [
+        v for v in args.variants if v not in VARIANTS
+    ]
+    if bad:
+        ap.error(f"unknown sounds or variants {bad}; sounds: heard, unheard; variants: {', '.join(VARIANTS)}")
     Path(args.out).mkdir(parents=True, exist_ok=True)
-    results = run(args)
+    run(args)
+    results = collect(Path(args.out))
     table = markdown(results, args)
     (Path(args.out) / "results.json").write_text(json.dumps(results, indent=2))
     (Path(args.out) / "tables.md").write_text(table)

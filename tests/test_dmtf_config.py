@@ -15,8 +15,8 @@ def test_presets_validate(name: str) -> None:
     cfg = C.validate(C.preset(name))
     assert cfg.ppo.clip_coef == 0.1 and cfg.ppo.gamma == 0.99
     # SoundSpaces' 4 PPO epochs in the paper presets; the CPU default trades them for throughput.
-    assert cfg.ppo.epochs == (2 if name == "cpu-default" else 4)
-    assert cfg.train.overlap_rollout == (name == "cpu-default")
+    assert cfg.ppo.epochs == (2 if name.startswith("cpu-") else 4)
+    assert cfg.train.overlap_rollout == name.startswith("cpu-")
 
 
 # The DMTF authors' runs (zzzmmm-svg/DMTF, "main code/": av_nav/config/*/train_*/audiogoal_depth.yaml,

@@ -247,6 +247,15 @@ def _preset_cpu_default() -> Config:
     return cfg
 
 
+def _preset_cpu_bench() -> Config:
+    cfg = _preset_cpu_default()
+    # The learning benchmark's cells (benchmarks/learning.py): cpu-default's learner and aids (they
+    # apply to every variant alike) on half its budget, so that one cell takes ~9 minutes on an idle
+    # 2-core machine and the 8 variants × 2 sound settings × 3 seeds can be filled over several runs.
+    cfg.train.total_steps, cfg.train.out = 500_000, "runs/cpu-bench"
+    return cfg
+
+
 PAPER_UPDATES = {"replica": 80_000, "mp3d": 40_000}
 """PPO updates of the DMTF authors' runs (``NUM_UPDATES`` in their ``train_*/audiogoal_depth.yaml``)."""
 
@@ -293,6 +302,7 @@ def _preset_paper(dataset: str, sounds: str) -> Config:
 
 PRESETS: dict[str, typing.Callable[[], Config]] = {
     "cpu-default": _preset_cpu_default,
+    "cpu-bench": _preset_cpu_bench,
     "paper-replica": lambda: _preset_paper("replica", "heard"),
     "paper-replica-unheard": lambda: _preset_paper("replica", "multiple"),
     "paper-mp3d": lambda: _preset_paper("mp3d", "heard"),
