@@ -9,29 +9,7 @@ from pathlib import Path
 import numpy as np
 
 import avsim
-
-ROOM_COLORS: dict[str, str] = {
-    "living_room": "#f3d9a4",
-    "bedroom": "#c9d7f2",
-    "kitchen": "#d4ecc4",
-    "bathroom": "#bfe6ea",
-    "hallway": "#e8e0d4",
-    "office": "#e6cbe6",
-    "dining_room": "#f5c6b8",
-    "empty": "#e0e0e0",
-}
-
-MATERIAL_COLORS: dict[str, str] = {
-    "upholstery": "#4a68a8",
-    "wood_furniture": "#8a5a33",
-    "tile": "#9fb8bf",
-    "concrete": "#8c8c8c",
-    "curtain": "#a8323e",
-    "glass": "#9fd0e0",
-}
-
-WALL_COLOR = "#2b2b2b"
-DOOR_COLOR = "#ffffff"
+from avsim.viz.floorplan import draw_floor_plan, figure_size
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -43,89 +21,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--views", type=int, default=3, help="number of rendered poses")
 
 
-def _horizontal_faces(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Triangle xz polygons, their height and the y component of their unit normal."""
-    tri = vertices[faces]  # (F, 3, 3)
-    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    length = np.linalg.norm(normal, axis=1)
-    ny = np.divide(normal[:, 1], length, out=np.zeros_like(length), where=length > 0)
-    return tri[:, :, [0, 2]], tri[:, :, 1].mean(axis=1), ny
-
-
 def draw_map(scene: avsim.Scene, graph: avsim.NavGraph | None, path: Path, title: str) -> None:
-    """Writes the top-down map of `scene` (and `graph`) to `path` (PNG)."""
+    """Writes the top-down map of `scene` (and `graph`) to `path` (PNG), with its key beside it."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.collections import LineCollection, PolyCollection
-    from matplotlib.patches import Patch, Rectangle
 
-    vertices, faces, materials = scene.triangles()
-    names = scene.material_names
-    polys, height, ny = _horizontal_faces(vertices, faces)
-    top = scene.bounds[1][1]
-    lo_x, lo_z = scene.bounds[0][0], scene.bounds[0][2]
-    hi_x, hi_z = scene.bounds[1][0], scene.bounds[1][2]
-    ceiling = min((r["floor_y"] + r["ceiling_height"] for r in scene.rooms), default=top)
-
-    fig, ax = plt.subplots(figsize=(10, 10 * max(hi_z - lo_z, 1.0) / max(hi_x - lo_x, 1.0) + 1.0))
-    kinds = []
-    for room in scene.rooms:
-        (x0, z0), (x1, z1) = room["min_xz"], room["max_xz"]
-        color = ROOM_COLORS.get(room["kind"], "#dddddd")
-        ax.add_patch(Rectangle((x0, z0), x1 - x0, z1 - z0, facecolor=color, edgecolor="none", zorder=0))
-        ax.text(
-            (x0 + x1) / 2,
-            (z0 + z1) / 2,
-            room["kind"].replace("_", " "),
-            ha="center",
-            va="center",
-            fontsize=8,
-            color="#555555",
-            zorder=5,
-        )
-        kinds.append(room["kind"])
-
-    up = ny > 0.9
-    down = ny < -0.9
-    # Wall tops: up-facing just under the ceiling; door lintels: down-facing undersides in the walls.
-    wall_top = up & (height > ceiling - 0.05) & (height < ceiling + 0.05)
-    lintel = down & (height > 1.8) & (height < ceiling - 0.1)
-    furniture = up & (height > 0.01) & (height < ceiling - 0.05)
-    order = np.argsort(height[furniture], kind="stable")
-    fidx = np.flatnonzero(furniture)[order]
-    colors = [MATERIAL_COLORS.get(names[m], "#777777") for m in materials[fidx]]
-    layers = ((fidx, colors, 2.0), (wall_top, WALL_COLOR, 3.0), (lintel, DOOR_COLOR, 3.5))
-    for sel, color, z in layers:
-        collection = PolyCollection(polys[sel], facecolors=color, edgecolors=color, linewidths=0.3, zorder=z)
-        ax.add_collection(collection)
-
-    num_nodes = 0
-    if graph is not None:
-        pos = graph.positions
-        num_nodes = graph.num_nodes
-        segs = pos[graph.edges][:, :, [0, 2]]
-        ax.add_collection(LineCollection(segs, colors="#2e8b57", linewidths=0.6, alpha=0.7, zorder=4))
-        ax.scatter(pos[:, 0], pos[:, 2], s=4, c="#1b5e20", zorder=4.5)
-
+    fig, ax = plt.subplots(figsize=figure_size(scene))
+    handles = draw_floor_plan(ax, scene, graph)
+    num_nodes = 0 if graph is None else graph.num_nodes
     area = sum((r["max_xz"][0] - r["min_xz"][0]) * (r["max_xz"][1] - r["min_xz"][1]) for r in scene.rooms)
     ax.set_title(f"{title} — {len(scene.rooms)} rooms, {area:.1f} m², {num_nodes} nav nodes")
-    handles = [
-        Patch(facecolor=ROOM_COLORS.get(k, "#dddddd"), label=k.replace("_", " "))
-        for k in dict.fromkeys(kinds)
-    ]
-    handles += [
-        Patch(facecolor=WALL_COLOR, label="wall"),
-        Patch(facecolor="#8a5a33", label="furniture"),
-        Patch(facecolor="#2e8b57", label="nav graph"),
-    ]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-    ax.set_xlim(lo_x - 0.3, hi_x + 0.3)
-    ax.set_ylim(hi_z + 0.3, lo_z - 0.3)  # z grows downwards: looking down the −y axis with x right
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("z (m)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
