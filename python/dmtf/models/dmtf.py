@@ -11,11 +11,20 @@ Pipeline per step (docs/ARCHITECTURE.md, "The learner"):
    flattened into the GRU input. The decoder returns its cross-attention weights, from which
    :class:`DMTFFusion` reports the attention mass on audio vs visual tokens per step.
 
+``with fusion.recording() as records:`` keeps every forward's full attention (cross-attention per
+query and decoder layer, each encoder layer's self-attention) as :class:`AttentionRecord` objects, for
+the figures of :mod:`dmtf.figures`; it costs nothing when off and never changes the outputs.
+
 Ablations: ``num_queries=1`` (w/o MTI), ``patch_audio=False`` (w/o PE: the AV-Nav audio CNN gives one
 audio token), ``use_encoders=False`` (w/o ENSA).
 """
 
 from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
 
 import torch
 from torch import nn
@@ -131,6 +140,42 @@ class _AudioToken(nn.Module):
         return self.proj(self.cnn(obs)).unsqueeze(1)
 
 
+@dataclass
+class AttentionRecord:
+    """The attention of one :class:`DMTFFusion` forward (a batch of B observations), on the CPU."""
+
+    cross: torch.Tensor
+    """(B, decoder layers, queries, IB tokens): the target queries' cross-attention, mean over heads."""
+    token_kinds: torch.Tensor
+    """(IB tokens,): each token's kind, ``AUDIO``, ``VISUAL`` or ``GOAL``."""
+    encoder: dict[str, torch.Tensor]
+    """Modality key → (B, encoder layers, tokens, tokens): each ENSA layer's self-attention, mean over
+    heads; row i is what token i attends to (sums to 1). Empty without encoders (w/o ENSA)."""
+
+    def shares(self) -> torch.Tensor:
+        """(B, queries, 3): each target query's share of cross-attention mass on AUDIO, VISUAL and
+        GOAL tokens (indexed by those constants), averaged over decoder layers; sums to 1 per query."""
+        kinds = nn.functional.one_hot(self.token_kinds.long(), 3).to(self.cross.dtype)  # (S, 3)
+        return (self.cross @ kinds).mean(dim=1)
+
+
+def self_attention_weights(layer: nn.TransformerEncoderLayer, x: torch.Tensor) -> torch.Tensor:
+    """softmax(QKᵀ/√d_head) of ``layer`` for its input ``x`` (B, N, d) → (B, N, N), mean over heads.
+
+    Computed beside the layer (its own projection weights, no dropout, no RNG draw) rather than by
+    asking it for weights, so that the layer's output stays bit for bit what it is unrecorded.
+    """
+    mha = layer.self_attn
+    if layer.norm_first:
+        x = layer.norm1(x)
+    b, n, d = x.shape
+    heads = mha.num_heads
+    q, k = nn.functional.linear(x, mha.in_proj_weight[: 2 * d], mha.in_proj_bias[: 2 * d]).chunk(2, dim=-1)
+    q = q.view(b, n, heads, d // heads).transpose(1, 2)
+    k = k.view(b, n, heads, d // heads).transpose(1, 2)
+    return torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(d // heads), dim=-1).mean(dim=1)
+
+
 class DMTFFusion(nn.Module):
     """DMTF fusion: observation dict → (B, num_queries · d_model) features and attention shares.
 
@@ -179,6 +224,38 @@ class DMTFFusion(nn.Module):
             for _ in range(cfg.num_decoder_layers)
         )
         self.output_size = self.num_queries * d
+        self._records: list[AttentionRecord] | None = None  # set while recording()
+        self._encoder_weights: dict[str, list[torch.Tensor]] = {}
+
+    @contextmanager
+    def recording(self) -> Iterator[list[AttentionRecord]]:
+        """Within the block, each forward appends its :class:`AttentionRecord` to the list yielded.
+
+        The encoder layers get forward pre-hooks only for the block, so unrecorded forwards run
+        exactly the code they always run.
+        """
+        records: list[AttentionRecord] = []
+        hooks = [
+            layer.register_forward_pre_hook(self._encoder_hook(m.key))
+            for m in self.modalities
+            if m.encoder is not None
+            for layer in m.encoder.layers
+        ]
+        self._records, self._encoder_weights = records, {}
+        try:
+            yield records
+        finally:
+            for hook in hooks:
+                hook.remove()
+            self._records, self._encoder_weights = None, {}
+
+    def _encoder_hook(self, key: str):
+        def hook(layer: nn.TransformerEncoderLayer, args: tuple[torch.Tensor, ...]) -> None:
+            with torch.no_grad():
+                weights = self_attention_weights(layer, args[0])
+            self._encoder_weights.setdefault(key, []).append(weights.float().cpu())
+
+        return hook
 
     def _modality_input(self, m: _Modality, obs: dict[str, torch.Tensor]) -> torch.Tensor | dict:
         if m.key == "depth":
@@ -197,8 +274,11 @@ class DMTFFusion(nn.Module):
         memory = self.tokens(obs)
         q = self.queries.expand(memory.shape[0], -1, -1)
         mass = torch.zeros(memory.shape[0], 3, device=memory.device)
+        cross = []
         for layer in self.decoder:
             q, weights = layer(q, memory)
+            if self._records is not None:
+                cross.append(weights.detach().float().mean(dim=1).cpu())
             per_token = weights.float().mean(dim=(1, 2))  # (B, S): averaged over heads and queries
             for kind in (AUDIO, VISUAL, GOAL):
                 mass[:, kind] += per_token[:, self.token_kinds == kind].sum(dim=1)
@@ -209,4 +289,8 @@ class DMTFFusion(nn.Module):
             "attn_goal": mass[:, GOAL],
             "queries": q,
         }
+        if self._records is not None:
+            encoder = {k: torch.stack(v, dim=1) for k, v in self._encoder_weights.items()}
+            self._records.append(AttentionRecord(torch.stack(cross, dim=1), self.token_kinds.cpu(), encoder))
+            self._encoder_weights = {}
         return q.flatten(1), extras
