@@ -1,8 +1,8 @@
 """``python -m dmtf.evaluate``: SR / SPL / SNA of a checkpoint or a baseline agent (val/test × heard/unheard).
 
 Writes ``report.json`` and ``report.md`` (mean ± 95 % confidence half-width, normal approximation
-1.96·s/√n), top-down trajectory PNGs when the env exposes ``positions`` (and ``goal_positions``), and,
-for DMTF policies, the audio-vs-visual cross-attention share over an episode's steps.
+1.96·s/√n), trajectory maps on the floor plan when the env exposes ``positions`` (and
+``goal_positions``), and, for DMTF policies, the attention figures of :mod:`dmtf.figures`.
 
 Examples::
 
@@ -27,6 +27,7 @@ from dmtf.agents import BASELINES, PolicyAgent, make_baseline
 from dmtf.checkpoint import USER_ERRORS, load_checkpoint, load_policy_state
 from dmtf.config import SOUND_ALIASES, SOUND_SETTINGS, Config, sound_setting
 from dmtf.envs import finished_episodes, make_vector_env, require_same_step
+from dmtf.figures import attention_figures, plot_trajectories
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
 from dmtf.rundir import unused_dir
@@ -60,7 +61,7 @@ def run_episodes(
 
     Returns:
         (the first ``episodes`` episode rows, traces of the first episode of up to ``record`` envs: each
-        ``{"positions": (L,3), "goal": (3,) or None, "attn_audio": [...], "attn_visual": [...]}``).
+        ``{"positions": (L,3), "goal": (3,) or None, "scene": name or None, "success": bool or None}``).
     """
     require_same_step(env)
     n = env.num_envs
@@ -70,29 +71,27 @@ def run_episodes(
     counts = np.zeros(n, np.int64)
     rows: list[tuple[int, int, dict[str, float]]] = []
     has_pos = hasattr(env, "positions")
-    traces = [
-        {"positions": [], "goal": None, "attn_audio": [], "attn_visual": []} for _ in range(min(record, n))
-    ]
+    traces = [{"positions": [], "goal": None, "scene": None, "success": None} for _ in range(min(record, n))]
+    if traces and hasattr(env, "episodes"):  # avsim's envs name each episode's scene
+        for tr, current in zip(traces, env.episodes(), strict=False):
+            tr["scene"] = current["scene"]
     for _ in range(max_env_steps):
         if (counts >= quota).all():
             break
         actions = agent.act(obs, infos, starts)
-        attention = getattr(agent, "attention", {})
         for i, tr in enumerate(traces):
-            if counts[i] == 0:
-                if has_pos:
-                    tr["positions"].append(np.asarray(env.positions)[i].tolist())
-                    if tr["goal"] is None and hasattr(env, "goal_positions"):
-                        tr["goal"] = np.asarray(env.goal_positions)[i].tolist()
-                for key in ("attn_audio", "attn_visual"):
-                    if key in attention:
-                        tr[key].append(float(attention[key][i]))
+            if counts[i] == 0 and has_pos:
+                tr["positions"].append(np.asarray(env.positions)[i].tolist())
+                if tr["goal"] is None and hasattr(env, "goal_positions"):
+                    tr["goal"] = np.asarray(env.goal_positions)[i].tolist()
         obs, _, terminated, truncated, infos = env.step(actions)
         done = np.asarray(terminated) | np.asarray(truncated)
         ended = finished_episodes(infos)
         if done.any() and ended is not None:
             episode, mask = ended
             for i in np.flatnonzero(done & mask):
+                if counts[i] == 0 and i < len(traces):
+                    traces[i]["success"] = bool(episode["success"][i])
                 if counts[i] < quota:
                     rows.append(
                         (
@@ -173,48 +172,6 @@ def comparison_table(
     return "\n".join(lines) + "\n"
 
 
-def plot_traces(traces: list[dict[str, Any]], path: Path, title: str) -> list[Path]:
-    """Top-down trajectories (x right, z down as on a floor plan) and, when present, attention shares."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    written = []
-    with_pos = [t for t in traces if len(t["positions"]) > 0]
-    if with_pos:
-        fig, ax = plt.subplots(figsize=(5, 5))
-        for k, t in enumerate(with_pos):
-            p = np.asarray(t["positions"])
-            ax.plot(p[:, 0], p[:, 2], "-o", ms=2, label=f"episode {k}")
-            ax.plot(p[0, 0], p[0, 2], "ks", ms=6)
-            if t["goal"] is not None:
-                ax.plot(t["goal"][0], t["goal"][2], "r*", ms=12)
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("z (m)")
-        ax.invert_yaxis()
-        ax.set_aspect("equal")
-        ax.set_title(f"{title}: trajectories (square start, star goal)")
-        fig.savefig(path.with_name(path.stem + "_trajectories.png"), dpi=100, bbox_inches="tight")
-        plt.close(fig)
-        written.append(path.with_name(path.stem + "_trajectories.png"))
-    with_attn = [t for t in traces if t["attn_audio"]]
-    if with_attn:
-        t = with_attn[0]
-        fig, ax = plt.subplots(figsize=(6, 3))
-        steps = np.arange(len(t["attn_audio"]))
-        ax.stackplot(steps, t["attn_audio"], t["attn_visual"], labels=["audio", "visual"], alpha=0.8)
-        ax.set_xlabel("step")
-        ax.set_ylabel("cross-attention share")
-        ax.set_ylim(0, 1)
-        ax.legend(loc="upper right")
-        ax.set_title(f"{title}: DMTF attention on audio vs visual tokens")
-        fig.savefig(path.with_name(path.stem + "_attention.png"), dpi=100, bbox_inches="tight")
-        plt.close(fig)
-        written.append(path.with_name(path.stem + "_attention.png"))
-    return written
-
-
 def evaluate(
     cfg: Config,
     make_agent,
@@ -227,8 +184,10 @@ def evaluate(
     needs_oracle: bool = False,
     name: str = "agent",
     trained_sounds: str | None = None,
+    figures: bool = False,
 ) -> dict[str, dict[str, dict[str, float]]]:
-    """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if given.
+    """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if
+    given, with ``figures`` also the attention figures of DMTF policies (one more episode each).
 
     ``trained_sounds``: the sound setting a trained policy learned with; settings other than it are
     labelled as such in the report (``test/unheard (trained: heard)``)."""
@@ -244,10 +203,11 @@ def evaluate(
             finally:
                 env.close()
             results[setting] = summarize(rows)
-            if out_dir is not None and record:
-                plot_traces(
-                    traces, out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}.png", f"{name} {setting}"
-                )
+            stem = out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}" if out_dir is not None else None
+            if stem is not None and record:
+                plot_trajectories(traces, stem, f"{name} {setting}")
+            if stem is not None and figures:
+                attention_figures(cfg, make_agent, split, sound, stem, f"{name} {setting}", seed)
     if out_dir is not None:
         report = {"agent": name, "success": success_rule(cfg), "results": results}
         (out_dir / "report.json").write_text(json.dumps(report, indent=2))
@@ -326,6 +286,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--greedy", action="store_true", help="argmax actions instead of sampling (SoundSpaces samples)"
     )
+    parser.add_argument(
+        "--figures",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="DMTF checkpoints: the attention figures (paper Fig. 5, 6) of one more episode per setting",
+    )
     args = parser.parse_args(argv)
     try:
         device = torch.device(
@@ -368,6 +334,7 @@ def main(argv: list[str] | None = None) -> int:
             needs_oracle,
             name,
             trained,
+            figures=args.figures,
         )
     except USER_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)

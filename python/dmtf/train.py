@@ -202,6 +202,7 @@ def _final_evaluation(trainer) -> None:
                     cfg.train.eval_episodes,
                     Path(cfg.train.out) / "eval" / name / split,
                     record=2 if name == cfg.model.variant else 0,
+                    figures=name == cfg.model.variant,
                     seed=seed,
                     needs_oracle=needs_oracle,
                     name=name,

@@ -81,8 +81,12 @@ def spectrogram_image(spectrogram: np.ndarray, height: int) -> np.ndarray:
 def compose_frame(
     obs: dict[str, np.ndarray], label: str, size: int, panel: np.ndarray | None = None
 ) -> Image.Image:
-    """The RGB view, the spectrogram and ``panel`` side by side, ``label`` written over the view."""
-    parts = [obs["rgb"], spectrogram_image(obs["spectrogram"], size)]
+    """The RGB view (enlarged to ``size`` pixels), the spectrogram and ``panel`` side by side,
+    ``label`` written over the view."""
+    rgb = obs["rgb"]
+    if rgb.shape[0] != size:  # a policy's small views, enlarged to the frame (pixels stay pixels)
+        rgb = np.asarray(Image.fromarray(rgb).resize((size, size), Image.NEAREST))
+    parts = [rgb, spectrogram_image(obs["spectrogram"], size)]
     if panel is not None:
         parts.append(panel)
     frame = Image.fromarray(np.concatenate(parts, axis=1))
@@ -97,8 +101,8 @@ def compose_frame(
 def play_episode(
     env: avsim.AudioGoalEnv, act: ActionSource, *, seed: int, size: int, panel: Panel | None = None
 ) -> Recording:
-    """Plays one episode of ``env`` (observing ``rgb`` and ``spectrogram`` at ``size`` pixels) with
-    ``act``: frame t shows observation t and the action chosen from it (the last frame the outcome)."""
+    """Plays one episode of ``env`` (observing ``rgb`` and ``spectrogram``) with ``act``, frames of
+    ``size`` pixels: frame t shows observation t and the action chosen from it, the last the outcome."""
     names = avsim.spaces.ACTION_NAMES
     obs, info = env.reset(seed=seed)
     scene = str(env.episode()["scene"])
