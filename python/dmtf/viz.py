@@ -117,7 +117,11 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m dmtf.viz", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    ep = sub.add_parser("episode", help="one episode of a checkpoint's policy: GIF and trajectory map")
+    ep = sub.add_parser(
+        "episode",
+        help="one episode of a checkpoint's policy: GIF and trajectory map",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     ep.add_argument("--checkpoint", required=True, help="a dmtf checkpoint (its config, then --set)")
     ep.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="dotted override")
     ep.add_argument("--out", type=Path, default=Path("out/agent"), help="output folder")

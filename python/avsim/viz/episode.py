@@ -34,7 +34,7 @@ Panel = Callable[[int], np.ndarray]
 pixels; the width must be the same every step (GIF frames share one size)."""
 
 PATH_COLOR = "#e63c32"
-ORACLE_COLOR = "#1f5fbf"
+ORACLE_COLOR = "#2a9d8f"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -161,9 +161,10 @@ def draw_trajectory(recording: Recording, path: Path, title: str, oracle: bool =
     nodes = [node for node, _ in recording.trajectory]
     handles = marker_handles()
     if oracle and graph is not None and (best := oracle_path(graph, nodes[0], recording.goal)):
-        # A wide translucent band under the agent's line: visible even where the agent walked it.
-        draw_path(ax, xz[best], None, ORACLE_COLOR, linewidth=7.0, alpha=0.35, markers=False, zorder=5.5)
-        handles.append(Line2D([], [], color=ORACLE_COLOR, linewidth=7.0, alpha=0.35, label="shortest path"))
+        # A wide opaque band under the agent's line: visible even where the agent walked it, and the
+        # same colour on every floor as in the key (a translucent one takes the floor's tint).
+        draw_path(ax, xz[best], None, ORACLE_COLOR, linewidth=7.0, markers=False, zorder=5.5)
+        handles.append(Line2D([], [], color=ORACLE_COLOR, linewidth=7.0, label="shortest path"))
     draw_path(ax, xz[nodes], xz[recording.goal], PATH_COLOR)
     ep = recording.episode
     handles.append(Line2D([], [], color=PATH_COLOR, linewidth=2, label=f"agent ({int(ep['l'])} steps)"))
