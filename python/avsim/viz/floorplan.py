@@ -29,14 +29,16 @@ ROOM_COLORS: dict[str, str] = {
     "empty": "#e0e0e0",
 }
 
-MATERIAL_COLORS: dict[str, str] = {
-    "upholstery": "#4a68a8",
-    "wood_furniture": "#8a5a33",
-    "tile": "#9fb8bf",
-    "concrete": "#8c8c8c",
-    "curtain": "#a8323e",
-    "glass": "#9fd0e0",
+FURNITURE_MATERIALS: dict[str, tuple[str, str]] = {
+    "upholstery": ("#4a68a8", "upholstered (sofa, bed)"),
+    "wood_furniture": ("#8a5a33", "wooden furniture"),
+    "tile": ("#9fb8bf", "tiled (bath, shower)"),
+    "concrete": ("#8c8c8c", "counters, appliances"),
+    "curtain": ("#a8323e", "curtain"),
+    "glass": ("#9fd0e0", "glass"),
 }
+"""Furniture is coloured by its material: (colour, name in the key) per material."""
+OTHER_FURNITURE = "#777777"
 
 WALL_COLOR = "#2b2b2b"
 DOOR_COLOR = "#ffffff"
@@ -117,7 +119,7 @@ def draw_floor_plan(
     furniture = up & (height > 0.01) & (height < ceiling - 0.05)
     order = np.argsort(height[furniture], kind="stable")
     fidx = np.flatnonzero(furniture)[order]
-    colors = [MATERIAL_COLORS.get(names[m], "#777777") for m in materials[fidx]]
+    colors = [FURNITURE_MATERIALS.get(names[m], (OTHER_FURNITURE,))[0] for m in materials[fidx]]
     layers = ((fidx, colors, 2.0), (wall_top, WALL_COLOR, 3.0), (lintel, DOOR_COLOR, 3.5))
     for sel, color, z in layers:
         collection = PolyCollection(polys[sel], facecolors=color, edgecolors=color, linewidths=0.3, zorder=z)
@@ -127,7 +129,16 @@ def draw_floor_plan(
         Patch(facecolor=ROOM_COLORS.get(k, "#dddddd"), label=k.replace("_", " "))
         for k in dict.fromkeys(kinds)
     ]
-    handles += [Patch(facecolor=WALL_COLOR, label="wall"), Patch(facecolor="#8a5a33", label="furniture")]
+    handles += [
+        Patch(facecolor=WALL_COLOR, label="wall"),
+        Patch(facecolor=DOOR_COLOR, edgecolor=WALL_COLOR, linewidth=0.5, label="door"),
+    ]
+    drawn = {names[m] for m in materials[fidx]}
+    handles += [
+        Patch(facecolor=color, label=label) for m, (color, label) in FURNITURE_MATERIALS.items() if m in drawn
+    ]
+    if drawn - FURNITURE_MATERIALS.keys():
+        handles.append(Patch(facecolor=OTHER_FURNITURE, label="other furniture"))
     if graph is not None:
         pos = graph.positions
         segs = pos[graph.edges][:, :, [0, 2]]
