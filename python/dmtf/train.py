@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
             split = ", ".join(f"{k} {v:.0%}" for k, v in summary["time_split"].items())
             print(
                 f"trained {summary['variant']} ({summary['parameters']:,} parameters): "
-                f"step {summary['step']:,}, {summary['fps']:.0f} frames/s (wall time: {split})"
+                f"step {summary['step']:,}, {summary['fps']:,.1f} frames/s (wall time: {split})"
             )
             from dmtf.curves import plot_learning_curves
 
