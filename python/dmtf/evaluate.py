@@ -1,8 +1,8 @@
 """``python -m dmtf.evaluate``: SR / SPL / SNA of a checkpoint or a baseline agent (val/test × heard/unheard).
 
 Writes ``report.json`` and ``report.md`` (mean ± 95 % confidence half-width, normal approximation
-1.96·s/√n), top-down trajectory PNGs when the env exposes ``positions`` (and ``goal_positions``), and,
-for DMTF policies, the audio-vs-visual cross-attention share over an episode's steps.
+1.96·s/√n), trajectory maps on the floor plan when the env exposes ``positions`` (and
+``goal_positions``), and, for DMTF policies, the attention figures of :mod:`dmtf.figures`.
 
 Examples::
 
@@ -27,6 +27,7 @@ from dmtf.agents import BASELINES, PolicyAgent, make_baseline
 from dmtf.checkpoint import USER_ERRORS, load_checkpoint, load_policy_state
 from dmtf.config import SOUND_ALIASES, SOUND_SETTINGS, Config, sound_setting
 from dmtf.envs import finished_episodes, make_vector_env, require_same_step
+from dmtf.figures import attention_figures, plot_trajectories
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
 from dmtf.rundir import unused_dir
@@ -37,6 +38,22 @@ SOUND_LABEL = {setting: setting for setting in SOUND_SETTINGS} | {v: k for k, v 
 """Each sound setting's name in report keys and file names (the paper's "unheard" for ``multiple``)."""
 
 
+def success_rule(cfg: Config) -> str:
+    """What counts as a success under ``cfg`` (named in every report: papers differ)."""
+    radius = cfg.env.success_distance_m
+    if radius == 0:
+        return "STOP on the goal node"
+    return f"STOP within {radius:g} m (geodesic) of the goal"
+
+
+def sound_label(sound: str, trained: str | None = None) -> str:
+    """A sound setting's name in reports; marked when it is not the one the policy trained with."""
+    label = SOUND_LABEL.get(sound, sound)
+    if trained is None or sound == trained:
+        return label
+    return f"{label} (trained: {SOUND_LABEL.get(trained, trained)})"
+
+
 def run_episodes(
     env, agent, episodes: int, seed: int = 0, record: int = 0, max_env_steps: int = 100_000
 ) -> tuple[list[dict[str, float]], list[dict[str, Any]]]:
@@ -44,7 +61,7 @@ def run_episodes(
 
     Returns:
         (the first ``episodes`` episode rows, traces of the first episode of up to ``record`` envs: each
-        ``{"positions": (L,3), "goal": (3,) or None, "attn_audio": [...], "attn_visual": [...]}``).
+        ``{"positions": (L,3), "goal": (3,) or None, "scene": name or None, "success": bool or None}``).
     """
     require_same_step(env)
     n = env.num_envs
@@ -54,29 +71,27 @@ def run_episodes(
     counts = np.zeros(n, np.int64)
     rows: list[tuple[int, int, dict[str, float]]] = []
     has_pos = hasattr(env, "positions")
-    traces = [
-        {"positions": [], "goal": None, "attn_audio": [], "attn_visual": []} for _ in range(min(record, n))
-    ]
+    traces = [{"positions": [], "goal": None, "scene": None, "success": None} for _ in range(min(record, n))]
+    if traces and hasattr(env, "episodes"):  # avsim's envs name each episode's scene
+        for tr, current in zip(traces, env.episodes(), strict=False):
+            tr["scene"] = current["scene"]
     for _ in range(max_env_steps):
         if (counts >= quota).all():
             break
         actions = agent.act(obs, infos, starts)
-        attention = getattr(agent, "attention", {})
         for i, tr in enumerate(traces):
-            if counts[i] == 0:
-                if has_pos:
-                    tr["positions"].append(np.asarray(env.positions)[i].tolist())
-                    if tr["goal"] is None and hasattr(env, "goal_positions"):
-                        tr["goal"] = np.asarray(env.goal_positions)[i].tolist()
-                for key in ("attn_audio", "attn_visual"):
-                    if key in attention:
-                        tr[key].append(float(attention[key][i]))
+            if counts[i] == 0 and has_pos:
+                tr["positions"].append(np.asarray(env.positions)[i].tolist())
+                if tr["goal"] is None and hasattr(env, "goal_positions"):
+                    tr["goal"] = np.asarray(env.goal_positions)[i].tolist()
         obs, _, terminated, truncated, infos = env.step(actions)
         done = np.asarray(terminated) | np.asarray(truncated)
         ended = finished_episodes(infos)
         if done.any() and ended is not None:
             episode, mask = ended
             for i in np.flatnonzero(done & mask):
+                if counts[i] == 0 and i < len(traces):
+                    traces[i]["success"] = bool(episode["success"][i])
                 if counts[i] < quota:
                     rows.append(
                         (
@@ -103,11 +118,13 @@ def summarize(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
     return out
 
 
-def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]]) -> str:
-    """A Markdown table: one row per setting, SR / SPL / SNA / distance to goal as mean ± CI."""
+def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]], rule: str = "") -> str:
+    """A Markdown table: one row per setting, SR / SPL / SNA / distance to goal as mean ± CI; ``rule``
+    (see :func:`success_rule`) is stated under the title."""
     lines = [
         f"### {name}",
         "",
+        *([f"Success: {rule}.", ""] if rule else []),
         "| setting | episodes | SR | SPL | SNA | distance to goal (m) |",
         "|---|---|---|---|---|---|",
     ]
@@ -125,12 +142,16 @@ def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]]) -
     return "\n".join(lines) + "\n"
 
 
-def comparison_table(title: str, results: dict[str, dict[str, dict[str, dict[str, float]]]]) -> str:
+def comparison_table(
+    title: str, results: dict[str, dict[str, dict[str, dict[str, float]]]], rule: str = ""
+) -> str:
     """A Markdown table of several agents on the same settings: setting × agent rows, SR / SPL / SNA /
-    distance to goal as mean ± 95 % half-width, agents in the order given."""
+    distance to goal as mean ± 95 % half-width, agents in the order given; ``rule`` as in
+    :func:`markdown_table`."""
     lines = [
         f"### {title}",
         "",
+        *([f"Success: {rule}.", ""] if rule else []),
         "| setting | agent | episodes | SR | SPL | SNA | distance to goal (m) |",
         "|---|---|---|---|---|---|---|",
     ]
@@ -151,48 +172,6 @@ def comparison_table(title: str, results: dict[str, dict[str, dict[str, dict[str
     return "\n".join(lines) + "\n"
 
 
-def plot_traces(traces: list[dict[str, Any]], path: Path, title: str) -> list[Path]:
-    """Top-down trajectories (x right, z down as on a floor plan) and, when present, attention shares."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    written = []
-    with_pos = [t for t in traces if len(t["positions"]) > 0]
-    if with_pos:
-        fig, ax = plt.subplots(figsize=(5, 5))
-        for k, t in enumerate(with_pos):
-            p = np.asarray(t["positions"])
-            ax.plot(p[:, 0], p[:, 2], "-o", ms=2, label=f"episode {k}")
-            ax.plot(p[0, 0], p[0, 2], "ks", ms=6)
-            if t["goal"] is not None:
-                ax.plot(t["goal"][0], t["goal"][2], "r*", ms=12)
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("z (m)")
-        ax.invert_yaxis()
-        ax.set_aspect("equal")
-        ax.set_title(f"{title}: trajectories (square start, star goal)")
-        fig.savefig(path.with_name(path.stem + "_trajectories.png"), dpi=100, bbox_inches="tight")
-        plt.close(fig)
-        written.append(path.with_name(path.stem + "_trajectories.png"))
-    with_attn = [t for t in traces if t["attn_audio"]]
-    if with_attn:
-        t = with_attn[0]
-        fig, ax = plt.subplots(figsize=(6, 3))
-        steps = np.arange(len(t["attn_audio"]))
-        ax.stackplot(steps, t["attn_audio"], t["attn_visual"], labels=["audio", "visual"], alpha=0.8)
-        ax.set_xlabel("step")
-        ax.set_ylabel("cross-attention share")
-        ax.set_ylim(0, 1)
-        ax.legend(loc="upper right")
-        ax.set_title(f"{title}: DMTF attention on audio vs visual tokens")
-        fig.savefig(path.with_name(path.stem + "_attention.png"), dpi=100, bbox_inches="tight")
-        plt.close(fig)
-        written.append(path.with_name(path.stem + "_attention.png"))
-    return written
-
-
 def evaluate(
     cfg: Config,
     make_agent,
@@ -204,27 +183,35 @@ def evaluate(
     seed: int = 0,
     needs_oracle: bool = False,
     name: str = "agent",
+    trained_sounds: str | None = None,
+    figures: bool = False,
 ) -> dict[str, dict[str, dict[str, float]]]:
-    """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if given."""
+    """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if
+    given, with ``figures`` also the attention figures of DMTF policies (one more episode each).
+
+    ``trained_sounds``: the sound setting a trained policy learned with; settings other than it are
+    labelled as such in the report (``test/unheard (trained: heard)``)."""
     results: dict[str, dict[str, dict[str, float]]] = {}
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
     for split in splits:
         for sound in sounds:
-            setting = f"{split}/{SOUND_LABEL.get(sound, sound)}"
+            setting = f"{split}/{sound_label(sound, trained_sounds)}"
             env = make_vector_env(cfg, split=split, sounds=sound, oracle_actions=needs_oracle or None)
             try:
                 rows, traces = run_episodes(env, make_agent(), episodes, seed=seed, record=record)
             finally:
                 env.close()
             results[setting] = summarize(rows)
-            if out_dir is not None and record:
-                plot_traces(
-                    traces, out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}.png", f"{name} {setting}"
-                )
+            stem = out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}" if out_dir is not None else None
+            if stem is not None and record:
+                plot_trajectories(traces, stem, f"{name} {setting}")
+            if stem is not None and figures:
+                attention_figures(cfg, make_agent, split, sound, stem, f"{name} {setting}", seed)
     if out_dir is not None:
-        (out_dir / "report.json").write_text(json.dumps({"agent": name, "results": results}, indent=2))
-        (out_dir / "report.md").write_text(markdown_table(name, results))
+        report = {"agent": name, "success": success_rule(cfg), "results": results}
+        (out_dir / "report.json").write_text(json.dumps(report, indent=2))
+        (out_dir / "report.md").write_text(markdown_table(name, results, success_rule(cfg)))
     return results
 
 
@@ -238,6 +225,29 @@ def checkpoint_agent_factory(
     policy = build_policy(cfg.model.variant, spec, cfg.model, cfg.aids).to(device)
     load_policy_state(policy, ck, path)
     return lambda: PolicyAgent(policy, device, deterministic, seed)
+
+
+def _sounds_to_evaluate(requested: str | None, trained: str | None, cross: bool) -> list[str]:
+    """The sound settings to evaluate: by default the one a checkpoint trained with (SoundSpaces
+    tests a heard model on the heard sound and an unheard model on unseen sounds); another needs
+    ``cross`` (ConfigError otherwise, naming the flag)."""
+    if requested is None:
+        if trained is None:
+            return ["heard", "multiple"]
+        print(
+            f"sounds: {SOUND_LABEL[trained]} (the setting this checkpoint trained with; --sounds to choose)"
+        )
+        return [trained]
+    sounds = [sound_setting(s) for s in requested.split(",") if s]
+    other = [SOUND_LABEL[s] for s in sounds if trained is not None and s != trained]
+    if other and not cross:
+        raise config_mod.ConfigError(
+            f"this checkpoint trained with sounds {SOUND_LABEL[trained]!r}; evaluating it on "
+            f"{', '.join(map(repr, other))} leaves SoundSpaces' protocol (a heard model is tested on the "
+            "heard sound, an unheard one, trained with sounds=multiple, on unseen sounds). Pass "
+            "--cross-sounds to do it anyway; the report labels those rows."
+        )
+    return sounds
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -255,9 +265,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--splits", default="val,test", help="comma-separated splits")
     parser.add_argument(
         "--sounds",
-        default="heard,multiple",
+        default=None,
         help="comma-separated: heard (the telephone), multiple (alias: unheard; the split's sounds), "
-        "files (your WAVs: --set env.sound_dir=DIR)",
+        "files (your WAVs: --set env.sound_dir=DIR). Default: a checkpoint's own training setting "
+        "(SoundSpaces' protocol), heard,multiple for a baseline agent",
+    )
+    parser.add_argument(
+        "--cross-sounds",
+        action="store_true",
+        help="allow sound settings other than the checkpoint trained with (e.g. a heard model on "
+        "unheard sounds); the report labels those rows '(trained: ...)'",
     )
     parser.add_argument("--episodes", type=int, default=20, help="episodes per setting")
     parser.add_argument(
@@ -268,6 +285,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plots", type=int, default=4, help="episodes drawn per setting (0: none)")
     parser.add_argument(
         "--greedy", action="store_true", help="argmax actions instead of sampling (SoundSpaces samples)"
+    )
+    parser.add_argument(
+        "--figures",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="DMTF checkpoints: the attention figures (paper Fig. 5, 6) of one more episode per setting",
     )
     args = parser.parse_args(argv)
     try:
@@ -297,14 +320,26 @@ def main(argv: list[str] | None = None) -> int:
             name, needs_oracle = agent_name, BASELINES[agent_name].needs_oracle
             out = Path(args.out) if args.out else Path("runs") / f"eval-{agent_name}"
         splits = [s for s in args.splits.split(",") if s]
-        sounds = [sound_setting(s) for s in args.sounds.split(",") if s]
+        trained = sound_setting(ck["config"]["env"]["sounds"]) if args.checkpoint else None
+        sounds = _sounds_to_evaluate(args.sounds, trained, args.cross_sounds)
         results = evaluate(
-            cfg, factory, splits, sounds, args.episodes, out, args.plots, args.seed, needs_oracle, name
+            cfg,
+            factory,
+            splits,
+            sounds,
+            args.episodes,
+            out,
+            args.plots,
+            args.seed,
+            needs_oracle,
+            name,
+            trained,
+            figures=args.figures,
         )
     except USER_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(markdown_table(name, results))
+    print(markdown_table(name, results, success_rule(cfg)))
     print(f"reports written to {out}/report.json and report.md")
     return 0
 

@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
             split = ", ".join(f"{k} {v:.0%}" for k, v in summary["time_split"].items())
             print(
                 f"trained {summary['variant']} ({summary['parameters']:,} parameters): "
-                f"step {summary['step']:,}, {summary['fps']:.0f} frames/s (wall time: {split})"
+                f"step {summary['step']:,}, {summary['fps']:,.1f} frames/s (wall time: {split})"
             )
             from dmtf.curves import plot_learning_curves
 
@@ -180,7 +180,7 @@ def _banner(preset: str, trainer) -> None:
 def _final_evaluation(trainer) -> None:
     """The trained policy next to the baseline agents on the same episodes of every setting."""
     from dmtf.agents import BASELINES, PolicyAgent, make_baseline
-    from dmtf.evaluate import comparison_table, evaluate
+    from dmtf.evaluate import comparison_table, evaluate, success_rule
 
     cfg = trainer.cfg
     seed = cfg.train.seed + 1
@@ -202,12 +202,13 @@ def _final_evaluation(trainer) -> None:
                     cfg.train.eval_episodes,
                     Path(cfg.train.out) / "eval" / name / split,
                     record=2 if name == cfg.model.variant else 0,
+                    figures=name == cfg.model.variant,
                     seed=seed,
                     needs_oracle=needs_oracle,
                     name=name,
                 )
             )
-    table = comparison_table(f"{cfg.model.variant} after {trainer.step:,} frames", results)
+    table = comparison_table(f"{cfg.model.variant} after {trainer.step:,} frames", results, success_rule(cfg))
     (Path(cfg.train.out) / "eval" / "comparison.md").write_text(table)
     print(table)
 
