@@ -135,9 +135,9 @@ pub struct EnvConfig {
     /// 16 kHz, 353 KiB at 44.1 kHz, so the default 1024 MiB holds ~8,000 / ~2,900 of them).
     pub rir_cache_mb: usize,
     /// Memory bound of the source-segment spectrum cache, MiB (at most 4,096 spectra either way;
-    /// one is 2·FFT size bytes: 128 KiB at 16 kHz, so the default 512 MiB holds all 4,096 there,
-    /// and ~1,500 at 44.1 kHz). Without it the cache grew with every new (sound, loop phase) a run
-    /// heard, to ~1.4 GiB at 44.1 kHz: the soak (benchmarks/soak.py) saw RSS climb for it.
+    /// one, mono, is 4·FFT size bytes: 128 KiB at 16 kHz, so the default 512 MiB holds all 4,096
+    /// there, and ~1,500 at 44.1 kHz). Without it the cache grew with every new (sound, loop
+    /// phase) a run heard, to ~1.4 GiB at 44.1 kHz: the soak (benchmarks/soak.py) saw RSS climb.
     pub source_cache_mb: usize,
     /// When a scene is first used, trace the acoustic fields of its whole source pool and render
     /// every (node, heading) frame, in parallel, before any env steps in it (the cost of first
