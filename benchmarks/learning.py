@@ -9,9 +9,10 @@ Every cell is one (variant, sound setting, seed): a policy trained ``--frames`` 
 - *unheard* models train with ``sounds="multiple"`` (the train split's sounds) and are tested in the
   unseen test scenes on the test split's sounds, never heard in training (``test/unheard``).
 
-The random agent is the untrained baseline. Each cell writes ``<out>/<variant>-<sounds>-s<seed>/``
-(checkpoint, ``summary.json``, ``test.json``); ``--reuse`` keeps finished cells and resumes
-interrupted ones, so the grid can be filled over several runs. Tables (mean ± 95 % interval over
+Unheard cells use ``PRESET-unheard`` where it exists (``paper-replica-unheard``: the authors' lr
+for that setting). The random agent is the untrained baseline. Each cell writes
+``<out>/<variant>-<sounds>-s<seed>/`` (checkpoint, ``summary.json``, ``test.json``); ``--reuse`` keeps
+finished cells and resumes interrupted ones, so the grid can be filled over several runs. Tables (mean ± 95 % interval over
 seeds, Student's t):
 
 - Table 1: Random, AV-Nav, DMTF
@@ -20,7 +21,7 @@ seeds, Student's t):
 
     python benchmarks/learning.py --seeds 0,1,2 --reuse                       # the CPU grid
     python benchmarks/learning.py --variants av-nav,dmtf --sounds heard --seeds 0 --reuse
-    python benchmarks/learning.py --preset paper-replica --frames 60000000 --seeds 0,1,2  # GPU scale
+    python benchmarks/learning.py --preset paper-replica --seeds 0,1,2 --reuse  # GPU scale (60M frames)
 """
 
 from __future__ import annotations
@@ -82,8 +83,14 @@ def cell_dir(args, variant: str, sounds: str, seed: int) -> Path:
     return Path(args.out) / f"{variant}-{sounds}-s{seed}"
 
 
+def cell_preset(preset: str, sounds: str) -> str:
+    """The preset of a cell: ``PRESET-unheard`` for unheard cells where it exists (the paper's
+    unheard runs differ, e.g. lr 8e-5 on Replica), else ``preset``."""
+    return f"{preset}-unheard" if sounds == "unheard" and f"{preset}-unheard" in C.PRESETS else preset
+
+
 def cell_config(args, variant: str, sounds: str, seed: int) -> C.Config:
-    cfg = C.preset(args.preset)
+    cfg = C.preset(cell_preset(args.preset, sounds))
     C.apply_overrides(cfg, args.set)
     C.apply_overrides(
         cfg,
@@ -222,7 +229,9 @@ def markdown(results: dict[str, list[dict]], args) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument(
-        "--preset", default="cpu-bench", help="config preset of every cell (default: %(default)s)"
+        "--preset",
+        default="cpu-bench",
+        help="config preset of every cell; unheard cells use PRESET-unheard where it exists (default: %(default)s)",
     )
     ap.add_argument("--frames", type=int, default=0, help="training frames per cell (0: the preset's)")
     ap.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=[0, 1, 2])
