@@ -12,8 +12,8 @@ Every cell is one (variant, sound setting, seed): a policy trained ``--frames`` 
 Unheard cells use ``PRESET-unheard`` where it exists (``paper-replica-unheard``: the authors' lr
 for that setting). The random agent is the untrained baseline. Each cell writes
 ``<out>/<variant>-<sounds>-s<seed>/`` (checkpoint, ``summary.json``, ``test.json``); ``--reuse`` keeps
-finished cells and resumes interrupted ones, so the grid can be filled over several runs. Tables (mean ± 95 % interval over
-seeds, Student's t):
+finished cells and resumes interrupted ones, so the grid can be filled over several runs. Tables
+(mean ± 95 % interval over seeds, Student's t):
 
 - Table 1: Random, AV-Nav, DMTF
 - Table 2 (fusion): EM (mean), EMul (product), Concat (AV-Nav), SA (self-attention), DMTF
@@ -231,7 +231,8 @@ def main() -> None:
     ap.add_argument(
         "--preset",
         default="cpu-bench",
-        help="config preset of every cell; unheard cells use PRESET-unheard where it exists (default: %(default)s)",
+        help="config preset of every cell; unheard cells use PRESET-unheard where it exists "
+        "(default: %(default)s)",
     )
     ap.add_argument("--frames", type=int, default=0, help="training frames per cell (0: the preset's)")
     ap.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=[0, 1, 2])
