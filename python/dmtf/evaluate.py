@@ -1,10 +1,11 @@
-"""``python -m dmtf.evaluate``: SR / SPL / SNA of a checkpoint or a baseline agent (val/test × heard/unheard).
+"""python -m dmtf.evaluate: SR / SPL / SNA of a checkpoint or a baseline agent (val/test × heard/unheard).
 
-Writes ``report.json`` and ``report.md`` (mean ± 95 % confidence half-width, normal approximation
-1.96·s/√n), trajectory maps on the floor plan when the env exposes ``positions`` (and
-``goal_positions``), and, for DMTF policies, the attention figures of :mod:`dmtf.figures`.
+Writes report.json and report.md (mean ± 95 % confidence half-width, normal approximation
+1.96·s/√n), trajectory maps on the floor plan when the env exposes positions (and goal positions),
+and, for DMTF policies, the attention figures (dmtf.figures). The success rule (env.success_distance_m)
+is named in every report.
 
-Examples::
+Examples:
 
     python -m dmtf.evaluate --checkpoint runs/cpu-default/checkpoint.pt --splits val,test
     python -m dmtf.evaluate --agent oracle --preset cpu-default --episodes 50
@@ -259,10 +260,14 @@ def main(argv: list[str] | None = None) -> int:
     who = parser.add_mutually_exclusive_group(required=True)
     who.add_argument("--checkpoint", help="a dmtf checkpoint (its config is used, then --config/--set)")
     who.add_argument("--agent", choices=list(BASELINES), help="a baseline agent")
-    parser.add_argument("--preset", default="cpu-default", help="config preset for baseline agents")
+    parser.add_argument(
+        "--preset", default="cpu-default", help="config preset for baseline agents (default: %(default)s)"
+    )
     parser.add_argument("--config", help="TOML/JSON config file applied on top")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="dotted override")
-    parser.add_argument("--splits", default="val,test", help="comma-separated splits")
+    parser.add_argument(
+        "--splits", default="val,test", help="comma-separated splits: train, val, test (default: %(default)s)"
+    )
     parser.add_argument(
         "--sounds",
         default=None,
@@ -276,13 +281,21 @@ def main(argv: list[str] | None = None) -> int:
         help="allow sound settings other than the checkpoint trained with (e.g. a heard model on "
         "unheard sounds); the report labels those rows '(trained: ...)'",
     )
-    parser.add_argument("--episodes", type=int, default=20, help="episodes per setting")
+    parser.add_argument(
+        "--episodes", type=int, default=20, help="episodes per setting (default: %(default)s)"
+    )
     parser.add_argument(
         "--out", default=None, help="report folder (default: next to the checkpoint or runs/eval-AGENT)"
     )
-    parser.add_argument("--device", default="cpu", choices=["auto", "cpu", "cuda"])
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--plots", type=int, default=4, help="episodes drawn per setting (0: none)")
+    parser.add_argument(
+        "--device", default="cpu", choices=["auto", "cpu", "cuda"], help="(default: %(default)s)"
+    )
+    parser.add_argument(
+        "--seed", type=int, default=0, help="episode and action-sampling seed (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--plots", type=int, default=4, help="episodes drawn per setting (0: none; default: %(default)s)"
+    )
     parser.add_argument(
         "--greedy", action="store_true", help="argmax actions instead of sampling (SoundSpaces samples)"
     )

@@ -4,9 +4,22 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from avsim.viz import SUBCOMMANDS
+
+
+class _HelpWithDefaults(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """Each option's default in ``--help``, except where there is none to show (None)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        return action.help if action.default is None else super()._get_help_string(action)
+
+
+def plain_text(doc: str | None) -> str:
+    """A docstring as ``--help`` shows it: without reStructuredText markup (````x````, ``:mod:`x```)."""
+    return re.sub(r":\w+:`([^`]+)`", r"\1", doc or "").replace("``", "")
 
 
 def _usage() -> str:
@@ -30,7 +43,11 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"subcommand '{name}' is not available in this build", file=sys.stderr)
         return 2
-    parser = argparse.ArgumentParser(prog=f"python -m avsim.viz {name}", description=module.__doc__)
+    parser = argparse.ArgumentParser(
+        prog=f"python -m avsim.viz {name}",
+        description=plain_text(module.__doc__),
+        formatter_class=_HelpWithDefaults,
+    )
     module.add_arguments(parser)
     return int(module.run(parser.parse_args(rest)) or 0)
 

@@ -21,11 +21,11 @@ EAR_HEIGHT_M = 1.25
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Registers this subcommand's options."""
     parser.add_argument("--seed", type=int, default=0, help="procedural scene seed")
-    parser.add_argument("--preset", default="replica", choices=("replica", "mp3d"))
+    parser.add_argument("--preset", default="replica", choices=("replica", "mp3d"), help="scene family")
     parser.add_argument("--sound", default="telephone", help="sound-bank name (see avsim.sound_names())")
     parser.add_argument("--seconds", type=float, default=4.0, help="length of each WAV")
-    parser.add_argument("--sample-rate", type=int, default=16000)
-    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--sample-rate", type=int, default=16000, help="Hz: 16000 or 44100")
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
 
 
 def _room_of(point: np.ndarray, rooms: list[dict[str, object]]) -> int:

@@ -39,13 +39,13 @@ ORACLE_COLOR = "#2a9d8f"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Registers this subcommand's options."""
-    parser.add_argument("--agent", choices=("oracle", "random"), default="oracle")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--preset", default="replica", choices=("replica", "mp3d"))
-    parser.add_argument("--split", default="val", choices=("train", "val", "test"))
-    parser.add_argument("--max-steps", type=int, default=150)
+    parser.add_argument("--agent", choices=("oracle", "random"), default="oracle", help="who acts")
+    parser.add_argument("--seed", type=int, default=0, help="episode seed")
+    parser.add_argument("--preset", default="replica", choices=("replica", "mp3d"), help="scene family")
+    parser.add_argument("--split", default="val", choices=("train", "val", "test"), help="scene split")
+    parser.add_argument("--max-steps", type=int, default=150, help="episode step limit")
     parser.add_argument("--size", type=int, default=192, help="frame size in pixels")
-    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
 
 
 @dataclass

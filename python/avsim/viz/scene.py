@@ -16,7 +16,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="procedural scene seed")
     parser.add_argument("--preset", default="replica", choices=["replica", "mp3d"], help="scene family")
     parser.add_argument("--file", default=None, help="load this mesh instead of generating one")
-    parser.add_argument("--spacing", type=float, default=None, help="grid spacing in metres")
+    parser.add_argument(
+        "--spacing",
+        type=float,
+        default=None,
+        help="grid spacing in metres (default: the preset's, 0.5 replica, 1.0 mp3d)",
+    )
     parser.add_argument("--out", required=True, help="output directory")
     parser.add_argument("--views", type=int, default=3, help="number of rendered poses")
 
