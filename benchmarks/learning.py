@@ -203,15 +203,16 @@ def markdown(results: dict[str, list[dict]], args) -> str:
     cfg = cell_config(args, "dmtf", args.sounds[0], args.seeds[0])
     lines = [
         f"Budget: {cfg.train.total_steps:,} training frames per cell, preset `{args.preset}` "
-        f"({', '.join(args.set) or 'no overrides'}), seeds {args.seeds}, {args.episodes} test episodes per "
-        "setting and seed; mean ± 95 % interval over seeds (Student's t), in %. *seen scenes*: new "
+        f"({', '.join(args.set) or 'no overrides'}), {args.episodes} test episodes per setting and seed; "
+        "*seeds*: how many seeds each row's heard / unheard cells have; "
+        "mean ± 95 % interval over seeds (Student's t), in %. *seen scenes*: new "
         "episodes in the training scenes (heard models); *heard*: unseen test scenes, heard models on "
         "the heard sound; *unheard*: unseen test scenes, models trained with the train split's sounds "
         "tested on the test split's sounds. –: cell not run.",
         "",
     ]
     for title, rows in TABLES:
-        header = [f"{label} {m}" for _, label in COLUMNS for m in ("SR", "SPL", "SNA")]
+        header = ["seeds"] + [f"{label} {m}" for _, label in COLUMNS for m in ("SR", "SPL", "SNA")]
         lines += [
             f"#### {title}",
             "",
@@ -220,7 +221,9 @@ def markdown(results: dict[str, list[dict]], args) -> str:
         ]
         for name in rows:
             runs = results.get(name, [])
-            cells = [_cell(runs, key, m) for key, _ in COLUMNS for m in ("success", "spl", "sna")]
+            seeds = [sum(key in r for r in runs) for key in ("test/heard", "test/unheard")]
+            cells = [" / ".join(map(str, seeds))]
+            cells += [_cell(runs, key, m) for key, _ in COLUMNS for m in ("success", "spl", "sna")]
             lines.append(f"| {LABELS[name]} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)
@@ -245,6 +248,7 @@ def main() -> None:
     ap.add_argument("--variants", type=lambda s: s.split(","), default=VARIANTS)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
     ap.add_argument("--out", default="runs/learning")
+    ap.add_argument("--tables", action="store_true", help="only rewrite tables.md from the cells in --out")
     ap.add_argument(
         "--reuse", action="store_true", help="keep finished cells in --out, resume interrupted ones"
     )
@@ -255,7 +259,8 @@ def main() -> None:
     if bad:
         ap.error(f"unknown sounds or variants {bad}; sounds: heard, unheard; variants: {', '.join(VARIANTS)}")
     Path(args.out).mkdir(parents=True, exist_ok=True)
-    run(args)
+    if not args.tables:
+        run(args)
     results = collect(Path(args.out))
     table = markdown(results, args)
     (Path(args.out) / "results.json").write_text(json.dumps(results, indent=2))

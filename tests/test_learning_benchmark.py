@@ -50,7 +50,7 @@ def test_cells_follow_the_protocol_and_reuse_keeps_finished_ones(tmp_path: Path)
         ck = torch.load(out / f"av-nav-{sounds}-s1" / "checkpoint.pt", weights_only=True)
         assert ck["config"]["env"]["sounds"] == trained_with and ck["step"] >= 32
     tables = (out / "tables.md").read_text()
-    assert "| AV-Nav (Concat) |" in tables and "| DMTF | – |" in tables, "cells not run are marked"
+    assert "| AV-Nav (Concat) | 2 / 2 |" in tables and "| DMTF | 0 / 0 | – |" in tables, "cells not run"
     stamps = {p: p.stat().st_mtime_ns for p in out.glob("*/test.json")}
     assert len(stamps) == 8, "random and av-nav × heard, unheard × 2 seeds"
     again = _run(out, "--reuse")
