@@ -27,6 +27,7 @@ pub mod nav;
 pub mod render;
 pub mod scene;
 pub mod seed;
+pub mod soundspaces;
 pub mod split;
 pub mod task;
 #[cfg(feature = "test-support")]

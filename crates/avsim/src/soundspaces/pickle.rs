@@ -1,0 +1,1 @@
+//! Placeholder: the restricted pickle reader / writer of networkx graphs (`graph.pkl`).
