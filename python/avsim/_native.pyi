@@ -138,7 +138,7 @@ class BatchEnv:
 
     ``config`` keys: task, preset, split, sounds, sensors, width, height, hfov, sample_rate,
     max_steps, success_distance_m, seed, oracle_actions, goal_info, num_scenes, sources_per_scene,
-    dataset, sound_dir, acoustic_quality, autoreset_mode, frame_cache_frames, rir_cache_entries,
+    dataset, sound_dir, data_root, acoustic_quality, autoreset_mode, frame_cache_frames, rir_cache_entries,
     field_cache_entries, frame_cache_mb, rir_cache_mb, source_cache_mb, precompute; unknown keys,
     wrong types and out-of-range values raise ValueError naming the key.
     """

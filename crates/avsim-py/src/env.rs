@@ -35,7 +35,7 @@ enum Borrow<'py> {
 ///
 /// `config` is a dict of task settings (preset, split, sounds, sensors, width, height, hfov,
 /// sample_rate, max_steps, success_distance_m, seed, oracle_actions, goal_info, num_scenes, sources_per_scene,
-/// dataset, acoustic_quality, autoreset_mode, cache sizes, precompute); unknown keys, wrong types
+/// dataset, sound_dir, data_root, acoustic_quality, autoreset_mode, cache sizes, precompute); unknown keys, wrong types
 /// and out-of-range values raise ValueError naming the key and what is valid.
 #[pyclass(name = "BatchEnv", module = "avsim._native")]
 pub struct PyBatchEnv {

@@ -20,7 +20,33 @@ pub fn parse_wav(bytes: &[u8], path: &Path) -> Result<(Vec<f32>, u32)> {
     read_wav(std::io::Cursor::new(bytes), path)
 }
 
+/// Loads a WAV file keeping its channels: one `Vec` per channel (left first for stereo) and the
+/// sample rate in Hz. Errors as [`load_wav`], except that a file without samples gives empty
+/// channels.
+pub fn load_wav_channels(path: impl AsRef<Path>) -> Result<(Vec<Vec<f32>>, u32)> {
+    let path = path.as_ref();
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let (interleaved, channels, rate) = decode(std::io::BufReader::new(file), path)?;
+    let split = (0..channels).map(|c| interleaved.iter().skip(c).step_by(channels).copied().collect()).collect();
+    Ok((split, rate))
+}
+
 fn read_wav<R: std::io::Read>(source: R, path: &Path) -> Result<(Vec<f32>, u32)> {
+    let (interleaved, channels, rate) = decode(source, path)?;
+    let mono: Vec<f32> = if channels == 1 {
+        interleaved
+    } else {
+        let scale = 1.0 / channels as f32;
+        interleaved.chunks_exact(channels).map(|frame| frame.iter().sum::<f32>() * scale).collect()
+    };
+    if mono.is_empty() {
+        return Err(Error::invalid("wav file", path.display(), "the file holds no samples"));
+    }
+    Ok((mono, rate))
+}
+
+/// Interleaved samples in [−1, 1], channel count and sample rate of a WAV stream.
+fn decode<R: std::io::Read>(source: R, path: &Path) -> Result<(Vec<f32>, usize, u32)> {
     let bad = |message: String| Error::format("WAV", path, message);
     let reader = hound::WavReader::new(source).map_err(|e| bad(e.to_string()))?;
     let spec = reader.spec();
@@ -49,14 +75,8 @@ fn read_wav<R: std::io::Read>(source: R, path: &Path) -> Result<(Vec<f32>, u32)>
     if let Some(i) = interleaved.iter().position(|v| !v.is_finite()) {
         return Err(bad(format!("sample {i} is not finite ({})", interleaved[i])));
     }
-    let mono: Vec<f32> = if channels == 1 {
-        interleaved
-    } else {
-        let scale = 1.0 / channels as f32;
-        interleaved.chunks_exact(channels).map(|frame| frame.iter().sum::<f32>() * scale).collect()
-    };
-    if mono.is_empty() {
-        return Err(Error::invalid("wav file", path.display(), "the file holds no samples"));
-    }
-    Ok((mono, spec.sample_rate))
+    let frames = interleaved.len() / channels;
+    let mut interleaved = interleaved;
+    interleaved.truncate(frames * channels);
+    Ok((interleaved, channels, spec.sample_rate))
 }

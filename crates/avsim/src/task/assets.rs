@@ -7,6 +7,7 @@ use crate::error::{Error, Result};
 use crate::math::Vec3;
 use crate::nav::{NavConfig, NavGraph, OracleTable};
 use crate::scene::{Preset, Scene};
+use crate::soundspaces::data::SoundSpacesData;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -40,6 +41,18 @@ impl SceneAssets {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f50_114c_e5a1);
         let n = nav.num_nodes() as u32;
         let mut source_nodes: Vec<u32> = (0..sources_per_scene.min(n)).map(|_| rng.random_range(0..n)).collect();
+        source_nodes.sort_unstable();
+        source_nodes.dedup();
+        Ok(SceneAssets { index, name: name.to_string(), scene, nav, ears, source_nodes })
+    }
+
+    /// Builds SoundSpaces scene `name` of `data`: its mesh and graph; the episodes' goals are
+    /// its source nodes.
+    pub fn from_soundspaces(index: u32, name: &str, data: &SoundSpacesData, goals: Vec<u32>) -> Result<SceneAssets> {
+        let scene = data.scene(name)?;
+        let nav = data.graph(name)?.nav.clone();
+        let ears: Vec<Vec3> = nav.positions().iter().map(|&p| p + Vec3::Y * SENSOR_HEIGHT_M).collect();
+        let mut source_nodes = goals;
         source_nodes.sort_unstable();
         source_nodes.dedup();
         Ok(SceneAssets { index, name: name.to_string(), scene, nav, ears, source_nodes })

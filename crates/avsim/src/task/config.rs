@@ -30,6 +30,54 @@ pub enum SoundSetting {
     Files,
 }
 
+/// Where an environment's scenes come from: procedural homes, or SoundSpaces 1.0 data (real
+/// scenes, their graphs, episodes and precomputed binaural RIRs) under `data_root`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ScenePreset {
+    /// Procedural apartments like Replica's (0.5 m grid).
+    #[serde(rename = "replica")]
+    Replica,
+    /// Procedural houses like Matterport3D's (1.0 m grid).
+    #[serde(rename = "mp3d")]
+    Mp3d,
+    /// SoundSpaces' Replica data (44.1 kHz RIRs).
+    #[serde(rename = "soundspaces-replica")]
+    SoundSpacesReplica,
+    /// SoundSpaces' Matterport3D data (16 kHz RIRs).
+    #[serde(rename = "soundspaces-mp3d")]
+    SoundSpacesMp3d,
+}
+
+impl ScenePreset {
+    /// The procedural family, for procedural presets.
+    pub fn procedural(self) -> Option<Preset> {
+        match self {
+            ScenePreset::Replica => Some(Preset::Replica),
+            ScenePreset::Mp3d => Some(Preset::Mp3d),
+            _ => None,
+        }
+    }
+
+    /// The SoundSpaces dataset, for SoundSpaces presets.
+    pub fn soundspaces(self) -> Option<crate::soundspaces::Dataset> {
+        match self {
+            ScenePreset::SoundSpacesReplica => Some(crate::soundspaces::Dataset::Replica),
+            ScenePreset::SoundSpacesMp3d => Some(crate::soundspaces::Dataset::Mp3d),
+            _ => None,
+        }
+    }
+
+    /// The name as written in configs.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenePreset::Replica => "replica",
+            ScenePreset::Mp3d => "mp3d",
+            ScenePreset::SoundSpacesReplica => "soundspaces-replica",
+            ScenePreset::SoundSpacesMp3d => "soundspaces-mp3d",
+        }
+    }
+}
+
 /// Gymnasium's autoreset modes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -78,8 +126,13 @@ impl Sensor {
 pub struct EnvConfig {
     /// AudioGoal or AudioPointGoal.
     pub task: TaskKind,
-    /// Procedural scene family.
-    pub preset: Preset,
+    /// Scene family: procedural (`replica`, `mp3d`) or SoundSpaces data (`soundspaces-replica`,
+    /// `soundspaces-mp3d`, read from `data_root`).
+    pub preset: ScenePreset,
+    /// SoundSpaces' `data/` folder, for the `soundspaces-*` presets: scenes, graphs, episodes
+    /// (the split `<split>_telephone` for heard sounds, `<split>_multiple` for multiple),
+    /// sounds and binaural RIRs (`docs/ARCHITECTURE.md`, "SoundSpaces data").
+    pub data_root: Option<PathBuf>,
     /// Scene split.
     pub split: Split,
     /// Sound setting.
@@ -154,7 +207,8 @@ impl Default for EnvConfig {
     fn default() -> Self {
         EnvConfig {
             task: TaskKind::AudioGoal,
-            preset: Preset::Replica,
+            preset: ScenePreset::Replica,
+            data_root: None,
             split: Split::Train,
             sounds: SoundSetting::Heard,
             sensors: vec![Sensor::Depth, Sensor::Spectrogram],
@@ -218,7 +272,30 @@ impl EnvConfig {
         if !(self.success_distance_m.is_finite() && self.success_distance_m >= 0.0) {
             return Err(Error::invalid("success_distance_m", self.success_distance_m, "must be finite and ≥ 0 m"));
         }
-        if self.num_scenes == 0 && self.dataset.is_none() {
+        match (self.preset.soundspaces(), &self.data_root) {
+            (Some(dataset), None) => {
+                return Err(Error::invalid(
+                    "preset",
+                    format!("'{}'", self.preset.name()),
+                    format!("needs data_root, SoundSpaces' data/ folder with {} scenes", dataset.name()),
+                ))
+            }
+            (None, Some(root)) => {
+                return Err(Error::invalid(
+                    "data_root",
+                    root.display(),
+                    format!("is read by the soundspaces-* presets only, not '{}'", self.preset.name()),
+                ))
+            }
+            (Some(_), Some(_)) if self.dataset.is_some() => {
+                return Err(Error::invalid("dataset", "a file", "the soundspaces-* presets read their own episodes"))
+            }
+            (Some(_), Some(_)) if self.sounds == SoundSetting::Files => {
+                return Err(Error::invalid("sounds", "'files'", "the soundspaces-* presets read sounds/1s_all/"))
+            }
+            _ => {}
+        }
+        if self.num_scenes == 0 && self.dataset.is_none() && self.data_root.is_none() {
             return Err(Error::invalid("num_scenes", self.num_scenes, "must be ≥ 1"));
         }
         if self.sources_per_scene == 0 {

@@ -13,7 +13,7 @@ pub mod view;
 pub mod world;
 
 pub use assets::{GoalData, SceneAssets};
-pub use config::{AutoresetMode, EnvConfig, Sensor, SoundSetting, Split, TaskKind};
+pub use config::{AutoresetMode, EnvConfig, ScenePreset, Sensor, SoundSetting, Split, TaskKind};
 pub use env::{Env, StepOutcome};
 pub use episode::{load_dataset, parse_dataset, save_dataset, DistanceRange, Episode};
 pub use metrics::EpisodeMetrics;

@@ -13,6 +13,7 @@ use crate::cache::SharedCache;
 use crate::error::{Error, Result};
 use crate::nav::{Heading, OracleTable};
 use crate::render::{CameraSpec, Frame};
+use crate::soundspaces::data::SoundSpacesData;
 use crate::split::Split;
 use std::sync::Arc;
 
@@ -34,8 +35,10 @@ pub struct World {
     pub acoustic: AcousticConfig,
     /// The sounds episodes draw from.
     pub sound_names: Vec<String>,
-    /// Episodes from a dataset file, if one was given.
+    /// Episodes from a dataset file or SoundSpaces split, if one was given.
     pub dataset: Option<Vec<Episode>>,
+    /// The SoundSpaces split scenes, graphs and RIRs come from (`soundspaces-*` presets).
+    pub soundspaces: Option<SoundSpacesData>,
     scene_names: Vec<String>,
     /// Scenes [`World::prepare_scene`] has prepared.
     pub(super) prepared: parking_lot::Mutex<std::collections::HashSet<u32>>,
@@ -54,33 +57,16 @@ impl World {
         config.validate()?;
         let camera = CameraSpec::new(config.width, config.height, config.hfov)?;
         let acoustic = AcousticConfig::preset(&config.acoustic_quality)?;
-        let mut sound_bank = SoundBank::new();
-        let user_sounds = match &config.sound_dir {
-            Some(dir) => sound_bank.add_wav_dir(dir)?,
-            None => Default::default(),
-        };
-        let sound_names: Vec<String> = match config.sounds {
-            SoundSetting::Heard => vec!["telephone".to_string()],
-            SoundSetting::Multiple => sound_bank
-                .split(config.split)
-                .into_iter()
-                .filter(|name| sound_bank.info(name).is_ok_and(|info| info.category != "user"))
-                .map(str::to_string)
-                .collect(),
-            SoundSetting::Files => {
-                let index = Split::ALL.iter().position(|s| *s == config.split).unwrap_or(0);
-                let names = user_sounds[index].clone();
-                if names.is_empty() {
-                    let dir =
-                        config.sound_dir.as_deref().unwrap_or(std::path::Path::new("")).join(config.split.as_str());
-                    return Err(Error::invalid("sound_dir", dir.display(), "holds no .wav file for this split"));
-                }
-                names
+        let soundspaces = match (config.preset.soundspaces(), &config.data_root) {
+            (Some(dataset), Some(root)) => {
+                let split = crate::soundspaces::split_folder(config.split, config.sounds == SoundSetting::Heard);
+                Some(SoundSpacesData::open(root, dataset, &split)?)
             }
+            _ => None,
         };
-        let dataset = match &config.dataset {
-            Some(path) => Some(super::episode::load_dataset(path)?),
-            None => None,
+        let (sound_bank, sound_names, dataset) = match &soundspaces {
+            Some(data) => soundspaces_episodes(data)?,
+            None => procedural_sounds_and_dataset(&config)?,
         };
         let scene_names: Vec<String> = match &dataset {
             Some(episodes) => {
@@ -89,18 +75,13 @@ impl World {
                 names.dedup();
                 names
             }
-            None => (0..config.num_scenes as u64)
-                .map(|k| format!("{}-{}", config.preset.name(), config.split.scene_seed(k)))
-                .collect(),
-        };
-        if let Some(episodes) = &dataset {
-            for e in episodes {
-                if sound_bank.info(&e.sound).is_err() {
-                    return Err(Error::invalid("dataset sound", &e.sound, "is not in the sound bank"));
-                }
-                parse_scene_name(&e.scene)?;
+            None => {
+                let preset = config.preset.procedural().unwrap_or(crate::scene::Preset::Replica);
+                (0..config.num_scenes as u64)
+                    .map(|k| format!("{}-{}", preset.name(), config.split.scene_seed(k)))
+                    .collect()
             }
-        }
+        };
         let mib = |n: usize| n.saturating_mul(1 << 20);
         let world = World {
             sensors: config.active_sensors(),
@@ -108,6 +89,7 @@ impl World {
             acoustic,
             sound_names,
             dataset,
+            soundspaces,
             prepared: Default::default(),
             sound_bank,
             scenes: SharedCache::new(scene_names.len()),
@@ -181,7 +163,13 @@ impl World {
                 .scene_names
                 .get(index as usize)
                 .ok_or_else(|| Error::invalid("scene index", index, "out of range"))?;
-            SceneAssets::build(index, name, self.config.sources_per_scene)
+            match &self.soundspaces {
+                Some(data) => {
+                    let goals = self.dataset.iter().flatten().filter(|e| &e.scene == name).map(|e| e.goal_node);
+                    SceneAssets::from_soundspaces(index, name, data, goals.collect())
+                }
+                None => SceneAssets::build(index, name, self.config.sources_per_scene),
+            }
         })
     }
 
@@ -192,7 +180,7 @@ impl World {
             let oracle = OracleTable::new(&assets.nav, goal)?;
             let source =
                 *assets.ears.get(goal as usize).ok_or_else(|| Error::invalid("goal_node", goal, "out of range"))?;
-            let field = match self.hears() {
+            let field = match self.hears() && self.soundspaces.is_none() {
                 true => Some(AcousticField::trace(&assets.scene, source, &assets.ears, &self.acoustic)?),
                 false => None,
             };
@@ -242,6 +230,18 @@ impl World {
         convolver: &mut StepConvolver,
     ) -> Result<Arc<RirSpectrum>> {
         self.rirs.get_or_try_insert(&(assets.index, goal, node, heading.index() as u8), || {
+            if let Some(data) = &self.soundspaces {
+                // SoundSpaces keeps the first second of each step's convolution, which (with its
+                // one-second sounds) depends only on the RIR's first `rir_len() ≥ 1 s` samples.
+                let len = self.rir_len();
+                return match data.rir(&assets.name, node, goal, heading, self.config.sample_rate)? {
+                    Some(rir) => {
+                        let n = rir.left.len().min(len);
+                        convolver.rir_spectrum(&rir.left[..n], &rir.right[..n])
+                    }
+                    None => convolver.rir_spectrum(&[0.0], &[0.0]),
+                };
+            }
             let field = goal_data.field.as_ref().ok_or_else(|| Error::State("no audio sensor is on".into()))?;
             let rir = field.binaural_rir(node as usize, heading.yaw_deg(), self.config.sample_rate)?;
             convolver.rir_spectrum(&rir.left, &rir.right)
@@ -251,9 +251,100 @@ impl World {
     /// Spectrum of the source segment heard at second `t` of sound `sound`.
     pub fn source(&self, sound: u32, t: u64, convolver: &mut StepConvolver) -> Result<Arc<SourceSpectrum>> {
         let samples = self.sound(sound)?;
+        // SoundSpaces plays second `t mod ⌊len / sr⌋` of a sound, with the reverberation of the
+        // seconds before it but not of the loop's end (`_compute_audiogoal`): a one-second sound
+        // is heard the same at every step. Our looped source agrees once `t` is folded so.
+        let t = match &self.soundspaces {
+            Some(_) => t % (samples.len() as u64 / self.config.sample_rate as u64).max(1),
+            None => t,
+        };
         let segment = convolver.segment_key(samples.len(), t);
         self.sources.get_or_try_insert(&(sound, segment), || convolver.source_spectrum(&samples, t))
     }
+}
+
+/// The sound bank, the sounds episodes draw from, and the dataset's episodes, for procedural
+/// scenes: the built-in bank (plus `sound_dir`), the setting's sounds, the `dataset` file if any.
+fn procedural_sounds_and_dataset(config: &EnvConfig) -> Result<(SoundBank, Vec<String>, Option<Vec<Episode>>)> {
+    let mut sound_bank = SoundBank::new();
+    let user_sounds = match &config.sound_dir {
+        Some(dir) => sound_bank.add_wav_dir(dir)?,
+        None => Default::default(),
+    };
+    let sound_names: Vec<String> = match config.sounds {
+        SoundSetting::Heard => vec!["telephone".to_string()],
+        SoundSetting::Multiple => sound_bank
+            .split(config.split)
+            .into_iter()
+            .filter(|name| sound_bank.info(name).is_ok_and(|info| info.category != "user"))
+            .map(str::to_string)
+            .collect(),
+        SoundSetting::Files => {
+            let index = Split::ALL.iter().position(|s| *s == config.split).unwrap_or(0);
+            let names = user_sounds[index].clone();
+            if names.is_empty() {
+                let dir = config.sound_dir.as_deref().unwrap_or(std::path::Path::new("")).join(config.split.as_str());
+                return Err(Error::invalid("sound_dir", dir.display(), "holds no .wav file for this split"));
+            }
+            names
+        }
+    };
+    let dataset = match &config.dataset {
+        Some(path) => Some(super::episode::load_dataset(path)?),
+        None => None,
+    };
+    if let Some(episodes) = &dataset {
+        for e in episodes {
+            if sound_bank.info(&e.sound).is_err() {
+                return Err(Error::invalid("dataset sound", &e.sound, "is not in the sound bank"));
+            }
+            parse_scene_name(&e.scene)?;
+        }
+    }
+    Ok((sound_bank, sound_names, dataset))
+}
+
+/// The same for a SoundSpaces split: a bank of the split's sounds from `sounds/1s_all/` (their
+/// own names, no built-in sound), and its episodes on our node indices. An episode whose start
+/// or goal is not a node of its scene's graph is an error naming the file and the episode.
+fn soundspaces_episodes(data: &SoundSpacesData) -> Result<(SoundBank, Vec<String>, Option<Vec<Episode>>)> {
+    let mut sound_bank = SoundBank::without_builtins();
+    let mut sound_names: Vec<String> = data.episodes.iter().map(|e| e.sound.clone()).collect();
+    sound_names.sort();
+    sound_names.dedup();
+    for name in &sound_names {
+        sound_bank.add_wav(name, data.sound_file(name), Split::Train)?;
+    }
+    let mut episodes = Vec::with_capacity(data.episodes.len());
+    for (k, e) in data.episodes.iter().enumerate() {
+        let graph = data.graph(&e.scene)?;
+        let node = |what: &str, p: [f64; 3]| {
+            let position = crate::math::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32);
+            graph.node_at(position).ok_or_else(|| {
+                let (file, i) = &e.origin;
+                Error::format(
+                    "SoundSpaces episodes",
+                    file,
+                    format!(
+                        "episode {i} (episode_id {}): {what} {p:?} is not a node of '{}'",
+                        e.episode_id,
+                        data.layout.graph_file(&e.scene).display()
+                    ),
+                )
+            })
+        };
+        episodes.push(Episode {
+            episode_id: k as u64,
+            scene: e.scene.clone(),
+            start_node: node("start_position", e.start_position)?,
+            start_heading: e.start_heading.index() as u8,
+            goal_node: node("goals[0].position", e.goal_position)?,
+            sound: e.sound.clone(),
+            geodesic_distance_m: e.geodesic_distance_m as f32,
+            oracle_action_count: e.num_action,
+        });
+    }
+    Ok((sound_bank, sound_names, Some(episodes)))
 }
 
 // The sound bank still has its own split type; scenes and sounds share one once it uses

@@ -190,6 +190,12 @@ impl SoundBank {
         bank
     }
 
+    /// A bank without the built-in sounds, for sounds that must keep their own names (a
+    /// SoundSpaces `telephone` is not ours).
+    pub fn without_builtins() -> SoundBank {
+        SoundBank { entries: Vec::new(), index: HashMap::new() }
+    }
+
     /// A process-wide shared built-in bank (its caches are shared too).
     pub fn builtin() -> &'static SoundBank {
         static BANK: OnceLock<SoundBank> = OnceLock::new();

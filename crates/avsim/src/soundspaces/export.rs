@@ -1,0 +1,1 @@
+//! Placeholder: writing procedural scenes in SoundSpaces' layout.
