@@ -18,6 +18,7 @@ COMMANDS = [
     ["dmtf.train"],
     ["dmtf.evaluate"],
     ["dmtf.viz", "episode"],
+    ["avsim.export", "soundspaces"],
 ]
 OPTIONS_WITH_DEFAULTS = {
     "avsim.viz scene": ["--seed", "--preset", "--views"],
@@ -26,6 +27,7 @@ OPTIONS_WITH_DEFAULTS = {
     "dmtf.train": ["--preset"],
     "dmtf.evaluate": ["--preset", "--splits", "--episodes", "--device", "--seed", "--plots"],
     "dmtf.viz episode": ["--out", "--seed", "--max-steps", "--size"],
+    "avsim.export soundspaces": ["--preset", "--scenes", "--episodes", "--sources", "--rir-floor-db"],
 }
 
 

@@ -12,7 +12,12 @@ from dmtf.config import ConfigError
 
 @pytest.mark.parametrize("name", list(C.PRESETS))
 def test_presets_validate(name: str) -> None:
-    cfg = C.validate(C.preset(name))
+    cfg = C.preset(name)
+    if cfg.env.preset.startswith("soundspaces-"):
+        with pytest.raises(ConfigError, match=r"env\.data_root"):
+            C.validate(cfg)
+        cfg.env.data_root = "/data/soundspaces"
+    cfg = C.validate(cfg)
     assert cfg.ppo.clip_coef == 0.1 and cfg.ppo.gamma == 0.99
     # SoundSpaces' 4 PPO epochs in the paper presets; the CPU default trades them for throughput.
     assert cfg.ppo.epochs == (2 if name.startswith("cpu-") else 4)
@@ -45,6 +50,22 @@ def test_paper_presets_are_the_authors_runs(name: str) -> None:
     assert p.bootstrap_truncated is False, "SoundSpaces: a time-limit cut is terminal"
     assert (m.variant, m.d_model, m.num_heads, m.ff_dim, m.hidden_size) == ("dmtf", 256, 2, 384, 512)
     assert (m.num_encoder_layers, m.num_decoder_layers, m.dropout) == (6, 6, 0.5)
+
+
+@pytest.mark.parametrize("run", ["replica", "replica-unheard", "mp3d", "mp3d-unheard"])
+def test_soundspaces_presets_are_the_paper_runs_on_soundspaces_data(run: str) -> None:
+    from dmtf.envs import env_kwargs
+
+    ours, paper = C.preset(f"soundspaces-{run}"), C.preset(f"paper-{run}")
+    dataset = run.split("-")[0]
+    assert ours.env.preset == f"soundspaces-{dataset}" and paper.env.preset == dataset
+    assert ours.train.out == f"runs/soundspaces-{run}"
+    ours.env.preset, ours.train.out = paper.env.preset, paper.train.out
+    assert ours.to_dict() == paper.to_dict()
+    cfg = C.validate(C.apply_overrides(C.preset(f"soundspaces-{run}"), ["env.data_root=/data/ss"]))
+    assert (
+        env_kwargs(cfg)["data_root"] == "/data/ss" and env_kwargs(cfg)["preset"] == f"soundspaces-{dataset}"
+    )
 
 
 def test_default_ppo_is_soundspaces_av_nav() -> None:

@@ -128,6 +128,36 @@ def direct_to_reverberant_ratio(
     """Direct-to-reverberant ratio (dB, 1 kHz) at each receiver, from one trace of the field."""
     ...
 
+# --- SoundSpaces data (avsim::task::export) ----------------------------------------------------
+
+class SoundSpacesExport:
+    """Procedural scenes written as SoundSpaces 1.0 data under ``out`` (its ``data/`` layout);
+    ``python -m avsim.export soundspaces`` runs it with a progress bar. ``preset``: ``"replica"``
+    (0.5 m grid, RIRs at 44.1 kHz) or ``"mp3d"`` (1.0 m, 16 kHz); ``scenes`` per split,
+    ``episodes`` per scene, ``sources`` goals per scene (each ``nodes × 4`` RIR files, cut after
+    their last sample within ``rir_floor_db`` dB of their peak)."""
+
+    def __init__(
+        self,
+        out: str | os.PathLike[str],
+        preset: str = "replica",
+        scenes: int = 2,
+        episodes: int = 20,
+        sources: int = 2,
+        seed: int = 0,
+        acoustic_quality: str = "fast",
+        rir_floor_db: float = -80.0,
+    ) -> None: ...
+    def scenes(self) -> list[tuple[str, int]]:
+        """The ``(split, index)`` pairs to write."""
+        ...
+    def export_scene(self, split: str, index: int) -> dict[str, object]:
+        """Writes one scene (mesh, graph, RIRs of its goals): its name, nodes, rirs, rir_bytes."""
+        ...
+    def finish(self) -> str:
+        """Writes the episodes and sounds; returns the data folder."""
+        ...
+
 # --- environment (avsim::batch) ---------------------------------------------------------------
 
 #: The action spec: action ``i`` is ``ACTION_NAMES[i]``.

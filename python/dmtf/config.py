@@ -32,7 +32,10 @@ class EnvConfig:
     num_envs: int = 4
     """Environments stepped in parallel per process (per rank when distributed)."""
     preset: str = "replica"
-    """Scene preset: ``replica`` (0.5 m grid) or ``mp3d`` (1.0 m grid)."""
+    """Scene preset: procedural ``replica`` (0.5 m grid) or ``mp3d`` (1.0 m grid), or SoundSpaces
+    data ``soundspaces-replica`` / ``soundspaces-mp3d`` (real scenes and RIRs under ``data_root``)."""
+    data_root: str = ""
+    """SoundSpaces' ``data/`` folder, for the ``soundspaces-*`` presets; empty: none."""
     split: str = "train"
     """Episode split used for training: ``train``, ``val`` or ``test``."""
     sounds: str = "heard"
@@ -260,7 +263,7 @@ PAPER_UPDATES = {"replica": 80_000, "mp3d": 40_000}
 """PPO updates of the DMTF authors' runs (``NUM_UPDATES`` in their ``train_*/audiogoal_depth.yaml``)."""
 
 
-def _preset_paper(dataset: str, sounds: str) -> Config:
+def _preset_paper(dataset: str, sounds: str, soundspaces_data: bool = False) -> Config:
     """The DMTF authors' training setup on ``dataset`` with ``sounds`` (``heard`` or ``multiple``).
 
     Sources (github.com/zzzmmm-svg/DMTF, ``main code/``): ``av_nav/config/<dataset>/train_<setting>/
@@ -273,6 +276,8 @@ def _preset_paper(dataset: str, sounds: str) -> Config:
     cfg = Config()
     e, m, p, t = cfg.env, cfg.model, cfg.ppo, cfg.train
     e.preset, e.sounds, e.max_steps = dataset, sounds, 500
+    if soundspaces_data:  # the authors' own data: SoundSpaces' scenes and RIRs (env.data_root)
+        e.preset = f"soundspaces-{dataset}"
     # NUM_PROCESSES 5 (Replica) / 10 (MP3D); RIR_SAMPLING_RATE 44100 / 16000.
     e.num_envs, e.sample_rate = (5, 44100) if dataset == "replica" else (10, 16000)
     # SUCCESS_DISTANCE 0.2 m on a 0.5 m / 1.0 m grid: STOP on the goal node, our default rule.
@@ -295,7 +300,8 @@ def _preset_paper(dataset: str, sounds: str) -> Config:
     p.amp = "off"  # SoundSpaces trains in fp32; ppo.amp=bf16 is the faster option on a GPU
     t.total_steps = PAPER_UPDATES[dataset] * e.num_envs * p.num_steps
     setting = "" if sounds == "heard" else "-unheard"
-    t.out, t.checkpoint_interval = f"runs/paper-{dataset}{setting}", 50
+    source = "soundspaces" if soundspaces_data else "paper"
+    t.out, t.checkpoint_interval = f"runs/{source}-{dataset}{setting}", 50
     t.eval_episodes, t.eval_splits = 100, ("val", "test")
     return cfg
 
@@ -307,9 +313,14 @@ PRESETS: dict[str, typing.Callable[[], Config]] = {
     "paper-replica-unheard": lambda: _preset_paper("replica", "multiple"),
     "paper-mp3d": lambda: _preset_paper("mp3d", "heard"),
     "paper-mp3d-unheard": lambda: _preset_paper("mp3d", "multiple"),
+    "soundspaces-replica": lambda: _preset_paper("replica", "heard", soundspaces_data=True),
+    "soundspaces-replica-unheard": lambda: _preset_paper("replica", "multiple", soundspaces_data=True),
+    "soundspaces-mp3d": lambda: _preset_paper("mp3d", "heard", soundspaces_data=True),
+    "soundspaces-mp3d-unheard": lambda: _preset_paper("mp3d", "multiple", soundspaces_data=True),
 }
-"""Named starting points: a small CPU run and the paper's Replica / Matterport3D runs, heard and
-unheard (trained on the split's many sounds, tested on unseen ones)."""
+"""Named starting points: a small CPU run, the paper's Replica / Matterport3D runs, heard and
+unheard (trained on the split's many sounds, tested on unseen ones), on procedural scenes
+(``paper-*``) or on SoundSpaces' data (``soundspaces-*``, with ``--set env.data_root=PATH``)."""
 
 
 def preset(name: str) -> Config:
@@ -431,7 +442,7 @@ def from_dict(data: dict[str, Any]) -> Config:
 SOUND_SETTINGS = ("heard", "multiple", "files")
 """The env's sound settings (``env.sounds``); :data:`SOUND_ALIASES` gives other names for some."""
 _CHOICES: dict[str, tuple[Any, ...]] = {
-    "env.preset": ("replica", "mp3d"),
+    "env.preset": ("replica", "mp3d", "soundspaces-replica", "soundspaces-mp3d"),
     "env.split": ("train", "val", "test"),
     "env.sounds": SOUND_SETTINGS,
     "env.sample_rate": (16000, 44100),
@@ -458,6 +469,11 @@ def validate(cfg: Config) -> Config:
     from dmtf.models import VARIANTS  # local: models import torch
 
     cfg.env.sounds = sound_setting(cfg.env.sounds)
+    if cfg.env.preset.startswith("soundspaces-") and not cfg.env.data_root:
+        raise ConfigError(
+            f"config key 'env.preset' is {cfg.env.preset!r} but 'env.data_root' is empty: "
+            "set it to SoundSpaces' data/ folder (--set env.data_root=PATH)"
+        )
     if cfg.env.sounds == "files" and not cfg.env.sound_dir:
         raise ConfigError("config key 'env.sounds' is 'files' but 'env.sound_dir' is empty")
     for dotted, choices in _CHOICES.items():

@@ -45,6 +45,7 @@ def env_kwargs(
         "autoreset_mode": "same_step",
         **({"goal_info": True} if goal_info else {}),
         **({"sound_dir": e.sound_dir} if e.sound_dir else {}),
+        **({"data_root": e.data_root} if e.data_root else {}),
     }
 
 

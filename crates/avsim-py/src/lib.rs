@@ -7,6 +7,7 @@ mod args;
 mod audio;
 mod env;
 mod errors;
+mod export;
 mod nav;
 mod pool;
 mod render;
@@ -25,6 +26,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     audio::register(m)?;
     acoustics::register(m)?;
     env::register(m)?;
+    export::register(m)?;
     testing::register(m)?;
     Ok(())
 }

@@ -250,7 +250,10 @@ mod tests {
         }
         // habitat writes yaw 180 as [0, 1, 0, 6e-17]; SoundSpaces ignores the axis sign.
         assert_eq!(heading_of_rotation([0.0, 1.0, 0.0, 6.1e-17]), Ok(Heading::ALL[2]));
-        assert_eq!(heading_of_rotation([0.0, -0.7071068, 0.0, 0.7071068]), Ok(Heading::ALL[1]));
+        assert_eq!(
+            heading_of_rotation([0.0, -std::f64::consts::FRAC_1_SQRT_2, 0.0, std::f64::consts::FRAC_1_SQRT_2]),
+            Ok(Heading::ALL[1])
+        );
         assert!(heading_of_rotation([0.0, 0.3826834, 0.0, 0.9238795]).unwrap_err().contains("45°"));
         assert!(heading_of_rotation([0.0; 4]).is_err());
     }

@@ -34,8 +34,7 @@ pub fn parse_points(bytes: &[u8], path: &Path) -> Result<Vec<Point>> {
     let mut seen = std::collections::HashSet::new();
     for (i, line) in text.lines().enumerate() {
         let line_no = i + 1;
-        let fields: Vec<&str> =
-            line.split(|c: char| c == '\t' || c == ' ' || c == ',').filter(|f| !f.is_empty()).collect();
+        let fields: Vec<&str> = line.split(['\t', ' ', ',']).filter(|f| !f.is_empty()).collect();
         if fields.is_empty() {
             continue;
         }

@@ -6,6 +6,7 @@ pub mod assets;
 pub mod config;
 pub mod env;
 pub mod episode;
+pub mod export;
 pub mod metrics;
 pub mod percept;
 pub mod precompute;
