@@ -10,6 +10,7 @@ Scene ``room_0`` (Replica): a 3×3 grid of points 0.5 m apart, ids ``r·3 + c`` 
 from __future__ import annotations
 
 import gzip
+import importlib.util
 import json
 import math
 import pickle
@@ -132,8 +133,11 @@ def episode(
     }
 
 
-def build(root: Path, with_networkx: bool = True) -> Fixture:
-    """Writes the data folder under ``root`` and returns what the references need."""
+def build(root: Path, with_networkx: bool | None = None) -> Fixture:
+    """Writes the data folder under ``root`` and returns what the references need; the graph is
+    pickled with networkx where it is installed (``with_networkx=None``), else with pickle alone."""
+    if with_networkx is None:
+        with_networkx = importlib.util.find_spec("networkx") is not None
     rng = np.random.default_rng(7)
     t = np.arange(SAMPLE_RATE) / SAMPLE_RATE
     sound = (0.4 * np.sin(2 * np.pi * 440 * t) + 0.1 * rng.standard_normal(SAMPLE_RATE)).astype(np.float32)

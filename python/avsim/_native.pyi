@@ -135,7 +135,7 @@ class SoundSpacesExport:
     ``python -m avsim.export soundspaces`` runs it with a progress bar. ``preset``: ``"replica"``
     (0.5 m grid, RIRs at 44.1 kHz) or ``"mp3d"`` (1.0 m, 16 kHz); ``scenes`` per split,
     ``episodes`` per scene, ``sources`` goals per scene (each ``nodes × 4`` RIR files, cut after
-    their last sample within ``rir_floor_db`` dB of their peak)."""
+    their last sample within ``rir_floor_db`` dB of their peak), ``splits`` (default all three)."""
 
     def __init__(
         self,
@@ -147,6 +147,7 @@ class SoundSpacesExport:
         seed: int = 0,
         acoustic_quality: str = "fast",
         rir_floor_db: float = -80.0,
+        splits: Sequence[str] | None = None,
     ) -> None: ...
     def scenes(self) -> list[tuple[str, int]]:
         """The ``(split, index)`` pairs to write."""

@@ -30,7 +30,8 @@ def _parser() -> argparse.ArgumentParser:
         formatter_class=_HelpWithDefaults,
     )
     parser.add_argument("--preset", choices=("replica", "mp3d"), default="replica", help="scene family")
-    parser.add_argument("--scenes", type=int, default=2, help="scenes per split (train, val, test)")
+    parser.add_argument("--scenes", type=int, default=2, help="scenes per split")
+    parser.add_argument("--splits", default="train,val,test", help="comma-separated splits to write")
     parser.add_argument("--episodes", type=int, default=20, help="episodes per scene")
     parser.add_argument("--sources", type=int, default=2, help="goals (sound-source nodes) per scene")
     parser.add_argument("--seed", type=int, default=0, help="seed of the episodes and sounds")
@@ -55,6 +56,7 @@ def export_soundspaces(args: argparse.Namespace) -> Path:
         seed=args.seed,
         acoustic_quality=args.acoustic_quality,
         rir_floor_db=args.rir_floor_db,
+        splits=[s.strip() for s in args.splits.split(",") if s.strip()],
     )
     total_bytes = 0
     with tqdm(export.scenes(), desc="scenes", unit="scene") as bar:

@@ -35,7 +35,7 @@ impl PySoundSpacesExport {
 impl PySoundSpacesExport {
     #[new]
     #[pyo3(signature = (out, preset = "replica", scenes = 2, episodes = 20, sources = 2, seed = 0,
-                        acoustic_quality = "fast", rir_floor_db = -80.0))]
+                        acoustic_quality = "fast", rir_floor_db = -80.0, splits = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -47,9 +47,15 @@ impl PySoundSpacesExport {
         seed: u64,
         acoustic_quality: &str,
         rir_floor_db: f32,
+        splits: Option<Vec<String>>,
     ) -> PyResult<Self> {
+        let splits = match splits {
+            Some(names) => names.iter().map(|s| s.parse()).collect::<avsim::Result<Vec<Split>>>().py()?,
+            None => Split::ALL.to_vec(),
+        };
         let spec = ExportSpec {
             dataset: dataset_arg(preset).py()?,
+            splits,
             scenes_per_split: scenes,
             episodes_per_scene: episodes,
             sources_per_scene: sources,

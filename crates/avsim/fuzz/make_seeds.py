@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import json
+import pickle
 import struct
 import tempfile
 import wave
@@ -121,11 +122,45 @@ def datasets() -> None:
     _put("episode_dataset", "blank_lines.jsonl", ("\n" + lines[0] + "\n\n  \n" + lines[1]).encode())
 
 
+def soundspaces() -> None:
+    """A 3×3 grid scene in SoundSpaces' files: graph pickles (networkx, protocols 2, 4, 5; plain
+    float points), points.txt, and the JSON of an episode file."""
+    import networkx as nx
+
+    ids = [0, 1, 2, 3, 5, 6, 7, 8]
+    point = {n: (0.5 * (n % 3), 0.0, -0.5 * (n // 3)) for n in range(9)}
+    graph = nx.Graph()
+    for n in ids:
+        graph.add_node(n, point=tuple(np.float64(v) for v in point[n]))
+    graph.add_edges_from((a, b) for a in ids for b in ids if a < b and (b - a == 3 or (b - a == 1 and b % 3)))
+    for protocol in (2, 4, 5):
+        _put("soundspaces_graph", f"networkx_p{protocol}.pkl", pickle.dumps(graph, protocol=protocol))
+    plain = nx.Graph()
+    plain.add_nodes_from((n, {"point": point[n]}) for n in ids)
+    plain.add_edges_from(graph.edges)
+    _put("soundspaces_graph", "float_points.pkl", pickle.dumps(plain))
+    rows = "".join(f"{n}\t{x}\t{-z}\t{y + 1.5528907}\n" for n, (x, y, z) in point.items())
+    _put("soundspaces_points", "points.txt", rows.encode())
+    _put("soundspaces_points", "float_index.txt", rows.replace("\t", " ").replace("0 ", "0.0 ", 1).encode())
+    episode = {
+        "episode_id": "0",
+        "scene_id": "replica/room_0/habitat/mesh_semantic.ply",
+        "start_position": list(point[6]),
+        "start_rotation": [0.0, 1.0, 0.0, 6.123e-17],
+        "info": {"geodesic_distance": 1.0, "num_action": 3, "sound": "telephone"},
+        "goals": [{"position": list(point[0]), "radius": 1e-5}],
+        "shortest_paths": None,
+    }
+    _put("soundspaces_episodes", "one.json", json.dumps({"episodes": [episode]}).encode())
+    _put("soundspaces_episodes", "empty.json", b'{"episodes": []}')
+
+
 if __name__ == "__main__":
     meshes()
     wavs()
     configs()
     datasets()
+    soundspaces()
     for folder in sorted(SEEDS.iterdir()):
         files = list(folder.iterdir())
         print(folder.name, len(files), "files", sum(f.stat().st_size for f in files), "bytes")

@@ -20,3 +20,8 @@ pub fn read_graph(path: &std::path::Path) -> crate::Result<PickledGraph> {
 pub fn write_graph(_graph: &PickledGraph, path: &std::path::Path) -> crate::Result<()> {
     Err(crate::Error::format("graph pickle", path, "not implemented yet"))
 }
+
+/// Parses the bytes of a `graph.pkl`.
+pub fn parse_graph(_bytes: &[u8], path: &std::path::Path) -> crate::Result<PickledGraph> {
+    Err(crate::Error::format("graph pickle", path, "not implemented yet"))
+}

@@ -29,7 +29,9 @@ pub struct ExportSpec {
     /// Procedural family and SoundSpaces dataset (`replica`: 0.5 m grid, RIRs at 44.1 kHz; `mp3d`:
     /// 1.0 m, 16 kHz).
     pub dataset: Dataset,
-    /// Scenes per split (train, val, test).
+    /// The splits written (each its own scenes and episodes).
+    pub splits: Vec<Split>,
+    /// Scenes per split.
     pub scenes_per_split: u32,
     /// Episodes per scene and split folder.
     pub episodes_per_scene: u32,
@@ -47,6 +49,7 @@ impl Default for ExportSpec {
     fn default() -> Self {
         ExportSpec {
             dataset: Dataset::Replica,
+            splits: Split::ALL.to_vec(),
             scenes_per_split: 2,
             episodes_per_scene: 20,
             sources_per_scene: 2,
@@ -107,9 +110,13 @@ impl SoundSpacesExport {
             Dataset::Replica => ScenePreset::Replica,
             Dataset::Mp3d => ScenePreset::Mp3d,
         };
-        let worlds = Split::ALL
-            .into_iter()
-            .map(|split| {
+        if spec.splits.is_empty() {
+            return Err(Error::invalid("splits", "[]", "name at least one of train, val, test"));
+        }
+        let worlds = spec
+            .splits
+            .iter()
+            .map(|&split| {
                 let config = EnvConfig {
                     preset,
                     split,
@@ -130,7 +137,8 @@ impl SoundSpacesExport {
 
     /// The scenes to export, as (split, scene index) pairs.
     pub fn scenes(&self) -> Vec<(Split, u32)> {
-        Split::ALL.into_iter().flat_map(|s| (0..self.spec.scenes_per_split).map(move |k| (s, k))).collect()
+        let per_split = self.spec.scenes_per_split;
+        self.spec.splits.iter().flat_map(|&s| (0..per_split).map(move |k| (s, k))).collect()
     }
 
     /// Writes scene `index` of `split`: mesh, graph, and the RIRs of its goals; draws its episodes.
@@ -203,7 +211,7 @@ impl SoundSpacesExport {
     pub fn finish(self) -> Result<PathBuf> {
         let rate = self.spec.dataset.rir_sample_rate_hz();
         let mut sounds: Vec<String> = Vec::new();
-        for split in Split::ALL {
+        for &split in &self.spec.splits {
             for heard in [true, false] {
                 let chosen: Vec<SoundSpacesEpisode> = self
                     .episodes

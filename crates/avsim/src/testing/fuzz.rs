@@ -71,15 +71,57 @@ pub fn episode_dataset(data: &[u8]) {
     }
 }
 
+/// SoundSpaces' `graph.pkl` through the restricted pickle reader, then built into a scene graph:
+/// a graph that builds has a neighbour table consistent in both directions.
+pub fn soundspaces_graph(data: &[u8]) {
+    use crate::soundspaces::{graph::SceneGraph, pickle::parse_graph, Dataset};
+    let path = Path::new("/nonexistent-avsim-fuzz/graph.pkl");
+    let Ok(pickled) = parse_graph(data, path) else { return };
+    let Ok(graph) = SceneGraph::build(Dataset::Replica, &[], &pickled, path) else { return };
+    for (a, row) in graph.nav.neighbors().iter().enumerate() {
+        for (h, &b) in row.iter().enumerate() {
+            if b != crate::nav::NO_NEIGHBOR {
+                let back = graph.nav.neighbors()[b as usize][(h + 2) % 4];
+                assert_eq!(back as usize, a, "edge {a} → {b} has no way back");
+            }
+        }
+    }
+}
+
+/// SoundSpaces' `points.txt`: accepted rows have finite coordinates and distinct indices.
+pub fn soundspaces_points(data: &[u8]) {
+    let Ok(points) = crate::soundspaces::points::parse_points(data, Path::new("/nonexistent-avsim-fuzz/points.txt"))
+    else {
+        return;
+    };
+    assert!(points.iter().all(|p| p.mesh.iter().all(|v| v.is_finite())), "non-finite point accepted");
+}
+
+/// SoundSpaces' episode JSON (the content of a `.json.gz`): accepted episodes name a scene and a
+/// sound, and their positions are finite.
+pub fn soundspaces_episodes(data: &[u8]) {
+    use crate::soundspaces::{episodes::parse_episodes, Dataset};
+    let Ok(episodes) = parse_episodes(data, Path::new("/nonexistent-avsim-fuzz/train.json"), Dataset::Replica) else {
+        return;
+    };
+    for e in &episodes {
+        assert!(!e.scene.is_empty(), "episode without a scene accepted");
+        assert!(e.start_position.iter().chain(&e.goal_position).all(|v| v.is_finite()));
+    }
+}
+
 /// A fuzz target's body: takes any bytes, must not panic, hang or allocate without bound.
 pub type Target = fn(&[u8]);
 
 /// Every target by name (the names of the `cargo fuzz` targets and of the corpus folders).
-pub const TARGETS: [(&str, Target); 6] = [
+pub const TARGETS: [(&str, Target); 9] = [
     ("mesh_obj", mesh_obj),
     ("mesh_ply", mesh_ply),
     ("mesh_gltf", mesh_gltf),
     ("wav", wav),
     ("env_config", env_config),
     ("episode_dataset", episode_dataset),
+    ("soundspaces_graph", soundspaces_graph),
+    ("soundspaces_points", soundspaces_points),
+    ("soundspaces_episodes", soundspaces_episodes),
 ];

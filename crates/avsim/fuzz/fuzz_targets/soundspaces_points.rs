@@ -1,0 +1,4 @@
+//! Fuzz target `soundspaces_points`: see `avsim::testing::fuzz::soundspaces_points` (also replayed by `tests/fuzz_corpus.rs`).
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| avsim::testing::fuzz::soundspaces_points(data));
