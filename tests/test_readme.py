@@ -21,7 +21,9 @@ SHRINK = {
     "model.learn(20_000)": "model.learn(256)",
     "total_frames=100_000": "total_frames=2048",
     "dmtf.evaluate --agent oracle": "dmtf.evaluate --agent oracle --episodes 2",
-    "--scenes 2 --out soundspaces-data": "--scenes 1 --episodes 2 --sources 1 --splits train --out soundspaces-data",
+    "--scenes 2 --out soundspaces-data": (
+        "--scenes 1 --episodes 2 --sources 1 --splits train --out soundspaces-data"
+    ),
     "scenes=2, episodes=20, sources=2)": "scenes=1, episodes=2, sources=1, splits=['train'])",
 }
 """README text → what the test runs instead (fewer frames or episodes, the same code path)."""

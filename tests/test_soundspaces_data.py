@@ -68,24 +68,10 @@ def test_each_step_hears_the_soundspaces_audio_of_its_pose(data: ss.Fixture) -> 
     obs, _ = envs.reset(seed=0)
     reference = ss.SoundSpacesReference(data, data.episodes[0])
     # Turns through all four azimuth folders, walks, bumps into the missing centre node and walls.
-    script = [
-        "left",
-        "forward",
-        "right",
-        "right",
-        "forward",
-        "left",
-        "forward",
-        "left",
-        "forward",
-        "forward",
-        "right",
-        "forward",
-        "right",
-        "forward",
-        "forward",
-        "left",
-    ]
+    # Turns through all four azimuth folders, walks, bumps into the missing centre node and a wall,
+    # and stands where an RIR file is missing (receiver 2, azimuth 90: silence).
+    script = ["left", "forward", "right", "right", "forward", "left", "forward", "left", "forward", "right",
+              "forward", "left", "forward", "forward", "forward", "left", "forward"]  # fmt: skip
     heard_folders = set()
     for k, action in enumerate([None, *script]):
         if action is not None:
@@ -107,7 +93,7 @@ def test_each_step_hears_the_soundspaces_audio_of_its_pose(data: ss.Fixture) -> 
             obs["spectrogram"][0], reference_spectrogram(expected.astype(np.float32)), atol=1e-3, rtol=0
         )
     assert {a for a, _ in heard_folders} == {0, 90, 180, 270}
-    assert (90, False) in heard_folders or (0, False) in heard_folders  # a missing file is silence
+    assert (90, False) in heard_folders  # a missing file is silence
     envs.close()
 
 
@@ -121,7 +107,7 @@ def test_episodes_replay_with_soundspaces_metrics(data: ss.Fixture) -> None:
         action = wasted.pop(0) if wasted else int(infos["oracle_action"][0])
         _, _, terminated, truncated, infos = envs.step(np.array([action]))
         if terminated[0] or truncated[0]:
-            finished.append({key: float(value[0]) for key, value in infos["episode"].items()})
+            finished.append({key: float(value[0]) for key, value in infos["final_info"]["episode"].items()})
             if len(finished) == 2:
                 break
     first, second = finished
@@ -199,7 +185,7 @@ def test_bad_data_gives_an_error_naming_the_file(data: ss.Fixture, tmp_path: Pat
     shutil.rmtree(root)
 
     root = _copy(data, tmp_path)
-    rir = root / "binaural_rirs" / "replica" / ss.SCENE / "0" / "6_0.wav"  # heard at the first step
+    rir = root / "binaural_rirs" / "replica" / ss.SCENE / "180" / "6_0.wav"  # heard at the first step
     rir.write_bytes(b"RIFF\x00\x00\x00\x00not a wav file")
     envs = make(root)
     with pytest.raises(ValueError, match=r"6_0\.wav"):
@@ -254,7 +240,7 @@ def test_exported_scenes_read_back_with_the_same_episodes_and_observations(tmp_p
         obs_theirs, _, terminated, truncated, infos = theirs.step(np.array([action]))
         step_in_episode += 1
         if terminated[0] or truncated[0]:
-            stats.append({k: float(v[0]) for k, v in infos["episode"].items()})
+            stats.append({k: float(v[0]) for k, v in infos["final_info"]["episode"].items()})
             step_in_episode = 0
             if len(stats) == 2:
                 break

@@ -126,3 +126,25 @@ fn the_seed_configs_and_datasets_parse_to_their_values() {
     // Blank and whitespace-only lines are skipped: the first two episodes of three.jsonl.
     assert_eq!(dataset("blank_lines.jsonl"), three[..2]);
 }
+
+#[test]
+fn the_soundspaces_seeds_parse_to_what_make_seeds_wrote() {
+    use avsim::soundspaces::{episodes::parse_episodes, pickle::parse_graph, points::parse_points, Dataset};
+    // A 3 × 3 grid 0.5 m apart without its centre node 4: 8 nodes, 8 edges around the ring.
+    let graphs = inputs("seeds", "soundspaces_graph");
+    assert_eq!(graphs.len(), 4);
+    for path in graphs {
+        let g = parse_graph(&std::fs::read(&path).unwrap(), &path).unwrap();
+        assert_eq!(g.nodes, vec![0, 1, 2, 3, 5, 6, 7, 8], "{}", path.display());
+        assert_eq!(g.edges, vec![(0, 1), (0, 3), (1, 2), (2, 5), (3, 6), (5, 8), (6, 7), (7, 8)]);
+        assert_eq!(g.points[6], Some([0.5, 0.0, -1.0]), "node 7 at habitat (0.5, 0, −1)");
+    }
+    for path in inputs("seeds", "soundspaces_points") {
+        let points = parse_points(&std::fs::read(&path).unwrap(), &path).unwrap();
+        assert_eq!(points.len(), 9, "{}", path.display());
+        assert_eq!(points[7].mesh, [0.5, 1.0, 1.5528907]);
+    }
+    let path = inputs("seeds", "soundspaces_episodes").into_iter().find(|p| p.ends_with("one.json")).unwrap();
+    let episodes = parse_episodes(&std::fs::read(&path).unwrap(), &path, Dataset::Replica).unwrap();
+    assert_eq!((episodes[0].scene.as_str(), episodes[0].start_heading.index()), ("room_0", 2));
+}
