@@ -140,6 +140,27 @@ def test_other_sample_rates_resample_the_rirs(data: ss.Fixture) -> None:
     envs.close()
 
 
+def test_mp3d_data_reads_with_its_offsets_grid_rate_and_glb_mesh(tmp_path: Path) -> None:
+    data = ss.build(tmp_path / "data", dataset=ss.MP3D)
+    envs = make(data.root, preset="soundspaces-mp3d", sample_rate=ss.MP3D.sample_rate)
+    obs, _ = envs.reset(seed=0)
+    positions, _, _ = envs.map_data(0)
+    # MP3D: points.txt z − 1.5 m, a 1.0 m grid, 16 kHz RIRs, the scene's .glb (z up).
+    expected = sorted(ss.habitat_point(n, ss.MP3D) for n in ss.IDS)
+    assert sorted(map(tuple, np.round(positions, 5).tolist())) == expected
+    assert obs["spectrogram"].shape == (1, 65, 26, 2)
+    assert 0.0 < obs["depth"].min() and obs["depth"].max() < 1.0, "inside the box every ray hits a wall"
+    reference = ss.SoundSpacesReference(data, data.episodes[0])
+    for action in [None, "forward", "left", "forward", "right"]:
+        if action is not None:
+            reference.step(ACTIONS[action])
+            obs, *_ = envs.step(np.array([ACTIONS[action]]))
+        expected_audio = reference.audiogoal()
+        scale = max(1e-3, float(np.abs(expected_audio).max()))
+        np.testing.assert_allclose(obs["waveform"][0], expected_audio, atol=2e-5 * scale, rtol=0)
+    envs.close()
+
+
 def _copy(data: ss.Fixture, tmp_path: Path) -> Path:
     root = tmp_path / "data"
     shutil.copytree(data.root, root)

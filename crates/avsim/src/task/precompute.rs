@@ -47,7 +47,10 @@ impl World {
     pub fn goal_rirs(&self, scene: u32, goal: u32) -> Result<(Vec<f32>, usize, usize)> {
         let assets = self.scene(scene)?;
         let goal_data = self.goal(&assets, goal)?;
-        let field = goal_data.field.as_ref().ok_or_else(|| Error::State("no audio sensor is on".into()))?;
+        let field = goal_data.field.as_ref().ok_or_else(|| match self.soundspaces {
+            Some(_) => Error::State("SoundSpaces data: RIRs are read from its files, not traced".into()),
+            None => Error::State("no audio sensor is on".into()),
+        })?;
         let sr = self.config.sample_rate;
         let len = self.rir_len();
         let nodes = assets.nav.num_nodes();
