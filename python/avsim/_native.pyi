@@ -163,15 +163,14 @@ class SoundSpacesExport:
 
 #: The action spec: action ``i`` is ``ACTION_NAMES[i]``.
 ACTION_NAMES: tuple[str, ...]
+#: Every key a ``BatchEnv`` config (and the env constructors' keyword arguments) may hold, sorted.
+CONFIG_KEYS: tuple[str, ...]
 
 class BatchEnv:
     """N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
 
-    ``config`` keys: task, preset, split, sounds, sensors, width, height, hfov, sample_rate,
-    max_steps, success_distance_m, seed, oracle_actions, goal_info, num_scenes, sources_per_scene,
-    dataset, sound_dir, data_root, acoustic_quality, autoreset_mode, frame_cache_frames, rir_cache_entries,
-    field_cache_entries, frame_cache_mb, rir_cache_mb, source_cache_mb, precompute; unknown keys,
-    wrong types and out-of-range values raise ValueError naming the key.
+    ``config`` keys: any of :data:`CONFIG_KEYS`; unknown keys, wrong types and out-of-range values
+    raise ValueError naming the key.
     """
 
     def __init__(self, num_envs: int, config: dict[str, object]) -> None: ...

@@ -19,8 +19,8 @@ from avsim.vector_env import AudioGoalVectorEnv
 class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
     """SoundSpaces-1.0 AudioGoal: walk to the sound source and call STOP.
 
-    Keyword arguments configure the task as for :class:`avsim.AudioGoalVectorEnv`
-    (``preset``, ``split``, ``sounds``, ``sensors``, ``sample_rate``, ``seed``, …).
+    Keyword arguments configure the task as for :class:`avsim.AudioGoalVectorEnv` (any of
+    ``avsim.CONFIG_KEYS``).
 
     ``frameskip`` is accepted as 1 (what wrappers such as TorchRL's ``GymEnv`` pass to every env);
     any other value raises the ``TypeError`` of an unknown keyword, which tells those wrappers to

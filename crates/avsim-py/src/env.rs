@@ -33,10 +33,9 @@ enum Borrow<'py> {
 
 /// N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
 ///
-/// `config` is a dict of task settings (preset, split, sounds, sensors, width, height, hfov,
-/// sample_rate, max_steps, success_distance_m, seed, oracle_actions, goal_info, num_scenes, sources_per_scene,
-/// dataset, sound_dir, data_root, acoustic_quality, autoreset_mode, cache sizes, precompute); unknown keys, wrong types
-/// and out-of-range values raise ValueError naming the key and what is valid.
+/// `config` is a dict of task settings, any of `CONFIG_KEYS` (each documented on
+/// `avsim::task::EnvConfig`); unknown keys, wrong types and out-of-range values raise ValueError
+/// naming the key and what is valid.
 #[pyclass(name = "BatchEnv", module = "avsim._native")]
 pub struct PyBatchEnv {
     pub(crate) inner: BatchEnv,
@@ -254,5 +253,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBatchEnv>()?;
     // The action spec: action `i` is `ACTION_NAMES[i]`.
     m.add("ACTION_NAMES", PyTuple::new(m.py(), Action::ALL.map(Action::name))?)?;
+    // Every key a config dict may hold (`avsim::task::EnvConfig::keys`).
+    m.add("CONFIG_KEYS", PyTuple::new(m.py(), avsim::task::EnvConfig::keys())?)?;
     Ok(())
 }

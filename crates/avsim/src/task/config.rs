@@ -264,6 +264,18 @@ impl EnvConfig {
         Ok(config)
     }
 
+    /// Every configuration key, sorted (the names of the fields above, from their serialisation,
+    /// so the list cannot drift from the struct); the test-only `test_probe` is left out.
+    pub fn keys() -> Vec<String> {
+        let mut keys: Vec<String> = match serde_json::to_value(EnvConfig::default()) {
+            Ok(serde_json::Value::Object(fields)) => fields.keys().cloned().collect(),
+            _ => Vec::new(),
+        };
+        keys.retain(|k| k != "test_probe");
+        keys.sort();
+        keys
+    }
+
     /// Checks ranges that types alone do not.
     pub fn validate(&self) -> Result<()> {
         if self.max_steps == 0 {
@@ -364,6 +376,17 @@ mod tests {
         let e = EnvConfig::from_json(r#"{"sample_rate": 1000}"#).unwrap_err().to_string();
         assert!(e.contains("sample_rate = 1000") && e.contains("8000"), "{e}");
         assert!(EnvConfig::from_json(r#"{"seed": 1} trailing"#).is_err());
+    }
+
+    #[test]
+    fn the_key_list_is_what_deserialisation_accepts() {
+        let keys = EnvConfig::keys();
+        assert!(keys.len() >= 25 && keys.contains(&"data_root".to_string()), "{keys:?}");
+        // serde's unknown-field error lists every accepted key: exactly ours (plus test_probe).
+        let e = EnvConfig::from_json(r#"{"no_such_key": 1}"#).unwrap_err().to_string();
+        for key in &keys {
+            assert!(e.contains(&format!("`{key}`")), "{key} missing from {e}");
+        }
     }
 
     #[test]
