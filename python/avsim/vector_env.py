@@ -55,9 +55,10 @@ class AudioGoalVectorEnv(VectorEnv):
     """``num_envs`` AudioGoal (or AudioPointGoal) environments stepped in parallel in Rust.
 
     Keyword arguments other than those below configure the task and go to the native ``BatchEnv``:
-    any of ``avsim.CONFIG_KEYS`` (``preset``, ``split``, ``sounds``, ``sensors``, ``sample_rate``, …). ``goal_info=True`` adds ``infos["goal_vector"]`` (num_envs, 2): the goal's
-    distance (m) and angle (rad, positive to the left) from the agent — privileged ground truth for
-    auxiliary losses, not an observation.
+    any of ``avsim.CONFIG_KEYS`` (``preset``, ``split``, ``sounds``, ``sensors``, ``sample_rate``, …).
+    ``goal_info=True`` adds ``infos["goal_vector"]`` (num_envs, 2): the goal's distance (m) and angle
+    (rad, positive to the left) from the agent — privileged ground truth for auxiliary losses, not an
+    observation.
 
     Args:
         num_envs: number of parallel environments.
