@@ -124,11 +124,6 @@ class PolicyAgent:
         )
         return action.cpu().numpy()
 
-    @property
-    def attention(self) -> dict[str, np.ndarray]:
-        """The last step's attention shares (DMTF variants; empty otherwise)."""
-        return {k: v.detach().float().cpu().numpy() for k, v in self.policy.last_extras.items()}
-
 
 BASELINES = {
     "random": RandomAgent,
