@@ -231,8 +231,9 @@ impl World {
     ) -> Result<Arc<RirSpectrum>> {
         self.rirs.get_or_try_insert(&(assets.index, goal, node, heading.index() as u8), || {
             if let Some(data) = &self.soundspaces {
-                // SoundSpaces keeps the first second of each step's convolution, which (with its
-                // one-second sounds) depends only on the RIR's first `rir_len() ≥ 1 s` samples.
+                // SoundSpaces keeps the first second of each step's convolution, which with its
+                // one-second clips (`1s_all`) depends only on the RIR's first `rir_len() ≥ 1 s`
+                // samples; for longer sounds, reverberation past `rir_len()` is dropped.
                 let len = self.rir_len();
                 return match data.rir(&assets.name, node, goal, heading, self.config.sample_rate)? {
                     Some(rir) => {
