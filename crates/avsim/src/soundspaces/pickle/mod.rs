@@ -18,8 +18,8 @@
 //! `__dict__` of a networkx 3 `Graph`, so Python's `pickle.load` returns a working
 //! `networkx.Graph` with plain-float `point` tuples.
 //!
-//! Submodules: [`op`] the opcodes, [`value`] the values and their heap, [`vm`] the virtual
-//! machine, [`recognise`] networkx's and numpy's constructions in its values, [`write`] the writer.
+//! Submodules: `op` the opcodes, `value` the values and their heap, `vm` the virtual
+//! machine, `recognise` networkx's and numpy's constructions in its values, `write` the writer.
 //!
 //! Not supported (each is a clear error): integers beyond 64 bits, out-of-band buffers
 //! (`NEXT_BUFFER`, `READONLY_BUFFER`), persistent ids and the extension registry (`EXT1`…), none
