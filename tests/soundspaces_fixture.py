@@ -165,7 +165,12 @@ def episode(
     }
 
 
-def build(root: Path, with_networkx: bool | None = None, dataset: Dataset = REPLICA) -> Fixture:
+def build(
+    root: Path,
+    with_networkx: bool | None = None,
+    dataset: Dataset = REPLICA,
+    splits: tuple[str, ...] = ("train",),
+) -> Fixture:
     """Writes the data folder under ``root`` and returns what the references need; the graph is
     pickled with networkx where it is installed (``with_networkx=None``), else with pickle alone."""
     if with_networkx is None:
@@ -210,12 +215,13 @@ def build(root: Path, with_networkx: bool | None = None, dataset: Dataset = REPL
         episode("0", 6, 180, 0, 2 * dataset.grid, 3, dataset),
         episode("1", 2, 90, 8, 2 * dataset.grid, 4, dataset),
     ]
-    split = root / "datasets" / "audionav" / dataset.name / "v1" / "train_telephone"
-    (split / "content").mkdir(parents=True)
-    with gzip.open(split / "train_telephone.json.gz", "wt") as f:
-        json.dump({"episodes": []}, f)
-    with gzip.open(split / "content" / f"{SCENE}.json.gz", "wt") as f:
-        json.dump({"episodes": fixture.episodes}, f)
+    for name in splits:  # the same episodes in each split asked for
+        split = root / "datasets" / "audionav" / dataset.name / "v1" / f"{name}_telephone"
+        (split / "content").mkdir(parents=True)
+        with gzip.open(split / f"{name}_telephone.json.gz", "wt") as f:
+            json.dump({"episodes": []}, f)
+        with gzip.open(split / "content" / f"{SCENE}.json.gz", "wt") as f:
+            json.dump({"episodes": fixture.episodes}, f)
     return fixture
 
 
