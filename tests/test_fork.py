@@ -85,3 +85,32 @@ def test_an_env_inherited_through_os_fork_keeps_stepping() -> None:
         """
     )
     assert out.strip() == "ok"
+
+
+def test_a_batch_of_one_forked_while_its_scene_is_prepared_in_the_background_keeps_stepping() -> None:
+    # A batch of one prepares scenes on a background thread, which a forked child does not have:
+    # the child computes on demand instead, and nothing waits for the missing thread.
+    out = _run(
+        """
+        single = avsim.AudioGoalVectorEnv(1, **SMALL)
+        single.reset(seed=2)  # starts the background preparation of its scene
+        pid = os.fork()
+        if pid == 0:
+            try:
+                for _ in range(8):
+                    single.step(np.array([1]))
+                fresh = avsim.AudioGoalVectorEnv(1, **{**SMALL, "num_scenes": 2})
+                fresh.reset(seed=3)
+                for _ in range(8):
+                    fresh.step(np.array([2]))
+            except BaseException as e:
+                print("child failed:", e, file=sys.stderr)
+                os._exit(1)
+            os._exit(0)
+        _, status = os.waitpid(pid, 0)
+        assert os.waitstatus_to_exitcode(status) == 0, status
+        single.step(np.array([1]))
+        print("ok")
+        """
+    )
+    assert out.strip() == "ok"

@@ -142,6 +142,36 @@ fn same_seed_gives_identical_observation_bytes_with_one_and_two_threads() {
     assert!(one == two, "observations depend on the thread count");
 }
 
+/// Observation bytes of a batch of one over several scenes' episodes, with 2 threads.
+fn single_env_bytes(precompute: bool) -> Vec<u8> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    pool.install(|| {
+        let (mut env, mut buffers) = batch(
+            1,
+            &format!(
+                r#"{{"sensors": ["depth", "spectrogram"], "width": 16, "height": 16, "num_scenes": 3,
+                   "sources_per_scene": 4, "max_steps": 8, "precompute": {precompute}}}"#
+            ),
+        );
+        env.reset(None, None, buffers.buffers().unwrap()).unwrap();
+        let mut bytes = Vec::new();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..60 {
+            env.step(&[rng.random_range(1..4)], buffers.buffers().unwrap()).unwrap();
+            for name in ["depth", "spectrogram", "reward"] {
+                bytes.extend(buffers.f32s[name].iter().flat_map(|v| v.to_le_bytes()));
+            }
+        }
+        bytes
+    })
+}
+
+#[test]
+fn a_batch_of_one_preparing_scenes_in_the_background_sees_what_it_sees_without() {
+    // The background job and the env race to fill the same caches; the bytes must not care.
+    assert!(single_env_bytes(true) == single_env_bytes(false));
+}
+
 #[test]
 fn invalid_actions_are_rejected_before_anything_moves() {
     let (mut env, mut buffers) = batch(2, r#"{"task": "audiopointgoal", "sensors": [], "oracle_actions": true}"#);

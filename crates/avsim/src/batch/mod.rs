@@ -25,6 +25,18 @@ use rayon::prelude::*;
 use std::sync::Arc;
 use write::write_slots;
 
+/// The one thread that prepares scenes for batches of one (see
+/// `BatchEnv::prepare_upcoming_scenes`), in a pool of its own: in the env's pool, the env's own
+/// parallel work (a trace, waiting on its halves) would steal the background jobs and wait for
+/// them. `None` if the thread cannot be started (the batch then prepares in the foreground).
+fn background_pool() -> Option<&'static rayon::ThreadPool> {
+    static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new().num_threads(1).thread_name(|_| "avsim-prepare".into()).build().ok()
+    })
+    .as_ref()
+}
+
 /// N environments sharing one [`World`].
 pub struct BatchEnv {
     world: Arc<World>,
@@ -52,8 +64,22 @@ impl BatchEnv {
     /// at a time with all threads, before the per-env parallel loop: first visits to a scene are
     /// then computed at full parallelism, and no env job blocks on another's computation.
     /// `which` selects the envs whose next episode may start in this call.
+    ///
+    /// A batch of one prepares in the background instead: its one env uses one thread, so waiting
+    /// for the whole source pool and every frame would stall its reset for seconds; it computes
+    /// what it needs on demand while a rayon job fills the caches beside it. Cached values are pure
+    /// functions of their keys, so whichever computes one first, the env sees the same; an error
+    /// the job meets is met again, and reported, by the env that needs the value.
     fn prepare_upcoming_scenes(&self, which: impl Fn(usize, &Env) -> bool) -> Result<()> {
         if !self.world.config.precompute {
+            return Ok(());
+        }
+        if let ([env], Some(pool)) = (self.envs.as_slice(), background_pool()) {
+            if which(0, env) {
+                let scene = env.upcoming_scene(&self.world)?;
+                let world = Arc::clone(&self.world);
+                pool.spawn(move || drop(world.prepare_scene(scene)));
+            }
             return Ok(());
         }
         let mut scenes: Vec<u32> = self
