@@ -77,8 +77,13 @@ impl BatchEnv {
         if let ([env], Some(pool)) = (self.envs.as_slice(), background_pool()) {
             if which(0, env) {
                 let scene = env.upcoming_scene(&self.world)?;
-                let world = Arc::clone(&self.world);
-                pool.spawn(move || drop(world.prepare_scene(scene)));
+                // A job still queued when its batch is dropped is skipped.
+                let world = Arc::downgrade(&self.world);
+                pool.spawn(move || {
+                    if let Some(world) = world.upgrade() {
+                        drop(world.prepare_scene(scene));
+                    }
+                });
             }
             return Ok(());
         }
