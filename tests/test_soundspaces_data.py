@@ -255,6 +255,38 @@ def test_bad_data_gives_an_error_naming_the_file(data: ss.Fixture, tmp_path: Pat
         make(data.root, split="val")  # no val_telephone folder: the error lists the splits there
 
 
+def _read_as_soundspaces_does(root: Path, scene: str) -> None:
+    """The export through SoundSpaces' own readers: ``load_metadata`` (np.loadtxt, pickle.load of a
+    networkx graph), ``position_encoding`` lookups of the episodes' positions, graph geodesics, the
+    RIR file of the start pose (``wavfile.read``: stereo float32)."""
+    nx = pytest.importorskip("networkx")
+    import pickle
+
+    from scipy.io import wavfile
+
+    meta = root / "metadata" / "replica" / scene
+    rows = np.loadtxt(meta / "points.txt", delimiter="\t")
+    points = list(zip(rows[:, 1], rows[:, 3] - 1.5528907, -rows[:, 2], strict=True))
+    graph = pickle.loads((meta / "graph.pkl").read_bytes())
+    assert isinstance(graph, nx.Graph) and graph.number_of_nodes() == len(points)
+    encode = "{:.2f}_{:.2f}_{:.2f}".format
+    index = {encode(*graph.nodes[n]["point"]): n for n in graph.nodes}
+    for n in graph.nodes:
+        np.testing.assert_allclose(graph.nodes[n]["point"], points[n], atol=1e-5)
+    content = root / "datasets/audionav/replica/v1/train_telephone/content" / f"{scene}.json.gz"
+    episodes = json.loads(gzip.decompress(content.read_bytes()))["episodes"]
+    for e in episodes:
+        start, goal = index[encode(*e["start_position"])], index[encode(*e["goals"][0]["position"])]
+        hops = nx.shortest_path_length(graph, start, goal)
+        assert hops * 0.5 == pytest.approx(e["info"]["geodesic_distance"])
+        y, w = e["start_rotation"][1], e["start_rotation"][3]
+        azimuth = -round(np.degrees(2 * np.arctan2(abs(y), w))) % 360
+        rate, rir = wavfile.read(
+            root / "binaural_rirs/replica" / scene / str(azimuth) / f"{start}_{goal}.wav"
+        )
+        assert rate == 44_100 and rir.dtype == np.float32 and rir.ndim == 2 and rir.shape[1] == 2
+
+
 def test_exported_scenes_read_back_with_the_same_episodes_and_observations(tmp_path: Path) -> None:
     export = avsim.SoundSpacesExport(
         tmp_path / "data", preset="replica", scenes=1, episodes=2, sources=1, seed=3
@@ -270,6 +302,7 @@ def test_exported_scenes_read_back_with_the_same_episodes_and_observations(tmp_p
             ).is_file()
     with pytest.raises(RuntimeError, match="finished"):
         export.finish()
+    _read_as_soundspaces_does(root, written[0]["name"])
 
     settings: dict[str, Any] = {
         "sample_rate": 44_100,
