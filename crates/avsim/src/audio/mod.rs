@@ -20,4 +20,4 @@ pub use convolve::{RirSpectrum, SegmentKey, SourceSpectrum, StepConvolver};
 pub use resample::resample;
 pub use sound_bank::{Sound, SoundBank, SoundInfo, Split};
 pub use spectrogram::{check_sample_rate, check_sample_rate_named, spectrogram, Spectrogram};
-pub use wav::{load_wav, load_wav_channels, parse_wav};
+pub use wav::{load_wav, load_wav_channels, parse_wav, save_wav_f32};

@@ -80,3 +80,29 @@ fn decode<R: std::io::Read>(source: R, path: &Path) -> Result<(Vec<f32>, usize, 
     interleaved.truncate(frames * channels);
     Ok((interleaved, channels, spec.sample_rate))
 }
+
+/// Writes `channels` (equal lengths; left first for stereo) as a 32-bit float WAV at
+/// `sample_rate_hz`, interleaved. Errors name the file.
+pub fn save_wav_f32(path: &Path, channels: &[&[f32]], sample_rate_hz: u32) -> Result<()> {
+    let frames = channels.first().map_or(0, |c| c.len());
+    if channels.is_empty() || channels.iter().any(|c| c.len() != frames) {
+        return Err(Error::invalid("channels", channels.len(), "need at least one channel, all of equal length"));
+    }
+    let spec = hound::WavSpec {
+        channels: channels.len() as u16,
+        sample_rate: sample_rate_hz,
+        bits_per_sample: 32,
+        sample_format: hound::SampleFormat::Float,
+    };
+    let io = |e: hound::Error| match e {
+        hound::Error::IoError(e) => Error::io(path, e),
+        other => Error::format("WAV", path, other.to_string()),
+    };
+    let mut writer = hound::WavWriter::create(path, spec).map_err(io)?;
+    for i in 0..frames {
+        for channel in channels {
+            writer.write_sample(channel[i]).map_err(io)?;
+        }
+    }
+    writer.finalize().map_err(io)
+}

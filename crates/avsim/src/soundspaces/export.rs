@@ -67,21 +67,7 @@ pub fn write_scene_rir(
 pub fn write_sound(layout: &Layout, name: &str, samples: &[f32], sample_rate_hz: u32) -> Result<()> {
     let path = layout.sounds_dir().join(format!("{name}.wav"));
     create_parent(&path)?;
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate: sample_rate_hz,
-        bits_per_sample: 32,
-        sample_format: hound::SampleFormat::Float,
-    };
-    let io = |e: hound::Error| match e {
-        hound::Error::IoError(e) => Error::io(&path, e),
-        other => Error::format("WAV", &path, other.to_string()),
-    };
-    let mut writer = hound::WavWriter::create(&path, spec).map_err(io)?;
-    for &s in samples {
-        writer.write_sample(s).map_err(io)?;
-    }
-    writer.finalize().map_err(io)
+    crate::audio::save_wav_f32(&path, &[samples], sample_rate_hz)
 }
 
 /// The length an RIR is written with: up to its last sample within `floor_db` of its peak

@@ -2,7 +2,7 @@
 //! them: a missing file or one without samples is silence (only graph-reachable pairs were
 //! rendered); any other unreadable file is an error naming it.
 
-use crate::audio::load_wav_channels;
+use crate::audio::{load_wav_channels, save_wav_f32};
 use crate::error::{Error, Result};
 use std::path::Path;
 
@@ -35,20 +35,5 @@ pub fn read_rir(path: &Path) -> Result<Option<(BinauralRir, u32)>> {
 
 /// Writes a stereo 32-bit float WAV, as SoundSpaces' RIR files are.
 pub fn write_rir(path: &Path, rir: &BinauralRir, sample_rate_hz: u32) -> Result<()> {
-    let spec = hound::WavSpec {
-        channels: 2,
-        sample_rate: sample_rate_hz,
-        bits_per_sample: 32,
-        sample_format: hound::SampleFormat::Float,
-    };
-    let io = |e: hound::Error| match e {
-        hound::Error::IoError(e) => Error::io(path, e),
-        other => Error::format("binaural RIR", path, other.to_string()),
-    };
-    let mut writer = hound::WavWriter::create(path, spec).map_err(io)?;
-    for (l, r) in rir.left.iter().zip(&rir.right) {
-        writer.write_sample(*l).map_err(io)?;
-        writer.write_sample(*r).map_err(io)?;
-    }
-    writer.finalize().map_err(io)
+    save_wav_f32(path, &[&rir.left, &rir.right], sample_rate_hz)
 }
