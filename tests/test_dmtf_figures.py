@@ -80,7 +80,8 @@ def test_recorded_encoder_attention_is_each_layers_softmax() -> None:
     depth = policy.fusion.modalities[0]
     x = depth.tokenizer(obs["depth"]) + depth.embedding
     layer = depth.encoder.layers[0]
-    _, asked = layer.self_attn(x, x, x, need_weights=True, average_attn_weights=True)
+    _, asked = layer.self_attn(x, need_weights=True)
+    asked = asked.mean(dim=1)
     torch.testing.assert_close(self_attention_weights(layer, x), asked)
     torch.testing.assert_close(encoder["depth"][:, 0], asked.detach())
 

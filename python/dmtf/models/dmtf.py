@@ -30,6 +30,7 @@ import torch
 from torch import nn
 
 from dmtf.config import ModelConfig
+from dmtf.models.attention import Attention, Encoder, EncoderLayer
 from dmtf.models.encoders import AudioCNN, ObsSpec
 
 AUDIO, VISUAL, GOAL = 0, 1, 2
@@ -82,8 +83,8 @@ class TargetDecoderLayer(nn.Module):
 
     def __init__(self, d_model: int, num_heads: int, ff_dim: int, dropout: float) -> None:
         super().__init__()
-        self.self_attn = nn.MultiheadAttention(d_model, num_heads, dropout=dropout, batch_first=True)
-        self.cross_attn = nn.MultiheadAttention(d_model, num_heads, dropout=dropout, batch_first=True)
+        self.self_attn = Attention(d_model, num_heads, dropout)
+        self.cross_attn = Attention(d_model, num_heads, dropout)
         self.ff = nn.Sequential(
             nn.Linear(d_model, ff_dim), nn.ReLU(), nn.Dropout(dropout), nn.Linear(ff_dim, d_model)
         )
@@ -96,8 +97,9 @@ class TargetDecoderLayer(nn.Module):
 
     def forward(self, queries: torch.Tensor, memory: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """queries (B, T, d), memory (B, S, d) → (new queries (B, T, d), weights (B, heads, T, S))."""
-        q = self.norm1(queries + self.drop(self.self_attn(queries, queries, queries, need_weights=False)[0]))
-        attended, weights = self.cross_attn(q, memory, memory, need_weights=True, average_attn_weights=False)
+        q = self.norm1(queries + self.drop(self.self_attn(queries)[0]))
+        attended, weights = self.cross_attn(q, memory, need_weights=True)
+        assert weights is not None
         q = self.norm2(q + self.drop(attended))
         q = self.norm3(q + self.drop(self.ff(q)))
         return q, weights
@@ -115,10 +117,8 @@ class _Modality(nn.Module):
         nn.init.normal_(self.embedding, std=0.02)
         self.encoder: nn.Module | None = None
         if encode:
-            layer = nn.TransformerEncoderLayer(
-                cfg.d_model, cfg.num_heads, cfg.ff_dim, cfg.dropout, batch_first=True
-            )
-            self.encoder = nn.TransformerEncoder(layer, cfg.num_encoder_layers, enable_nested_tensor=False)
+            layer = EncoderLayer(cfg.d_model, cfg.num_heads, cfg.ff_dim, cfg.dropout)
+            self.encoder = Encoder(layer, cfg.num_encoder_layers)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         tokens = self.tokenizer(x)
@@ -159,15 +159,13 @@ class AttentionRecord:
         return (self.cross @ kinds).mean(dim=1)
 
 
-def self_attention_weights(layer: nn.TransformerEncoderLayer, x: torch.Tensor) -> torch.Tensor:
+def self_attention_weights(layer: EncoderLayer, x: torch.Tensor) -> torch.Tensor:
     """softmax(QKᵀ/√d_head) of ``layer`` for its input ``x`` (B, N, d) → (B, N, N), mean over heads.
 
     Computed beside the layer (its own projection weights, no dropout, no RNG draw) rather than by
     asking it for weights, so that the layer's output stays bit for bit what it is unrecorded.
     """
-    mha = layer.self_attn
-    if layer.norm_first:
-        x = layer.norm1(x)
+    mha = layer.self_attn  # post-norm: the attention sees the layer's input itself
     b, n, d = x.shape
     heads = mha.num_heads
     q, k = nn.functional.linear(x, mha.in_proj_weight[: 2 * d], mha.in_proj_bias[: 2 * d]).chunk(2, dim=-1)
@@ -216,6 +214,8 @@ class DMTFFusion(nn.Module):
         self.modalities = nn.ModuleList(mods)
         kinds = torch.cat([torch.full((m.num_tokens,), m.kind) for m in mods])
         self.register_buffer("token_kinds", kinds, persistent=False)
+        # (S, 3) one-hot of the kinds: the attention mass per kind is one matrix product per layer.
+        self.register_buffer("kind_onehot", nn.functional.one_hot(kinds.long(), 3).float(), persistent=False)
         self.num_queries = num_queries or cfg.num_queries
         self.queries = nn.Parameter(torch.zeros(1, self.num_queries, d))
         nn.init.normal_(self.queries, std=0.02)
@@ -250,7 +250,7 @@ class DMTFFusion(nn.Module):
             self._records, self._encoder_weights = None, {}
 
     def _encoder_hook(self, key: str):
-        def hook(layer: nn.TransformerEncoderLayer, args: tuple[torch.Tensor, ...]) -> None:
+        def hook(layer: EncoderLayer, args: tuple[torch.Tensor, ...]) -> None:
             with torch.no_grad():
                 weights = self_attention_weights(layer, args[0])
             self._encoder_weights.setdefault(key, []).append(weights.float().cpu())
@@ -279,9 +279,8 @@ class DMTFFusion(nn.Module):
             q, weights = layer(q, memory)
             if self._records is not None:
                 cross.append(weights.detach().float().mean(dim=1).cpu())
-            per_token = weights.float().mean(dim=(1, 2))  # (B, S): averaged over heads and queries
-            for kind in (AUDIO, VISUAL, GOAL):
-                mass[:, kind] += per_token[:, self.token_kinds == kind].sum(dim=1)
+            # (B, S) averaged over heads and queries, summed per token kind
+            mass = mass + weights.float().mean(dim=(1, 2)) @ self.kind_onehot
         mass = mass / max(1, len(self.decoder))
         extras = {
             "attn_audio": mass[:, AUDIO],

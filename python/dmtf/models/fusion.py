@@ -10,6 +10,7 @@ import torch
 from torch import nn
 
 from dmtf.config import ModelConfig
+from dmtf.models.attention import Encoder, EncoderLayer
 from dmtf.models.encoders import AudioCNN, ObsSpec, VisualCNN
 
 
@@ -93,12 +94,8 @@ class SelfAttentionFusion(_ElementwiseFusion):
         self.proj = nn.Linear(cfg.feature_size, cfg.d_model)
         self.modality = nn.Parameter(torch.zeros(n_tokens, cfg.d_model))
         nn.init.normal_(self.modality, std=0.02)
-        layer = nn.TransformerEncoderLayer(
-            cfg.d_model, cfg.num_heads, cfg.ff_dim, cfg.dropout, batch_first=True
-        )
-        self.encoder = nn.TransformerEncoder(
-            layer, max(1, cfg.num_encoder_layers), enable_nested_tensor=False
-        )
+        layer = EncoderLayer(cfg.d_model, cfg.num_heads, cfg.ff_dim, cfg.dropout)
+        self.encoder = Encoder(layer, max(1, cfg.num_encoder_layers))
         self.output_size = cfg.d_model
 
     def forward(self, obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
