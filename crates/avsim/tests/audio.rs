@@ -40,8 +40,14 @@ fn spectrogram_of_silence_is_zero_and_channels_are_separate() {
     let silent = vec![0.0; n];
     let (out, (_, t, c)) = spectrogram(&x, &silent, 16_000).unwrap();
     assert_eq!(c, 2);
-    assert!(out.chunks_exact(2).all(|p| p[1] == 0.0));
+    // Both ears share one complex FFT, so the silent ear holds the loud one's rounding error: a few
+    // 1e-7 of its largest value, never more than 1e-5 of it.
+    let loudest = out.chunks_exact(2).map(|p| p[0]).fold(0.0f32, f32::max);
+    let leak = out.chunks_exact(2).map(|p| p[1]).fold(0.0f32, f32::max);
+    assert!(leak <= 1e-5 * loudest, "silent ear {leak:e} vs loud ear {loudest:e}");
     assert!(out.chunks_exact(2).take(t).any(|p| p[0] > 0.1));
+    let (silence, _) = spectrogram(&silent, &silent, 16_000).unwrap();
+    assert!(silence.iter().all(|&v| v == 0.0), "silence in both ears must give exact zeros");
 }
 
 /// Brute-force reference of one pooled value: DFT of every centred, zero-padded, windowed frame.
