@@ -47,6 +47,13 @@ class Attention(nn.Module):
         b, n, _ = x.shape
         return x.view(b, n, parts, self.num_heads, -1).permute(2, 0, 3, 1, 4).unbind(0)
 
+    def self_attention_weights(self, x: torch.Tensor) -> torch.Tensor:
+        """softmax(QKᵀ/√d_head) of self-attention over ``x`` (B, L, d) → (B, heads, L, L), without
+        computing the output (no dropout, no random draw)."""
+        d = self.d_model
+        q, k = self._heads(F.linear(x, self.in_proj_weight[: 2 * d], self.in_proj_bias[: 2 * d]), 2)
+        return _softmax_scores(q, k)
+
     def forward(
         self, x: torch.Tensor, memory: torch.Tensor | None = None, *, need_weights: bool = False
     ) -> tuple[torch.Tensor, torch.Tensor | None]:
@@ -60,12 +67,17 @@ class Attention(nn.Module):
         dropout = self.dropout if self.training else 0.0
         weights = None
         if need_weights:
-            weights = torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(q.shape[-1]), dim=-1)
+            weights = _softmax_scores(q, k)
             out = F.dropout(weights, dropout, self.training) @ v
         else:
             out = F.scaled_dot_product_attention(q, k, v, dropout_p=dropout)
         b, _, n, _ = out.shape
         return self.out_proj(out.transpose(1, 2).reshape(b, n, d)), weights
+
+
+def _softmax_scores(q: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
+    """Attention weights softmax(QKᵀ/√d_head) of per-head queries and keys (B, heads, L|S, d_head)."""
+    return torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(q.shape[-1]), dim=-1)
 
 
 class EncoderLayer(nn.Module):

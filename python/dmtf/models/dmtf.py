@@ -21,7 +21,6 @@ audio token), ``use_encoders=False`` (w/o ENSA).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -165,13 +164,8 @@ def self_attention_weights(layer: EncoderLayer, x: torch.Tensor) -> torch.Tensor
     Computed beside the layer (its own projection weights, no dropout, no RNG draw) rather than by
     asking it for weights, so that the layer's output stays bit for bit what it is unrecorded.
     """
-    mha = layer.self_attn  # post-norm: the attention sees the layer's input itself
-    b, n, d = x.shape
-    heads = mha.num_heads
-    q, k = nn.functional.linear(x, mha.in_proj_weight[: 2 * d], mha.in_proj_bias[: 2 * d]).chunk(2, dim=-1)
-    q = q.view(b, n, heads, d // heads).transpose(1, 2)
-    k = k.view(b, n, heads, d // heads).transpose(1, 2)
-    return torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(d // heads), dim=-1).mean(dim=1)
+    # post-norm: the attention sees the layer's input itself
+    return layer.self_attn.self_attention_weights(x).mean(dim=1)
 
 
 class DMTFFusion(nn.Module):
