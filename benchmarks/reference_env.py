@@ -18,7 +18,8 @@ so resets with new sources are frequent) on the same scene and source pool, for 
 RIR precomputation is not timed (SoundSpaces users download it); avsim's scene precompute (first
 reset) is reported separately as its warm-up.
 
-    python benchmarks/reference_env.py                 # 16 envs each, 10 s each
+    python benchmarks/reference_env.py                 # 16 envs each, 10 s each, 16 kHz
+    python benchmarks/reference_env.py --sample-rate 44100
     python benchmarks/reference_env.py --num-envs 4 --seconds 5
 """
 
@@ -197,13 +198,17 @@ def main() -> None:
     parser.add_argument("--num-envs", type=int, default=16)
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--sources", type=int, default=4, help="source pool of the one scene")
+    parser.add_argument("--sample-rate", type=int, default=16000, choices=[16000, 44100])
     args = parser.parse_args()
+    sr = args.sample_rate
 
     import avsim
     from avsim._native import _testing
 
     preset, seed = "replica", 1_000_000  # the first train scene, "replica-1000000"
-    config = dict(num_scenes=1, sources_per_scene=args.sources, oracle_actions=True, preset=preset)
+    config = dict(
+        num_scenes=1, sources_per_scene=args.sources, oracle_actions=True, preset=preset, sample_rate=sr
+    )
     ours = avsim.AudioGoalVectorEnv(args.num_envs, **config)
     name = f"{preset}-{seed}"
     goals = [int(g) for g in _testing.source_nodes(ours._native, name)]
@@ -212,7 +217,7 @@ def main() -> None:
     for g in goals:
         np.save(os.path.join(rir_dir, f"{name}_{g}.npy"), _testing.goal_rirs(ours._native, name, g))
     sound_path = os.path.join(rir_dir, "telephone.npy")
-    np.save(sound_path, avsim.sound_samples("telephone", 16000))
+    np.save(sound_path, avsim.sound_samples("telephone", sr))
     took = time.perf_counter() - t0
     print(f"precomputed RIRs of {len(goals)} sources in {took:.1f} s (not timed) in {rir_dir}")
 
@@ -220,7 +225,7 @@ def main() -> None:
     ours.close()
 
     def make(i: int):
-        return lambda: ReferenceAudioGoalEnv(seed, preset, rir_dir, goals, sound_path, seed=i)
+        return lambda: ReferenceAudioGoalEnv(seed, preset, rir_dir, goals, sound_path, sample_rate=sr, seed=i)
 
     t0 = time.perf_counter()
     # "spawn": forked workers would inherit the parent's rayon pool without its threads and hang.
@@ -229,7 +234,7 @@ def main() -> None:
     ref_sps, ref_warm = time_env(theirs, args.seconds)
     theirs.close()
 
-    what = "depth 128×128 + 16 kHz spectrogram, 90 %-oracle agent"
+    what = f"depth 128×128 + {sr / 1000:g} kHz spectrogram, 90 %-oracle agent"
     print(f"\n{args.num_envs} envs, {what}, {args.seconds:.0f} s each")
     print("| env | steps/s | warm-up s |\n|---|---:|---:|")
     print(f"| avsim.AudioGoalVectorEnv | {avsim_sps:,.0f} | {avsim_warm:.1f} (first reset: precompute) |")
