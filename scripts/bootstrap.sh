@@ -46,9 +46,25 @@ PY
   touch "$stamp"
 fi
 
-echo "[bootstrap] building the native module (maturin develop --release)"
-# maturin's pip step repeats what the dependency install above did: keep only its news and errors.
-maturin develop --release --quiet 2>&1 \
-  | grep -vE '^(📦|🔗|🐍|⚠️ +Warning: .*patchelf|Looking in links|Ignoring .*markers|Requirement already satisfied)' \
-  || true
-python -c "import avsim" || { echo "[bootstrap] avsim failed to import after the build" >&2; exit 1; }
+# Rebuild the native module only when its sources or build settings changed (a no-op
+# `maturin develop` still costs seconds on every start).
+sources=$( { find crates -name target -prune -o \( -name '*.rs' -o -name Cargo.toml \) -print | LC_ALL=C sort | xargs sha256sum
+             sha256sum Cargo.toml Cargo.lock pyproject.toml .cargo/config.toml
+             echo "RUSTFLAGS=${RUSTFLAGS-unset}"; } | sha256sum | cut -c1-16)
+native_stamp=".stamps/native-$sources"
+if [ -f "$native_stamp" ] && compgen -G "python/avsim/_native*.so" >/dev/null; then
+  echo "[bootstrap] native module up to date"
+else
+  echo "[bootstrap] building the native module (maturin develop --release)"
+  rm -f .stamps/native-*
+  if ! maturin develop --release --quiet > .stamps/maturin.log 2>&1; then
+    cat .stamps/maturin.log >&2
+    echo "[bootstrap] the native module failed to build (log above)" >&2
+    exit 1
+  fi
+  # maturin's pip step repeats what the dependency install above did: keep only its news.
+  grep -vE '^(📦|🔗|🐍|⚠️ +Warning: .*patchelf|Looking in links|Ignoring .*markers|Requirement already satisfied)' \
+    .stamps/maturin.log || true
+fi
+python -c "import avsim" || { echo "[bootstrap] avsim failed to import after the build" >&2; rm -f .stamps/native-*; exit 1; }
+touch "$native_stamp"

@@ -1,5 +1,7 @@
 """The env factory passes the contract's kwargs, offsets seeds by rank, and insists on SAME_STEP."""
 
+import os
+
 import gymnasium
 import pytest
 
@@ -31,8 +33,10 @@ def test_env_kwargs_follow_the_contract() -> None:
         "autoreset_mode": "same_step",
         "max_steps": 150,  # cpu-default's; 0 (the env's default) is not passed
         "num_scenes": 2,
+        "cache_dir": os.path.expanduser("~/.cache/avsim"),  # cpu-default's, "~" expanded
     }
     assert "max_steps" not in env_kwargs(C.apply_overrides(cfg, ["env.max_steps=0"]))
+    assert "cache_dir" not in env_kwargs(C.apply_overrides(cfg, ["env.cache_dir="]))
     assert env_kwargs(cfg, goal_info=True)["goal_info"] is True
 
 

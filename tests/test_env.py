@@ -197,3 +197,38 @@ def test_frameskip_one_is_accepted_and_others_are_an_unknown_keyword() -> None:
     gymnasium.make("avsim/AudioGoal-v0", frameskip=1, **SMALL).close()
     with pytest.raises(TypeError, match="unexpected keyword argument 'frameskip'"):
         gymnasium.make("avsim/AudioGoal-v0", frameskip=4, **SMALL)
+
+
+def test_a_second_env_reads_its_traced_fields_from_cache_dir(tmp_path: Any) -> None:
+    """The disk cache changes when fields are traced, never what is observed; a corrupted file is
+    traced again."""
+    config = dict(num_scenes=1, sources_per_scene=2, width=16, height=16, seed=3, cache_dir=str(tmp_path))
+
+    def run() -> tuple[list[np.ndarray], dict[str, tuple[int, int]]]:
+        env = avsim.AudioGoalVectorEnv(2, **config)
+        obs, _ = env.reset(seed=0)
+        seen = [obs["spectrogram"].copy()]
+        for _ in range(5):
+            obs, *_ = env.step(np.array([1, 2]))
+            seen.append(obs["spectrogram"].copy())
+        stats = {name: (hits, misses) for name, hits, misses, _ in env._native.cache_stats()}
+        env.close()
+        return seen, stats
+
+    first, stats = run()
+    assert stats["field files"] == (0, 2)
+    files = sorted((tmp_path / "fields").iterdir())
+    assert len(files) == 2
+    second, stats = run()
+    assert stats["field files"] == (2, 0)
+    for a, b in zip(first, second, strict=True):
+        np.testing.assert_array_equal(a, b)
+    files[0].write_bytes(files[0].read_bytes()[:-9])  # truncated
+    third, stats = run()
+    assert stats["field files"] == (1, 1)
+    for a, b in zip(first, third, strict=True):
+        np.testing.assert_array_equal(a, b)
+    nowhere = tmp_path / "a file"
+    nowhere.write_text("")
+    with pytest.raises(ValueError, match="cache_dir"):
+        avsim.AudioGoalVectorEnv(1, **{**config, "cache_dir": str(nowhere)}).reset(seed=0)

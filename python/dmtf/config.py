@@ -44,6 +44,9 @@ class EnvConfig:
     sound_dir: str = ""
     """Folder of your own sounds: ``train/``, ``val/``, ``test/`` subfolders of WAV files (used with
     ``sounds=files``); empty: none."""
+    cache_dir: str = ""
+    """Folder of avsim's on-disk cache of traced acoustic fields (``~`` expands): a later run with the
+    same scenes reads them instead of tracing again; empty: no disk cache."""
     sensors: tuple[str, ...] = ("depth", "spectrogram")
     """Observation keys requested from the env: any of ``depth``, ``rgb``, ``spectrogram``, ``pointgoal``."""
     sample_rate: int = 16000
@@ -247,6 +250,8 @@ def _preset_cpu_default() -> Config:
     # Evaluated on new episodes in the two training scenes and in eight unseen val scenes, next to
     # the random, goal-follower and oracle agents on the same episodes.
     cfg.train.eval_episodes, cfg.train.eval_splits = 100, ("train", "val")
+    # Traced acoustic fields kept on disk: a second run over the same homes skips tracing them.
+    cfg.env.cache_dir = "~/.cache/avsim"
     return cfg
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import gymnasium
@@ -46,6 +47,7 @@ def env_kwargs(
         **({"goal_info": True} if goal_info else {}),
         **({"sound_dir": e.sound_dir} if e.sound_dir else {}),
         **({"data_root": e.data_root} if e.data_root else {}),
+        **({"cache_dir": os.path.expanduser(e.cache_dir)} if e.cache_dir else {}),
     }
 
 

@@ -13,12 +13,14 @@ pub mod field;
 pub mod late;
 pub mod metrics;
 pub mod receivers;
+pub mod store;
 pub mod tracer;
 
 pub use binaural::BinauralRir;
 pub use config::AcousticConfig;
 pub use direct::DirectPath;
 pub use field::AcousticField;
+pub use store::FieldStore;
 
 use crate::error::Result;
 use crate::math::Vec3;

@@ -172,6 +172,12 @@ pub struct EnvConfig {
     /// They join the sound bank as `user` sounds named by file stem; `sounds = "files"` makes
     /// episodes use those of the env's split.
     pub sound_dir: Option<PathBuf>,
+    /// Folder of the on-disk cache of traced acoustic fields (`<cache_dir>/fields/`), so that a
+    /// later run with the same scenes and configuration reads them instead of tracing them again
+    /// (`acoustics::store`: checksummed; a corrupted or stale file is traced again and replaced).
+    /// `None`: no disk cache. Nothing evicts files: delete the folder to reclaim its space
+    /// (≈ 2.5 MB per source in the procedural homes).
+    pub cache_dir: Option<PathBuf>,
     /// Acoustic simulation quality: `"fast"` (training) or `"accurate"` (validation).
     pub acoustic_quality: String,
     /// Autoreset behaviour of the batch.
@@ -225,6 +231,7 @@ impl Default for EnvConfig {
             sources_per_scene: 16,
             dataset: None,
             sound_dir: None,
+            cache_dir: None,
             acoustic_quality: "fast".into(),
             autoreset_mode: AutoresetMode::NextStep,
             frame_cache_frames: 20_000,

@@ -7,14 +7,18 @@
 use super::assets::{parse_scene_name, GoalData, SceneAssets};
 use super::config::{EnvConfig, Sensor, SoundSetting};
 use super::episode::Episode;
-use crate::acoustics::{AcousticConfig, AcousticField};
+use crate::acoustics::store::Lookup;
+use crate::acoustics::{AcousticConfig, AcousticField, FieldStore};
 use crate::audio::{RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver};
 use crate::cache::SharedCache;
 use crate::error::{Error, Result};
+use crate::math::Vec3;
 use crate::nav::{Heading, OracleTable};
 use crate::render::{CameraSpec, Frame};
+use crate::scene::Scene;
 use crate::soundspaces::data::SoundSpacesData;
 use crate::split::Split;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 /// Key of a rendered frame: (scene index, node, heading).
@@ -49,6 +53,9 @@ pub struct World {
     rirs: SharedCache<RirKey, RirSpectrum>,
     sources: SharedCache<(u32, SegmentKey), SourceSpectrum>,
     sounds: SharedCache<u32, Arc<[f32]>>,
+    /// Traced fields on disk ([`EnvConfig::cache_dir`]), with (hits, misses) of its files.
+    field_store: Option<FieldStore>,
+    field_files: (AtomicU64, AtomicU64),
 }
 
 impl World {
@@ -103,21 +110,29 @@ impl World {
             )?,
             sources: SharedCache::weighted(4096, mib(config.source_cache_mb), SourceSpectrum::size_bytes)?,
             sounds: SharedCache::new(256),
+            field_store: config.cache_dir.as_deref().map(FieldStore::new),
+            field_files: Default::default(),
             config,
         };
         Ok(world)
     }
 
     /// Cache statistics: (name, hits, misses, entries) of the frame, RIR-spectrum, goal (acoustic
-    /// field) and source-segment caches, for benchmarks and diagnostics.
+    /// field) and source-segment caches, and with [`EnvConfig::cache_dir`] set of the field files
+    /// ("field files": reads, traces; no entry count), for benchmarks and diagnostics.
     pub fn cache_stats(&self) -> Vec<(&'static str, u64, u64, usize)> {
         let row = |name, (hits, misses), len| (name, hits, misses, len);
-        vec![
+        let mut stats = vec![
             row("frames", self.frames.stats(), self.frames.len()),
             row("rirs", self.rirs.stats(), self.rirs.len()),
             row("goals", self.goals.stats(), self.goals.len()),
             row("sources", self.sources.stats(), self.sources.len()),
-        ]
+        ];
+        if self.field_store.is_some() {
+            let (hits, misses) = &self.field_files;
+            stats.push(row("field files", (hits.load(Ordering::Relaxed), misses.load(Ordering::Relaxed)), 0));
+        }
+        stats
     }
 
     /// [`World::cache_stats`] as one line: `name hit% (entries)` per cache.
@@ -181,11 +196,26 @@ impl World {
             let source =
                 *assets.ears.get(goal as usize).ok_or_else(|| Error::invalid("goal_node", goal, "out of range"))?;
             let field = match self.hears() && self.soundspaces.is_none() {
-                true => Some(AcousticField::trace(&assets.scene, source, &assets.ears, &self.acoustic)?),
+                true => Some(self.trace_field(&assets.scene, source, &assets.ears)?),
                 false => None,
             };
             Ok(GoalData { distances, oracle, field })
         })
+    }
+
+    /// The acoustic field of `source` at `receivers`: from the disk cache when one is configured
+    /// (and holds it), else traced.
+    fn trace_field(&self, scene: &Scene, source: Vec3, receivers: &[Vec3]) -> Result<AcousticField> {
+        let Some(store) = &self.field_store else {
+            return AcousticField::trace(scene, source, receivers, &self.acoustic);
+        };
+        let (field, lookup) = store.trace(scene, source, receivers, &self.acoustic)?;
+        let (hits, misses) = &self.field_files;
+        match lookup {
+            Lookup::Hit => hits.fetch_add(1, Ordering::Relaxed),
+            Lookup::Miss | Lookup::Replaced => misses.fetch_add(1, Ordering::Relaxed),
+        };
+        Ok(field)
     }
 
     /// Samples of sound `sound` (index into [`World::sound_names`]) at the configured rate.
