@@ -13,6 +13,7 @@
 use super::direct::DirectPath;
 use super::{AcousticConfig, AcousticField};
 use crate::error::{Error, Result};
+use crate::geometry::NUM_BANDS;
 use crate::math::Vec3;
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -261,7 +262,11 @@ fn decode(
         .collect::<Option<Vec<_>>>()?;
     let (early, late, length_s) = (r.f32s()?, r.f32s()?, r.f32s()?);
     let reflections = u64::from_le_bytes(r.array()?);
-    if !r.bytes.is_empty() || length_s.len() != n {
+    // The lengths `AcousticField::early` / `late` slice by: a file that passed its checksum with
+    // other lengths is still not trusted.
+    let early_len = n * config.num_early_bins() * config.azimuth_sectors as usize * NUM_BANDS;
+    let late_len = n * config.num_late_bins() * NUM_BANDS;
+    if !r.bytes.is_empty() || length_s.len() != n || early.len() != early_len || late.len() != late_len {
         return None;
     }
     Some(AcousticField {
