@@ -25,9 +25,14 @@ const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
 
 /// Fingerprint of the sources a traced field depends on (tracer, field, direct path, receivers,
-/// configuration, ray casting, materials): any edit of them retires every stored field.
+/// configuration, meshes, ray casting, materials, bands, seeding, vector maths): any edit of them retires
+/// every stored field.
 const CODE: u64 = {
-    let sources: [&[u8]; 10] = [
+    let sources: [&[u8]; 14] = [
+        include_bytes!("../seed.rs"),
+        include_bytes!("../math.rs"),
+        include_bytes!("../geometry/mod.rs"),
+        include_bytes!("../geometry/mesh.rs"),
         include_bytes!("tracer.rs"),
         include_bytes!("field.rs"),
         include_bytes!("direct.rs"),
