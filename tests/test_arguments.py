@@ -207,6 +207,22 @@ def test_positions_from_the_nav_graph_go_back_in() -> None:
         avsim.direct_to_reverberant_ratio(SCENE, eye, [], quality="fast")
 
 
+def test_fortran_ordered_strided_and_float64_arrays_read_row_by_row() -> None:
+    """Every memory layout of the same (M, 3) / (2, N) values gives the same result as C order."""
+    receivers = np.ascontiguousarray(GRAPH.positions[:6] + np.float32([0.0, 1.25, 0.0]), dtype=np.float32)
+    eye = receivers[0] + np.float32([0.3, 0.0, 0.2])
+    expected = avsim.direct_to_reverberant_ratio(SCENE, eye, receivers, quality="fast")
+    wide = np.zeros((6, 5), np.float32)
+    wide[:, ::2] = receivers
+    for layout in (np.asfortranarray(receivers), wide[:, ::2], np.asfortranarray(receivers, dtype=np.float64)):
+        assert not layout.flags.c_contiguous or layout.dtype != np.float32
+        got = avsim.direct_to_reverberant_ratio(SCENE, eye, layout, quality="fast")
+        np.testing.assert_array_equal(got, expected)
+    signal = np.random.default_rng(0).standard_normal((2, 4000)).astype(np.float32)
+    spec = avsim.spectrogram(signal, 16000)
+    np.testing.assert_array_equal(avsim.spectrogram(np.asfortranarray(signal), 16000), spec)
+
+
 def test_integer_points_and_numpy_scalars_are_numbers() -> None:
     assert SCENE.render((2, 1, 2), np.float32(45.0), 8, 8)["depth"].shape == (8, 8)
     assert SCENE.render(np.array([2, 1, 2], dtype=np.int32), np.int64(90), 8, 8)["depth"].shape == (8, 8)

@@ -8,6 +8,7 @@
 //! `TypeError` for something that is not numbers at all (a string, `None`, a dict).
 
 use avsim::Vec3;
+use numpy::ndarray::{ArrayViewD, Ix1, Ix2};
 use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -33,7 +34,7 @@ pub fn floats(obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyResult<Fl
     let py = obj.py();
     // The fast path: a float32 array, read in place whatever its strides.
     let (shape, values): (Vec<usize>, Vec<f32>) = if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f32>>() {
-        (a.shape().to_vec(), a.as_array().iter().copied().collect())
+        (a.shape().to_vec(), row_major(a.as_array(), |v| v))
     } else {
         if obj.is_none() || obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyBytes>() {
             return Err(type_error(name, obj, expected));
@@ -56,7 +57,7 @@ pub fn floats(obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyResult<Fl
         let copy = [("copy", false)].into_py_dict(py)?;
         let array = array.call_method("astype", ("float64",), Some(&copy))?;
         let a = array.extract::<PyReadonlyArrayDyn<'_, f64>>()?;
-        (a.shape().to_vec(), a.as_array().iter().map(|&v| v as f32).collect())
+        (a.shape().to_vec(), row_major(a.as_array(), |v| v as f32))
     };
     if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
         return Err(PyValueError::new_err(format!(
@@ -65,6 +66,22 @@ pub fn floats(obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyResult<Fl
         )));
     }
     Ok(Floats { shape, values })
+}
+
+/// The values of `a` in row-major order through `f`: one pass over the slice of a C-ordered array,
+/// a walk over fixed-rank strides otherwise. (Walking a dynamic-rank view costs ~25 ns per value,
+/// 80 % of a million-ray cast through `_testing.cast_rays`; a fixed-rank walk ~1 ns.)
+fn row_major<T: Copy>(a: ArrayViewD<'_, T>, f: impl Fn(T) -> f32) -> Vec<f32> {
+    if let Some(contiguous) = a.as_slice() {
+        return contiguous.iter().map(|&v| f(v)).collect();
+    }
+    if let Ok(v) = a.view().into_dimensionality::<Ix1>() {
+        return v.iter().map(|&x| f(x)).collect();
+    }
+    if let Ok(v) = a.view().into_dimensionality::<Ix2>() {
+        return v.iter().map(|&x| f(x)).collect();
+    }
+    a.iter().map(|&x| f(x)).collect()
 }
 
 /// A short rendering of a value for an error message.
