@@ -214,7 +214,8 @@ def test_fortran_ordered_strided_and_float64_arrays_read_row_by_row() -> None:
     expected = avsim.direct_to_reverberant_ratio(SCENE, eye, receivers, quality="fast")
     wide = np.zeros((6, 5), np.float32)
     wide[:, ::2] = receivers
-    for layout in (np.asfortranarray(receivers), wide[:, ::2], np.asfortranarray(receivers, dtype=np.float64)):
+    layouts = (np.asfortranarray(receivers), wide[:, ::2], np.asfortranarray(receivers, dtype=np.float64))
+    for layout in layouts:
         assert not layout.flags.c_contiguous or layout.dtype != np.float32
         got = avsim.direct_to_reverberant_ratio(SCENE, eye, layout, quality="fast")
         np.testing.assert_array_equal(got, expected)
