@@ -49,7 +49,7 @@ fi
 # Rebuild the native module only when its sources or build settings changed (a no-op
 # `maturin develop` still costs seconds on every start).
 sources=$( { find crates -name target -prune -o \( -name '*.rs' -o -name Cargo.toml \) -print | LC_ALL=C sort | xargs sha256sum
-             sha256sum Cargo.toml Cargo.lock pyproject.toml .cargo/config.toml
+             sha256sum Cargo.toml Cargo.lock pyproject.toml .cargo/config.toml 2>/dev/null || true
              echo "RUSTFLAGS=${RUSTFLAGS-unset}"; } | sha256sum | cut -c1-16)
 native_stamp=".stamps/native-$sources"
 if [ -f "$native_stamp" ] && compgen -G "python/avsim/_native*.so" >/dev/null; then
