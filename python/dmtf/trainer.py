@@ -11,6 +11,7 @@ import concurrent.futures
 import copy
 import json
 import math
+import os
 import random
 import time
 from collections import deque
@@ -56,7 +57,8 @@ def ensure_writable(out: Path) -> None:
     """Create ``out`` and prove it writable (raises OSError naming it) before any training work."""
     try:
         out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-probe"
+        # One probe per process: the ranks of a distributed run probe the same folder at once.
+        probe = out / f".write-probe-{os.getpid()}"
         probe.write_bytes(b"ok")
         probe.unlink()
     except OSError as exc:
