@@ -17,6 +17,7 @@ use crate::geometry::NUM_BANDS;
 use crate::math::Vec3;
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 const MAGIC: &[u8; 8] = b"AVSIMFLD";
 /// Layout version of the file; bump it when the encoding below changes.
@@ -74,16 +75,28 @@ pub enum Lookup {
     Replaced,
 }
 
-/// Traced fields kept as files under one folder.
-#[derive(Clone, Debug)]
+/// Traced fields kept as files under one folder, with counts of the files read and traced.
+#[derive(Debug)]
 pub struct FieldStore {
     dir: PathBuf,
+    hits: AtomicU64,
+    misses: AtomicU64,
 }
 
 impl FieldStore {
     /// A store in `<dir>/fields/` (created when the first field is written).
     pub fn new(dir: &Path) -> FieldStore {
-        FieldStore { dir: dir.join("fields") }
+        FieldStore { dir: dir.join("fields"), hits: AtomicU64::new(0), misses: AtomicU64::new(0) }
+    }
+
+    /// (fields read from files, fields traced) so far, as [`SharedCache::stats`](crate::cache::SharedCache::stats).
+    pub fn stats(&self) -> (u64, u64) {
+        (self.hits.load(Ordering::Relaxed), self.misses.load(Ordering::Relaxed))
+    }
+
+    /// The file of the field with key `key`.
+    fn path(&self, key: &[u8]) -> PathBuf {
+        self.dir.join(format!("{:016x}.field", fnv1a(FNV_OFFSET, key)))
     }
 
     /// The field of `source` heard at `receivers` in `scene`: read from its file when one holds it,
@@ -97,14 +110,18 @@ impl FieldStore {
         config: &AcousticConfig,
     ) -> Result<(AcousticField, Lookup)> {
         let key = key_bytes(scene, source, receivers, config);
-        let path = self.dir.join(format!("{:016x}.field", fnv1a(FNV_OFFSET, &key)));
+        let path = self.path(&key);
         let lookup = match std::fs::read(&path) {
             Ok(bytes) => match decode(&bytes, &key, config, source, receivers) {
-                Some(field) => return Ok((field, Lookup::Hit)),
+                Some(field) => {
+                    self.hits.fetch_add(1, Ordering::Relaxed);
+                    return Ok((field, Lookup::Hit));
+                }
                 None => Lookup::Replaced,
             },
             Err(_) => Lookup::Miss,
         };
+        self.misses.fetch_add(1, Ordering::Relaxed);
         let field = AcousticField::trace(scene, source, receivers, config)?;
         self.write(&path, &encode(&key, &field))?;
         Ok((field, lookup))
@@ -290,10 +307,22 @@ fn decode(
 mod tests {
     use super::*;
 
-    fn room() -> (Scene, Vec3, Vec<Vec3>, AcousticConfig) {
+    /// A store in a fresh folder and a small room to trace in.
+    struct Fixture {
+        dir: tempfile::TempDir,
+        store: FieldStore,
+        scene: Scene,
+        source: Vec3,
+        receivers: Vec<Vec3>,
+        config: AcousticConfig,
+    }
+
+    fn fixture() -> Fixture {
+        let dir = tempfile::tempdir().unwrap();
+        let store = FieldStore::new(dir.path());
         let scene = Scene::shoebox([4.0, 2.5, 3.0], &[0.2]).unwrap();
         let receivers = vec![Vec3::new(1.0, 1.25, 1.0), Vec3::new(3.0, 1.25, 2.0), Vec3::new(2.0, 1.25, 2.5)];
-        (scene, Vec3::new(2.0, 1.25, 1.0), receivers, AcousticConfig::fast())
+        Fixture { dir, store, scene, source: Vec3::new(2.0, 1.25, 1.0), receivers, config: AcousticConfig::fast() }
     }
 
     fn only_file(dir: &Path) -> PathBuf {
@@ -304,9 +333,7 @@ mod tests {
 
     #[test]
     fn a_stored_field_reads_back_equal_to_a_fresh_trace() {
-        let dir = tempfile::tempdir().unwrap();
-        let (scene, source, receivers, config) = room();
-        let store = FieldStore::new(dir.path());
+        let Fixture { store, scene, source, receivers, config, .. } = fixture();
         let (first, lookup) = store.trace(&scene, source, &receivers, &config).unwrap();
         assert_eq!(lookup, Lookup::Miss);
         let (again, lookup) = store.trace(&scene, source, &receivers, &config).unwrap();
@@ -317,9 +344,7 @@ mod tests {
 
     #[test]
     fn corrupted_or_truncated_files_are_traced_again_and_replaced() {
-        let dir = tempfile::tempdir().unwrap();
-        let (scene, source, receivers, config) = room();
-        let store = FieldStore::new(dir.path());
+        let Fixture { dir, store, scene, source, receivers, config } = fixture();
         let (fresh, _) = store.trace(&scene, source, &receivers, &config).unwrap();
         let path = only_file(dir.path());
         let good = std::fs::read(&path).unwrap();
@@ -337,15 +362,12 @@ mod tests {
 
     #[test]
     fn another_key_never_reads_a_file_written_for_one() {
-        let dir = tempfile::tempdir().unwrap();
-        let (scene, source, receivers, config) = room();
-        let store = FieldStore::new(dir.path());
+        let Fixture { dir, store, scene, source, receivers, config } = fixture();
         store.trace(&scene, source, &receivers, &config).unwrap();
         let path = only_file(dir.path());
         // A moved source, under the first key's file name (as a hash collision would put it).
         let moved = Vec3::new(2.5, 1.25, 1.0);
-        let key = key_bytes(&scene, moved, &receivers, &config);
-        let other = path.with_file_name(format!("{:016x}.field", fnv1a(FNV_OFFSET, &key)));
+        let other = store.path(&key_bytes(&scene, moved, &receivers, &config));
         std::fs::copy(&path, &other).unwrap();
         let (field, lookup) = store.trace(&scene, moved, &receivers, &config).unwrap();
         assert_eq!(lookup, Lookup::Replaced);
@@ -360,10 +382,9 @@ mod tests {
 
     #[test]
     fn an_unwritable_folder_is_an_error_naming_it() {
-        let dir = tempfile::tempdir().unwrap();
+        let Fixture { dir, scene, source, receivers, config, .. } = fixture();
         let blocker = dir.path().join("file");
         std::fs::write(&blocker, b"").unwrap();
-        let (scene, source, receivers, config) = room();
         let err = FieldStore::new(&blocker).trace(&scene, source, &receivers, &config).unwrap_err();
         assert!(err.to_string().contains("cache_dir"), "{err}");
     }

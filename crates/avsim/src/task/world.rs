@@ -7,7 +7,6 @@
 use super::assets::{parse_scene_name, GoalData, SceneAssets};
 use super::config::{EnvConfig, Sensor, SoundSetting};
 use super::episode::Episode;
-use crate::acoustics::store::Lookup;
 use crate::acoustics::{AcousticConfig, AcousticField, FieldStore};
 use crate::audio::{RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver};
 use crate::cache::SharedCache;
@@ -18,7 +17,6 @@ use crate::render::{CameraSpec, Frame};
 use crate::scene::Scene;
 use crate::soundspaces::data::SoundSpacesData;
 use crate::split::Split;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 /// Key of a rendered frame: (scene index, node, heading).
@@ -53,9 +51,8 @@ pub struct World {
     rirs: SharedCache<RirKey, RirSpectrum>,
     sources: SharedCache<(u32, SegmentKey), SourceSpectrum>,
     sounds: SharedCache<u32, Arc<[f32]>>,
-    /// Traced fields on disk ([`EnvConfig::cache_dir`]), with (hits, misses) of its files.
+    /// Traced fields on disk ([`EnvConfig::cache_dir`]).
     field_store: Option<FieldStore>,
-    field_files: (AtomicU64, AtomicU64),
 }
 
 impl World {
@@ -111,7 +108,6 @@ impl World {
             sources: SharedCache::weighted(4096, mib(config.source_cache_mb), SourceSpectrum::size_bytes)?,
             sounds: SharedCache::new(256),
             field_store: config.cache_dir.as_deref().map(FieldStore::new),
-            field_files: Default::default(),
             config,
         };
         Ok(world)
@@ -128,9 +124,8 @@ impl World {
             row("goals", self.goals.stats(), self.goals.len()),
             row("sources", self.sources.stats(), self.sources.len()),
         ];
-        if self.field_store.is_some() {
-            let (hits, misses) = &self.field_files;
-            stats.push(row("field files", (hits.load(Ordering::Relaxed), misses.load(Ordering::Relaxed)), 0));
+        if let Some(store) = &self.field_store {
+            stats.push(row("field files", store.stats(), 0));
         }
         stats
     }
@@ -206,16 +201,10 @@ impl World {
     /// The acoustic field of `source` at `receivers`: from the disk cache when one is configured
     /// (and holds it), else traced.
     fn trace_field(&self, scene: &Scene, source: Vec3, receivers: &[Vec3]) -> Result<AcousticField> {
-        let Some(store) = &self.field_store else {
-            return AcousticField::trace(scene, source, receivers, &self.acoustic);
-        };
-        let (field, lookup) = store.trace(scene, source, receivers, &self.acoustic)?;
-        let (hits, misses) = &self.field_files;
-        match lookup {
-            Lookup::Hit => hits.fetch_add(1, Ordering::Relaxed),
-            Lookup::Miss | Lookup::Replaced => misses.fetch_add(1, Ordering::Relaxed),
-        };
-        Ok(field)
+        match &self.field_store {
+            Some(store) => Ok(store.trace(scene, source, receivers, &self.acoustic)?.0),
+            None => AcousticField::trace(scene, source, receivers, &self.acoustic),
+        }
     }
 
     /// Samples of sound `sound` (index into [`World::sound_names`]) at the configured rate.
