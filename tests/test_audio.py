@@ -78,6 +78,31 @@ def test_step_audio_matches_fftconvolve_of_the_looped_sound(rir_seconds: float) 
         np.testing.assert_allclose(ours, looped_step(sound, rir, t, sample_rate), atol=1e-5, rtol=0)
 
 
+def test_the_env_hears_the_looped_sound_through_its_goals_rirs() -> None:
+    # The env plans each goal's convolution for its longest RIR (shorter FFTs in rooms that decay
+    # sooner); whatever the plan, the binaural second is the looped sound through the goal's RIRs.
+    sample_rate = 16000
+    envs = avsim.AudioGoalVectorEnv(
+        8, sensors=("waveform",), num_scenes=2, sources_per_scene=3, sample_rate=sample_rate, seed=4
+    )
+    obs, _ = envs.reset(seed=4)
+    at_reset = obs["waveform"].copy()
+    turn_left, turn_right = avsim.ACTION_NAMES.index("TURN_LEFT"), avsim.ACTION_NAMES.index("TURN_RIGHT")
+    envs.step(np.full(8, turn_left))
+    obs, *_ = envs.step(np.full(8, turn_right))  # back at the start pose, step 2
+    rir_seconds = []
+    for i, episode in enumerate(envs._native.current_episodes()):
+        scene, goal = str(episode["scene"]), int(episode["goal_node"])
+        rirs = _testing.goal_rirs(envs._native, scene, goal)
+        rir = rirs[int(episode["start_node"]), int(episode["start_heading"])]
+        sound = avsim.sound_samples(str(episode["sound"]), sample_rate)
+        for t, heard in [(0, at_reset[i]), (2, obs["waveform"][i])]:
+            np.testing.assert_allclose(heard, looped_step(sound, rir, t, sample_rate), atol=2e-5, rtol=0)
+        rir_seconds.append((np.abs(rirs).max(axis=(0, 1, 2)) > 0).nonzero()[0].max() / sample_rate)
+    envs.close()
+    assert min(rir_seconds) < 0.8 < max(rir_seconds), rir_seconds  # short and full plans both ran
+
+
 def test_step_audio_loop_returns_the_last_steps_spectrogram() -> None:
     sample_rate = 16000
     rng = np.random.default_rng(3)

@@ -117,7 +117,7 @@ pub fn synthesize(field: &AcousticField, receiver: usize, yaw_deg: f32, sample_r
     }
     let config = field.config();
     let sr = sample_rate_hz as f32;
-    let length = ((field.rir_length_s(receiver) * sr).ceil() as usize).max(1);
+    let length = field.rir_samples(receiver, sample_rate_hz);
     let (_, left_axis) = head_axes(yaw_deg);
     let mut out = [vec![0.0f32; length], vec![0.0f32; length]];
 

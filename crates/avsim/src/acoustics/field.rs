@@ -229,6 +229,12 @@ impl AcousticField {
         self.length_s[i]
     }
 
+    /// Length of receiver `i`'s impulse response in samples at `sample_rate_hz` (at least 1): what
+    /// [`AcousticField::binaural_rir`] synthesises.
+    pub fn rir_samples(&self, i: usize, sample_rate_hz: u32) -> usize {
+        ((self.length_s[i] * sample_rate_hz as f32).ceil() as usize).max(1)
+    }
+
     /// Reflected (early + late) energy of receiver `i` per band, squared amplitude.
     pub fn reflected_energy(&self, i: usize) -> [f32; NUM_BANDS] {
         let mut e = [0.0; NUM_BANDS];

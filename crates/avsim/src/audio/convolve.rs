@@ -20,6 +20,23 @@ use realfft::num_complex::Complex;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use std::sync::Arc;
 
+/// Number of RIR lengths a convolver may be planned for: the fractions `k / RIR_LEN_STEPS`
+/// (k = 1 … `RIR_LEN_STEPS`) of the longest RIR. Few distinct lengths keep the FFT plans and the
+/// source spectra (cached per length) few, while a room that decays in half a second still gets
+/// an FFT a quarter smaller than the full one.
+pub const RIR_LEN_STEPS: usize = 8;
+
+/// The RIR length (samples) to plan a convolver for when the RIRs it will convolve reach `needed`
+/// samples and none exceeds `max`: the smallest `⌈k · max / RIR_LEN_STEPS⌉ ≥ needed` (k ≥ 1), so
+/// `max` itself when `needed > 7/8 · max`. `needed` is clamped to `1 … max`. Every length gives the
+/// same convolution: an RIR shorter than the convolver's is zero-padded, which changes only the
+/// rounding of the FFTs.
+pub fn planned_rir_len(needed: usize, max: usize) -> usize {
+    let max = max.max(1);
+    let needed = needed.clamp(1, max);
+    (1..=RIR_LEN_STEPS).map(|k| (k * max).div_ceil(RIR_LEN_STEPS)).find(|&len| len >= needed).unwrap_or(max)
+}
+
 /// Smallest even `n ≥ min_len` whose prime factors are all in {2, 3, 5, 7} (fast FFT sizes).
 pub fn next_fast_len(min_len: usize) -> usize {
     let mut n = min_len.max(2);
@@ -290,6 +307,48 @@ mod tests {
         assert_eq!(next_fast_len(11), 12);
         assert_eq!(next_fast_len(1), 2);
         assert_eq!(next_fast_len(97), 98);
+    }
+
+    #[test]
+    fn planned_lengths_cover_the_rir_on_few_steps() {
+        let max = 16_000;
+        assert_eq!(planned_rir_len(8_000, max), 8_000);
+        assert_eq!(planned_rir_len(8_001, max), 10_000);
+        assert_eq!(planned_rir_len(14_001, max), max);
+        assert_eq!(planned_rir_len(0, max), 2_000);
+        assert_eq!(planned_rir_len(99_999, max), max);
+        let mut seen = std::collections::BTreeSet::new();
+        for needed in 1..=max {
+            let len = planned_rir_len(needed, max);
+            assert!(len >= needed && len <= max, "{needed} → {len}");
+            seen.insert(len);
+        }
+        assert_eq!(seen.len(), RIR_LEN_STEPS);
+        assert_eq!(planned_rir_len(1, 1), 1);
+        assert_eq!(planned_rir_len(5, 0), 1);
+    }
+
+    #[test]
+    fn a_shorter_plan_renders_the_same_step() {
+        // An RIR of 0.3 s through convolvers planned for 0.375 s and 1 s: the same second, up to
+        // the rounding of two FFT sizes (rustfft's error grows like log N · ε).
+        let sr = 8_000;
+        let sound: Vec<f32> = (0..19_123).map(|n| ((n * 7919 % 1000) as f32 / 500.0 - 1.0) * 0.5).collect();
+        let rir_len = 2_400;
+        let left: Vec<f32> = (0..rir_len).map(|n| (-(n as f32) / 600.0).exp() * ((n % 13) as f32 - 6.0)).collect();
+        let right: Vec<f32> = left.iter().rev().map(|x| x * 0.5).collect();
+        let mut short = StepConvolver::new(sr, planned_rir_len(rir_len, sr as usize)).unwrap();
+        let mut full = StepConvolver::new(sr, sr as usize).unwrap();
+        assert!(short.fft_len() < full.fft_len());
+        let n = sr as usize;
+        let (mut a, mut b, mut c, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for t in [0, 1, 2, 5] {
+            short.step(&sound, &left, &right, t, &mut a, &mut b).unwrap();
+            full.step(&sound, &left, &right, t, &mut c, &mut d).unwrap();
+            let peak = c.iter().chain(&d).fold(0.0f32, |m, x| m.max(x.abs()));
+            let err = a.iter().zip(&c).chain(b.iter().zip(&d)).fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+            assert!(peak > 1.0 && err <= 2e-6 * peak, "step {t}: error {err} of peak {peak}");
+        }
     }
 
     #[test]

@@ -76,6 +76,10 @@ pub struct GoalData {
     /// Acoustic field of a source at ear height above the goal node, at every node
     /// (`None` when no audio sensor is on).
     pub field: Option<AcousticField>,
+    /// RIR length (samples) the convolver of this goal's episodes is planned for: its field's
+    /// longest RIR on the steps of [`planned_rir_len`](crate::audio::planned_rir_len), the full
+    /// [`World::rir_len`](super::World::rir_len) without a field (SoundSpaces' RIRs, no audio).
+    pub rir_len: usize,
 }
 
 /// Parses `replica-<seed>` / `mp3d-<seed>`.

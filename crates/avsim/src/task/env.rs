@@ -67,7 +67,7 @@ impl Env {
     /// A fresh env drawing episodes from the stream of `stream_seed`.
     pub fn new(world: &World, env_index: u64, num_envs: u64, stream_seed: u64) -> Result<Env> {
         let sr = world.config.sample_rate;
-        let convolver = StepConvolver::new(sr, world.rir_len())?;
+        let convolver = world.convolver(world.rir_len())?;
         let spectrogram = Spectrogram::new(sr, sr as usize)?;
         Ok(Env {
             stream_seed,
@@ -186,6 +186,9 @@ impl Env {
             }
         }
         let goal = world.goal(&assets, episode.goal_node)?;
+        if self.convolver.rir_len() != goal.rir_len {
+            self.convolver = world.convolver(goal.rir_len)?;
+        }
         if !goal.distances[episode.start_node as usize].is_finite() {
             return Err(Error::invalid(
                 "goal_node",

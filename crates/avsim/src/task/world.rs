@@ -8,7 +8,7 @@ use super::assets::{parse_scene_name, GoalData, SceneAssets};
 use super::config::{EnvConfig, Sensor, SoundSetting};
 use super::episode::Episode;
 use crate::acoustics::{AcousticConfig, AcousticField, FieldStore};
-use crate::audio::{RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver};
+use crate::audio::{planned_rir_len, RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver};
 use crate::cache::SharedCache;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
@@ -49,7 +49,10 @@ pub struct World {
     goals: SharedCache<(u32, u32), GoalData>,
     frames: SharedCache<FrameKey, Frame>,
     rirs: SharedCache<RirKey, RirSpectrum>,
-    sources: SharedCache<(u32, SegmentKey), SourceSpectrum>,
+    /// Source segment spectra by (sound, the convolver's RIR length, segment).
+    sources: SharedCache<(u32, usize, SegmentKey), SourceSpectrum>,
+    /// Planned convolvers by RIR length; envs take clones (the FFT plans are shared).
+    convolvers: SharedCache<usize, StepConvolver>,
     sounds: SharedCache<u32, Arc<[f32]>>,
     /// Traced fields on disk ([`EnvConfig::cache_dir`]).
     field_store: Option<FieldStore>,
@@ -107,6 +110,7 @@ impl World {
             )?,
             sources: SharedCache::weighted(4096, mib(config.source_cache_mb), SourceSpectrum::size_bytes)?,
             sounds: SharedCache::new(256),
+            convolvers: SharedCache::new(4 * crate::audio::convolve::RIR_LEN_STEPS),
             field_store: config.cache_dir.as_deref().map(FieldStore::new),
             config,
         };
@@ -194,7 +198,17 @@ impl World {
                 true => Some(self.trace_field(&assets.scene, source, &assets.ears)?),
                 false => None,
             };
-            Ok(GoalData { distances, oracle, field })
+            let rir_len = match &field {
+                Some(field) => {
+                    let longest = (0..field.num_receivers())
+                        .map(|i| field.rir_samples(i, self.config.sample_rate))
+                        .max()
+                        .unwrap_or(1);
+                    planned_rir_len(longest, self.rir_len())
+                }
+                None => self.rir_len(),
+            };
+            Ok(GoalData { distances, oracle, field, rir_len })
         })
     }
 
@@ -279,7 +293,16 @@ impl World {
             None => t,
         };
         let segment = convolver.segment_key(samples.len(), t);
-        self.sources.get_or_try_insert(&(sound, segment), || convolver.source_spectrum(&samples, t))
+        self.sources
+            .get_or_try_insert(&(sound, convolver.rir_len(), segment), || convolver.source_spectrum(&samples, t))
+    }
+
+    /// A convolver for RIRs of up to `rir_len` samples at the configured rate (its FFTs planned
+    /// once per length and shared, its buffers its own).
+    pub fn convolver(&self, rir_len: usize) -> Result<StepConvolver> {
+        let planned =
+            self.convolvers.get_or_try_insert(&rir_len, || StepConvolver::new(self.config.sample_rate, rir_len))?;
+        Ok(StepConvolver::clone(&planned))
     }
 }
 
