@@ -18,6 +18,8 @@ finished cells and resumes interrupted ones, so the grid can be filled over seve
 - Table 1: Random, AV-Nav, DMTF
 - Table 2 (fusion): EM (mean), EMul (product), Concat (AV-Nav), SA (self-attention), DMTF
 - Tables 3–4 (ablations): DMTF, w/o MTI, w/o PE, w/o ENSA
+- the paper's orderings (DMTF > AV-Nav, DMTF > SA > Concat > EM/EMul, each ablation below DMTF):
+  the SR gap and Welch's t-test over seeds, Holm-adjusted over all of them
 
     python benchmarks/learning.py --seeds 0,1,2 --reuse                       # the CPU grid
     python benchmarks/learning.py --variants av-nav,dmtf --sounds heard --seeds 0 --reuse
@@ -75,6 +77,18 @@ TESTS = {"heard": [("train", "heard"), ("test", "heard")], "unheard": [("test", 
 """Each column's test settings (split, sounds): SoundSpaces' protocol."""
 COLUMNS = [("train/heard", "seen scenes"), ("test/heard", "heard"), ("test/unheard", "unheard")]
 """Result keys and their column names in the tables."""
+COMPARISONS = [
+    ("dmtf", "av-nav"),
+    ("dmtf", "self-attention"),
+    ("self-attention", "av-nav"),
+    ("av-nav", "mean"),
+    ("av-nav", "product"),
+    ("dmtf", "dmtf-wo-mti"),
+    ("dmtf", "dmtf-wo-pe"),
+    ("dmtf", "dmtf-wo-ensa"),
+]
+"""The paper's orderings as (better, worse) pairs: Table 1, Table 2's DMTF > SA > Concat > EM/EMul,
+and each ablation of Tables 3–4 below full DMTF."""
 T_975 = {2: 12.706, 3: 4.303, 4: 3.182, 5: 2.776, 6: 2.571, 8: 2.365, 10: 2.262}
 """Student's t quantile 0.975 by number of seeds (n − 1 degrees of freedom)."""
 
@@ -198,6 +212,54 @@ def _cell(runs: list[dict], setting: str, metric: str) -> str:
     return f"{mean:.1f}" if len(values) == 1 else f"{mean:.1f} ± {half:.1f}"
 
 
+def holm(p_values: list[float]) -> list[float]:
+    """Holm–Bonferroni adjusted p-values (same order as given): the k-th smallest of m is
+    multiplied by m − k + 1, and the adjusted values are made non-decreasing in that order."""
+    order = sorted(range(len(p_values)), key=lambda i: p_values[i])
+    adjusted = [1.0] * len(p_values)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (len(p_values) - rank) * p_values[i]))
+        adjusted[i] = running
+    return adjusted
+
+
+def comparisons(results: dict[str, list[dict]]) -> list[str]:
+    """Each ordering of :data:`COMPARISONS` per column: the SR gap in points and Welch's t-test over
+    the per-seed SRs (two-sided p, and Holm-adjusted over every test in the table)."""
+    from scipy import stats
+
+    def srs(name: str, setting: str) -> list[float]:
+        return [100.0 * r[setting]["success"]["mean"] for r in results.get(name, []) if setting in r]
+
+    tests = {}
+    for better, worse in COMPARISONS:
+        for key, _ in COLUMNS:
+            a, b = srs(better, key), srs(worse, key)
+            if len(a) >= 2 and len(b) >= 2:
+                welch = stats.ttest_ind(a, b, equal_var=False)
+                tests[(better, worse, key)] = (np.mean(a) - np.mean(b), float(welch.pvalue))
+    adjusted = dict(zip(tests, holm([p for _, p in tests.values()]), strict=True))
+    header = [label for _, label in COLUMNS]
+    lines = [
+        "#### The paper's orderings: SR gap (points), Welch's p over seeds, Holm-adjusted p",
+        "",
+        "| ordering | " + " | ".join(header) + " |",
+        "|---" * (len(header) + 1) + "|",
+    ]
+    for better, worse in COMPARISONS:
+        cells = []
+        for key, _ in COLUMNS:
+            if (better, worse, key) in tests:
+                gap, p = tests[(better, worse, key)]
+                cells.append(f"{gap:+.1f} (p {p:.3f}, {adjusted[(better, worse, key)]:.2f})")
+            else:
+                cells.append("–")
+        lines.append(f"| {LABELS[better]} > {LABELS[worse]} | " + " | ".join(cells) + " |")
+    lines.append("")
+    return lines
+
+
 def markdown(results: dict[str, list[dict]], args) -> str:
     """The tables in the paper's layout (SR / SPL / SNA in %, per column)."""
     cfg = cell_config(args, "dmtf", args.sounds[0], args.seeds[0])
@@ -226,7 +288,7 @@ def markdown(results: dict[str, list[dict]], args) -> str:
             cells += [_cell(runs, key, m) for key, _ in COLUMNS for m in ("success", "spl", "sna")]
             lines.append(f"| {LABELS[name]} | " + " | ".join(cells) + " |")
         lines.append("")
-    return "\n".join(lines)
+    return "\n".join(lines + comparisons(results))
 
 
 def main() -> None:

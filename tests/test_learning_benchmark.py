@@ -3,11 +3,14 @@ finished cells, so the grid can be filled over several runs."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+import scipy.stats
 import torch
 
 import dmtf_fakes
@@ -57,3 +60,27 @@ def test_cells_follow_the_protocol_and_reuse_keeps_finished_ones(tmp_path: Path)
     assert again.returncode == 0, again.stderr[-2000:]
     assert "trained av-nav" not in again.stdout, "finished cells are not trained again"
     assert {p: p.stat().st_mtime_ns for p in out.glob("*/test.json")} == stamps, "nor tested again"
+
+
+def _learning_module():
+    spec = importlib.util.spec_from_file_location("learning_benchmark", ROOT / "benchmarks" / "learning.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_orderings_are_tested_with_welch_and_holm_adjusted() -> None:
+    learning = _learning_module()
+    # Holm by hand: sorted 0.01, 0.03, 0.04 → 3·0.01, 2·0.03, max(0.06, 1·0.04).
+    assert learning.holm([0.04, 0.01, 0.03]) == pytest.approx([0.06, 0.03, 0.06])
+    assert learning.holm([0.5, 0.9]) == pytest.approx([1.0, 1.0])
+
+    def cell(sr: float) -> dict:
+        return {"test/heard": {"success": {"mean": sr}}}
+
+    results = {"dmtf": [cell(0.70), cell(0.72), cell(0.71)], "av-nav": [cell(0.50), cell(0.55), cell(0.52)]}
+    lines = learning.comparisons(results)
+    row = next(line for line in lines if line.startswith("| DMTF > AV-Nav (Concat) |"))
+    welch = scipy.stats.ttest_ind([70, 72, 71], [50, 55, 52], equal_var=False).pvalue
+    assert f"+18.7 (p {welch:.3f}," in row, row
+    assert row.count("–") == 2, "seen scenes and unheard have no cells"
