@@ -204,8 +204,13 @@ def interval(values: list[float]) -> tuple[float, float]:
     return mean, t * float(np.std(values, ddof=1)) / math.sqrt(n)
 
 
+def _percent(runs: list[dict], setting: str, metric: str) -> list[float]:
+    """One value per seed that has ``setting``: the metric's mean over the test episodes, in %."""
+    return [100.0 * r[setting][metric]["mean"] for r in runs if setting in r and metric in r[setting]]
+
+
 def _cell(runs: list[dict], setting: str, metric: str) -> str:
-    values = [100.0 * r[setting][metric]["mean"] for r in runs if setting in r and metric in r[setting]]
+    values = _percent(runs, setting, metric)
     if not values:
         return "–"
     mean, half = interval(values)
@@ -229,13 +234,10 @@ def comparisons(results: dict[str, list[dict]]) -> list[str]:
     the per-seed SRs (two-sided p, and Holm-adjusted over every test in the table)."""
     from scipy import stats
 
-    def srs(name: str, setting: str) -> list[float]:
-        return [100.0 * r[setting]["success"]["mean"] for r in results.get(name, []) if setting in r]
-
     tests = {}
     for better, worse in COMPARISONS:
         for key, _ in COLUMNS:
-            a, b = srs(better, key), srs(worse, key)
+            a, b = (_percent(results.get(name, []), key, "success") for name in (better, worse))
             if len(a) >= 2 and len(b) >= 2:
                 welch = stats.ttest_ind(a, b, equal_var=False)
                 tests[(better, worse, key)] = (np.mean(a) - np.mean(b), float(welch.pvalue))

@@ -235,6 +235,11 @@ impl AcousticField {
         ((self.length_s[i] * sample_rate_hz as f32).ceil() as usize).max(1)
     }
 
+    /// The longest [`AcousticField::rir_samples`] over all receivers (1 for a field without any).
+    pub fn longest_rir_samples(&self, sample_rate_hz: u32) -> usize {
+        (0..self.num_receivers()).map(|i| self.rir_samples(i, sample_rate_hz)).max().unwrap_or(1)
+    }
+
     /// Reflected (early + late) energy of receiver `i` per band, squared amplitude.
     pub fn reflected_energy(&self, i: usize) -> [f32; NUM_BANDS] {
         let mut e = [0.0; NUM_BANDS];

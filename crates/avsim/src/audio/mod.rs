@@ -16,7 +16,7 @@ pub mod sound_bank;
 pub mod spectrogram;
 pub mod wav;
 
-pub use convolve::{planned_rir_len, RirSpectrum, SegmentKey, SourceSpectrum, StepConvolver};
+pub use convolve::{planned_rir_len, RirSpectrum, SegmentKey, SourceSpectrum, StepConvolver, RIR_LEN_STEPS};
 pub use resample::resample;
 pub use sound_bank::{Sound, SoundBank, SoundInfo, Split};
 pub use spectrogram::{check_sample_rate, check_sample_rate_named, spectrogram, Spectrogram};

@@ -8,7 +8,7 @@ use super::assets::{parse_scene_name, GoalData, SceneAssets};
 use super::config::{EnvConfig, Sensor, SoundSetting};
 use super::episode::Episode;
 use crate::acoustics::{AcousticConfig, AcousticField, FieldStore};
-use crate::audio::{planned_rir_len, RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver};
+use crate::audio::{planned_rir_len, RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver, RIR_LEN_STEPS};
 use crate::cache::SharedCache;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
@@ -51,7 +51,8 @@ pub struct World {
     rirs: SharedCache<RirKey, RirSpectrum>,
     /// Source segment spectra by (sound, the convolver's RIR length, segment).
     sources: SharedCache<(u32, usize, SegmentKey), SourceSpectrum>,
-    /// Planned convolvers by RIR length; envs take clones (the FFT plans are shared).
+    /// Planned convolvers by RIR length (one per step of [`planned_rir_len`]); envs take clones
+    /// (the FFT plans are shared).
     convolvers: SharedCache<usize, StepConvolver>,
     sounds: SharedCache<u32, Arc<[f32]>>,
     /// Traced fields on disk ([`EnvConfig::cache_dir`]).
@@ -110,7 +111,7 @@ impl World {
             )?,
             sources: SharedCache::weighted(4096, mib(config.source_cache_mb), SourceSpectrum::size_bytes)?,
             sounds: SharedCache::new(256),
-            convolvers: SharedCache::new(4 * crate::audio::convolve::RIR_LEN_STEPS),
+            convolvers: SharedCache::new(RIR_LEN_STEPS),
             field_store: config.cache_dir.as_deref().map(FieldStore::new),
             config,
         };
@@ -199,13 +200,7 @@ impl World {
                 false => None,
             };
             let rir_len = match &field {
-                Some(field) => {
-                    let longest = (0..field.num_receivers())
-                        .map(|i| field.rir_samples(i, self.config.sample_rate))
-                        .max()
-                        .unwrap_or(1);
-                    planned_rir_len(longest, self.rir_len())
-                }
+                Some(field) => planned_rir_len(field.longest_rir_samples(self.config.sample_rate), self.rir_len()),
                 None => self.rir_len(),
             };
             Ok(GoalData { distances, oracle, field, rir_len })
