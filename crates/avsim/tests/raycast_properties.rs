@@ -1,6 +1,7 @@
 //! Seeded property tests of `RayMesh` against parry3d's own ray cast, plus edge cases.
 
-use avsim::geometry::{Material, RayMesh, TriangleMesh};
+use avsim::geometry::{Bvh, Material, RayMesh, TriangleMesh, PACKET_RAYS};
+use avsim::testing::box_apartment;
 use avsim::Vec3;
 use parry3d::query::{Ray, RayCast};
 use rand::{RngExt, SeedableRng};
@@ -188,4 +189,91 @@ fn an_empty_hierarchy_hits_nothing() {
     let bvh = avsim::geometry::Bvh::build(&[], &[]);
     assert!(bvh.closest(Vec3::ZERO, Vec3::X, 10.0).is_none());
     assert!(!bvh.any_hit(Vec3::ZERO, Vec3::X, 10.0));
+}
+
+/// A packet of rays around `axis` from `origin`: a cone of half-width `spread` (radians-ish),
+/// with some lanes switched off (`t_max` 0 or NaN, a NaN direction) and some cut short.
+fn random_packet(rng: &mut ChaCha8Rng, axis: Vec3, spread: f32) -> ([Vec3; PACKET_RAYS], [f32; PACKET_RAYS]) {
+    let mut dirs = [Vec3::ZERO; PACKET_RAYS];
+    let mut t_max = [100.0f32; PACKET_RAYS];
+    for r in 0..PACKET_RAYS {
+        dirs[r] = (axis + random_unit(rng) * spread).normalize();
+        match rng.random_range(0..16) {
+            0 => t_max[r] = 0.0,
+            1 => t_max[r] = f32::NAN,
+            2 => dirs[r] = Vec3::new(f32::NAN, 0.0, 1.0),
+            3 | 4 => t_max[r] = rng.random_range(0.1..3.0),
+            _ => {}
+        }
+    }
+    (dirs, t_max)
+}
+
+#[test]
+fn packets_give_every_ray_its_single_ray_hit() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut apartment = box_apartment(3, 7);
+    let mut duplicated = random_mesh(&mut rng, 300, 10);
+    // Every triangle twice: exact ties, which both paths must break the same way.
+    duplicated.append(&duplicated.clone());
+    apartment.append(&random_mesh(&mut rng, 50, 0));
+    for mesh in [random_mesh(&mut rng, 2000, 40), duplicated, apartment] {
+        let bvh = Bvh::build(&mesh.positions, &mesh.triangles);
+        let (mut hits, mut lanes) = (0, 0);
+        for i in 0..400 {
+            let origin = random_point(&mut rng, -1.0, 5.0);
+            // Coherent (camera-like) packets, wide ones, and one of every direction.
+            let spread = [0.02, 0.3, 3.0][i % 3];
+            let axis = random_unit(&mut rng);
+            let (dirs, t_max) = random_packet(&mut rng, axis, spread);
+            let packet = bvh.closest_packet(origin, &dirs, &t_max);
+            for r in 0..PACKET_RAYS {
+                assert_eq!(packet[r], bvh.closest(origin, dirs[r], t_max[r]), "packet {i}, lane {r}");
+                hits += packet[r].is_some() as usize;
+                lanes += 1;
+            }
+        }
+        assert!(hits > lanes / 10, "{hits} hits of {lanes}: the packets must exercise hits");
+    }
+    let bvh = Bvh::build(&[], &[]);
+    assert_eq!(bvh.closest_packet(Vec3::ZERO, &[Vec3::X; PACKET_RAYS], &[1.0; PACKET_RAYS]), [None; PACKET_RAYS]);
+}
+
+#[test]
+fn ties_go_to_the_same_triangle_whichever_way_the_ray_enters() {
+    // Two identical walls: a ray from either side, alone or in a packet, reports one triangle.
+    let (mut mesh, _) = quad_wall();
+    mesh.append(&mesh.clone());
+    let rays = RayMesh::new(&mesh).unwrap();
+    let front = rays.cast(Vec3::new(1.2, 0.4, 3.0), Vec3::NEG_Z, 10.0).unwrap();
+    let dirs = [Vec3::NEG_Z; PACKET_RAYS];
+    let packet = rays.cast_uv_packet(Vec3::new(1.2, 0.4, 3.0), &dirs, PACKET_RAYS, 10.0);
+    assert!(packet.iter().all(|h| h.map(|h| h.hit) == Some(front)));
+    let back = rays.cast(Vec3::new(1.2, 0.4, -3.0), Vec3::Z, 10.0).unwrap();
+    assert_eq!(back.triangle, front.triangle);
+    let a = front.triangle as usize;
+    let twin = (a + mesh.triangles.len() / 2) % mesh.triangles.len();
+    let corners = |t: usize| mesh.triangles[t].map(|v| mesh.positions[v as usize]);
+    assert_eq!(corners(a), corners(twin), "the wall and its twin coincide");
+}
+
+#[test]
+fn batch_cast_of_camera_rays_matches_single_rays() {
+    // Runs of rays from one origin go as packets inside `cast_distances`.
+    let mesh = box_apartment(0, 7);
+    let rays = RayMesh::new(&mesh).unwrap();
+    let (mut origins, mut dirs) = (Vec::new(), Vec::new());
+    for y in 0..40 {
+        for x in 0..37 {
+            origins.push([3.0, 1.25, 4.0]);
+            dirs.push(Vec3::new(x as f32 / 37.0 - 0.5, 0.5 - y as f32 / 40.0, -1.0).normalize().to_array());
+        }
+    }
+    let mut out = vec![0.0; dirs.len()];
+    rays.cast_distances(&origins, &dirs, 100.0, 1, &mut out).unwrap();
+    for ((o, d), t) in origins.iter().zip(&dirs).zip(&out) {
+        let single = rays.cast(Vec3::from_array(*o), Vec3::from_array(*d), 100.0);
+        assert_eq!(single.map_or(f32::INFINITY, |h| h.distance), *t);
+    }
+    assert!(out.iter().all(|t| t.is_finite()), "a closed apartment: every ray hits");
 }

@@ -9,7 +9,7 @@ pub mod obj;
 pub mod ply;
 pub mod raycast;
 
-pub use bvh::{Bvh, BvhHit};
+pub use bvh::{Bvh, BvhHit, PACKET_RAYS};
 pub use io::{load_mesh, save_mesh};
 pub use material::{Material, MaterialKind, SurfacePattern, BAND_CENTERS_HZ, NUM_BANDS};
 pub use mesh::{TriangleMesh, UpAxis};

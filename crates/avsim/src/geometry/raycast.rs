@@ -9,7 +9,7 @@
 //! surface at `t ≈ 0`: when re-casting from a hit point, offset the origin by a small epsilon
 //! along the normal (or along the ray).
 
-use super::bvh::Bvh;
+use super::bvh::{Bvh, BvhHit, PACKET_RAYS};
 use super::mesh::TriangleMesh;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
@@ -70,13 +70,22 @@ impl RayMesh {
     /// Like [`RayMesh::cast`], also returning the barycentric coordinates of the hit point.
     pub fn cast_uv(&self, origin: Vec3, dir: Vec3, max_distance: f32) -> Option<RayHitUv> {
         // `closest` excludes t_max itself; widen by one ulp so `t == max_distance` counts.
-        let h = self.bvh.closest(origin, dir, next_up(max_distance))?;
-        let mut normal = h.normal.normalize_or_zero();
-        if normal.dot(dir) > 0.0 {
-            normal = -normal;
-        }
-        let hit = RayHit { distance: h.t, triangle: h.triangle, normal };
-        Some(RayHitUv { hit, barycentric: [1.0 - h.u - h.v, h.u, h.v] })
+        self.bvh.closest(origin, dir, next_up(max_distance)).map(|h| facing(h, dir))
+    }
+
+    /// Like [`RayMesh::cast_uv`] for the first `len` of up to [`PACKET_RAYS`] rays from one
+    /// origin (the pixels of a camera tile), traversed together: the same hits ray by ray, for
+    /// less work when the rays are coherent. Lanes from `len` on report `None`.
+    pub fn cast_uv_packet(
+        &self,
+        origin: Vec3,
+        dirs: &[Vec3; PACKET_RAYS],
+        len: usize,
+        max_distance: f32,
+    ) -> [Option<RayHitUv>; PACKET_RAYS] {
+        let t_max = std::array::from_fn(|r| if r < len { next_up(max_distance) } else { 0.0 });
+        let hits = self.bvh.closest_packet(origin, dirs, &t_max);
+        std::array::from_fn(|r| hits[r].map(|h| facing(h, dirs[r])))
     }
 
     /// Whether anything lies on the segment from `from` to `to` (exclusive of the end points
@@ -114,13 +123,27 @@ impl RayMesh {
         if num_threads == 0 || num_threads > 1024 {
             return Err(Error::invalid("num_threads", num_threads, "expected 1 to 1024 threads"));
         }
+        let t_max = next_up(max_distance);
+        // Straight to the hierarchy: the distance is all we need (no normal to normalise). Runs
+        // of rays that share an origin and nearly a direction (camera pixels) go as packets.
         let run = |o: &[[f32; 3]], d: &[[f32; 3]], out: &mut [f32]| {
-            for ((o, d), out) in o.iter().zip(d).zip(out.iter_mut()) {
-                // Straight to the hierarchy: the distance is all we need (no normal to normalise).
-                *out = self
-                    .bvh
-                    .closest(Vec3::from_array(*o), Vec3::from_array(*d), next_up(max_distance))
-                    .map_or(f32::INFINITY, |h| h.t);
+            for ((o, d), out) in o.chunks(PACKET_RAYS).zip(d.chunks(PACKET_RAYS)).zip(out.chunks_mut(PACKET_RAYS)) {
+                if is_coherent(o, d) {
+                    let mut dirs = [Vec3::ZERO; PACKET_RAYS];
+                    let mut limits = [0.0; PACKET_RAYS];
+                    for r in 0..d.len() {
+                        (dirs[r], limits[r]) = (Vec3::from_array(d[r]), t_max);
+                    }
+                    let hits = self.bvh.closest_packet(Vec3::from_array(o[0]), &dirs, &limits);
+                    for (out, h) in out.iter_mut().zip(hits) {
+                        *out = h.map_or(f32::INFINITY, |h| h.t);
+                    }
+                } else {
+                    for ((o, d), out) in o.iter().zip(d).zip(out.iter_mut()) {
+                        let hit = self.bvh.closest(Vec3::from_array(*o), Vec3::from_array(*d), t_max);
+                        *out = hit.map_or(f32::INFINITY, |h| h.t);
+                    }
+                }
             }
         };
         if num_threads == 1 {
@@ -131,7 +154,7 @@ impl RayMesh {
             .num_threads(num_threads)
             .build()
             .map_err(|e| Error::State(format!("cannot start {num_threads} threads: {e}")))?;
-        const CHUNK: usize = 4096;
+        const CHUNK: usize = 256 * PACKET_RAYS;
         pool.install(|| {
             out.par_chunks_mut(CHUNK)
                 .zip(origins.par_chunks(CHUNK))
@@ -140,6 +163,32 @@ impl RayMesh {
         });
         Ok(())
     }
+}
+
+/// The smallest cosine between a packet's first direction and any other for which
+/// [`RayMesh::cast_distances`] traverses it as a packet (about 25°: a 4 × 4 tile of a 128-pixel,
+/// 90° camera spans about 3°).
+const PACKET_MIN_COS: f32 = 0.9;
+
+/// Whether a run of rays is worth a packet: more than one ray, one origin, directions within
+/// [`PACKET_MIN_COS`] of the first.
+fn is_coherent(origins: &[[f32; 3]], dirs: &[[f32; 3]]) -> bool {
+    let (Some(o0), Some(d0)) = (origins.first(), dirs.first()) else { return false };
+    let d0 = Vec3::from_array(*d0);
+    origins.len() > 1
+        && origins.iter().all(|o| o.map(f32::to_bits) == o0.map(f32::to_bits))
+        && dirs.iter().all(|d| Vec3::from_array(*d).dot(d0) >= PACKET_MIN_COS)
+}
+
+/// A hierarchy hit as a [`RayHitUv`]: unit normal turned to face the ray, barycentrics of all
+/// three vertices.
+fn facing(h: BvhHit, dir: Vec3) -> RayHitUv {
+    let mut normal = h.normal.normalize_or_zero();
+    if normal.dot(dir) > 0.0 {
+        normal = -normal;
+    }
+    let hit = RayHit { distance: h.t, triangle: h.triangle, normal };
+    RayHitUv { hit, barycentric: [1.0 - h.u - h.v, h.u, h.v] }
 }
 
 /// The smallest float above `x` (for positive finite `x`; other values unchanged).

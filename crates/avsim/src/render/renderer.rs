@@ -7,12 +7,16 @@
 use super::camera::{CameraSpec, Pose};
 use super::shading::{lambert, linear_to_srgb8, pattern_factor};
 use crate::error::{Error, Result};
-use crate::geometry::RayHitUv;
+use crate::geometry::{RayHitUv, PACKET_RAYS};
 use crate::math::Vec3;
 use crate::scene::Scene;
 
 /// Longest ray of a camera, in metres (beyond it a pixel counts as "no geometry").
 pub const MAX_RENDER_DISTANCE_M: f32 = 1000.0;
+
+/// Side of the square pixel tiles traced as one ray packet.
+const TILE: usize = 4;
+const _: () = assert!(TILE * TILE == PACKET_RAYS, "a tile is one packet");
 
 /// Which images to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -76,15 +80,30 @@ pub fn render_into(
     let cos_sin = pose.yaw_cos_sin();
     let rays = &camera.rays().rays;
     let mesh = &scene.mesh;
-    for (i, ray) in rays.iter().enumerate() {
-        let dir = Pose::rotate(cos_sin, *ray);
-        let hit = scene.rays.cast_uv(eye, dir, MAX_RENDER_DISTANCE_M);
-        if let Some(d) = depth.as_deref_mut().and_then(|d| d.get_mut(i)) {
-            *d = hit.map_or(0.0, |h| h.hit.distance * ray[3]);
-        }
-        if let Some(c) = rgb.as_deref_mut().and_then(|c| c.get_mut(3 * i..3 * i + 3)) {
-            let colour = hit.map_or([0; 3], |h| shade(mesh, eye, dir, &h));
-            c.copy_from_slice(&colour);
+    let (width, height) = (camera.width() as usize, camera.height() as usize);
+    // Pixels go in TILE × TILE packets (fewer at the right and bottom edges).
+    for y0 in (0..height).step_by(TILE) {
+        for x0 in (0..width).step_by(TILE) {
+            let mut pixels = [0usize; PACKET_RAYS];
+            let mut dirs = [Vec3::ZERO; PACKET_RAYS];
+            let mut len = 0;
+            for y in y0..(y0 + TILE).min(height) {
+                for x in x0..(x0 + TILE).min(width) {
+                    let Some(ray) = rays.get(y * width + x) else { continue };
+                    (pixels[len], dirs[len]) = (y * width + x, Pose::rotate(cos_sin, *ray));
+                    len += 1;
+                }
+            }
+            let hits = scene.rays.cast_uv_packet(eye, &dirs, len, MAX_RENDER_DISTANCE_M);
+            for ((&i, &dir), hit) in pixels.iter().zip(&dirs).zip(hits).take(len) {
+                if let Some(d) = depth.as_deref_mut().and_then(|d| d.get_mut(i)) {
+                    *d = hit.map_or(0.0, |h| h.hit.distance * rays.get(i).map_or(1.0, |r| r[3]));
+                }
+                if let Some(c) = rgb.as_deref_mut().and_then(|c| c.get_mut(3 * i..3 * i + 3)) {
+                    let colour = hit.map_or([0; 3], |h| shade(mesh, eye, dir, &h));
+                    c.copy_from_slice(&colour);
+                }
+            }
         }
     }
     Ok(())

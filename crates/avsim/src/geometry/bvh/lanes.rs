@@ -95,7 +95,8 @@ impl Tri4 {
         }
     }
 
-    /// Ray against the four triangles at once: the nearest `(lane, t, u, v)` with `0 ≤ t < t_max`.
+    /// Ray against the four triangles at once: the nearest `(lane, t, u, v)` with `0 ≤ t ≤ t_max`
+    /// (the lowest lane on ties).
     ///
     /// Solves `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `s = o - v0`,
     /// `q = d × s`: `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`. Branch-free over
@@ -115,7 +116,7 @@ impl Tri4 {
             let ui = (self.e2[0][i] * qx + self.e2[1][i] * qy + self.e2[2][i] * qz) * inv;
             let vi = -(self.e1[0][i] * qx + self.e1[1][i] * qy + self.e1[2][i] * qz) * inv;
             // Comparisons are false for NaN (den = 0: parallel or degenerate), so those miss.
-            let ok = ti >= 0.0 && ti < t_max && ui >= -BARY_EPS && vi >= -BARY_EPS && ui + vi <= 1.0 + BARY_EPS;
+            let ok = ti >= 0.0 && ti <= t_max && ui >= -BARY_EPS && vi >= -BARY_EPS && ui + vi <= 1.0 + BARY_EPS;
             t[i] = if ok { ti } else { f32::INFINITY };
             u[i] = ui;
             v[i] = vi;
@@ -126,6 +127,6 @@ impl Tri4 {
                 best = i;
             }
         }
-        (t[best] < t_max).then(|| (best, t[best], u[best], v[best]))
+        (t[best] <= t_max).then(|| (best, t[best], u[best], v[best]))
     }
 }

@@ -10,6 +10,10 @@
 //! - **Traversal**: iterative with a small stack of (child, entry distance); the four child boxes
 //!   tested at once, hit children visited nearest first, entries skipped once a closer hit is
 //!   known, early exit for any-hit (occlusion) queries.
+//! - **Packets** ([`Bvh::closest_packet`]): up to [`PACKET_RAYS`] coherent rays (a camera tile)
+//!   traversed together, each with exactly the hit it gets alone.
+//! - **Ties**: of two triangles hit at the same distance the one earlier in leaf order wins,
+//!   whatever order the traversal visits them in (so single rays and packets agree).
 //! - **Triangle test**: Möller–Trumbore rearranged around the precomputed normal (one cross product
 //!   per lane), with a tolerance of 1e-6 on the barycentric bounds so that rays through a
 //!   shared edge never slip between its two triangles.
@@ -42,8 +46,10 @@ const SLAB_WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
 
 mod build;
 mod lanes;
+mod packet;
 
 use lanes::{slab, vmax, vmin, Node4, Tri4};
+pub use packet::PACKET_RAYS;
 
 /// A ray's intersection with the hierarchy.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -120,6 +126,8 @@ impl Bvh {
         let (fx, fy, fz) = (3 - nx, 5 - ny, 7 - nz);
         let mut best_t = t_max;
         let mut best: Option<(usize, usize, f32, f32)> = None;
+        // Leaf-order index `4 · block + lane` of `best` (0 while none: `t_max` is exclusive).
+        let mut best_idx = 0u32;
         // Entries (child, block count, entry distance); at most 3 per level.
         let mut stack = [(0u32, 0u32, 0.0f32); STACK];
         let mut sp = 0usize;
@@ -128,8 +136,10 @@ impl Bvh {
             if count > 0 {
                 let first = child as usize;
                 for k in first..first + count as usize {
-                    if let Some((lane, t, u, v)) = self.tris[k].intersect(o, d, best_t) {
-                        best_t = t;
+                    let Some((lane, t, u, v)) = self.tris[k].intersect(o, d, best_t) else { continue };
+                    let idx = (4 * k + lane) as u32;
+                    if t < best_t || idx < best_idx {
+                        (best_t, best_idx) = (t, idx);
                         best = Some((k, lane, u, v));
                         if ANY {
                             return self.hit(best_t, best);
