@@ -241,7 +241,8 @@ fn packets_give_every_ray_its_single_ray_hit() {
 
 #[test]
 fn ties_go_to_the_same_triangle_whichever_way_the_ray_enters() {
-    // Two identical walls: a ray from either side, alone or in a packet, reports one triangle.
+    // Two identical walls: a ray from either side, alone or in a packet, reports the wall that
+    // comes last in the mesh.
     let (mut mesh, _) = quad_wall();
     mesh.append(&mesh.clone());
     let rays = RayMesh::new(&mesh).unwrap();
@@ -252,7 +253,8 @@ fn ties_go_to_the_same_triangle_whichever_way_the_ray_enters() {
     let back = rays.cast(Vec3::new(1.2, 0.4, -3.0), Vec3::Z, 10.0).unwrap();
     assert_eq!(back.triangle, front.triangle);
     let a = front.triangle as usize;
-    let twin = (a + mesh.triangles.len() / 2) % mesh.triangles.len();
+    assert!(a >= mesh.triangles.len() / 2, "triangle {a}: the later copy wins");
+    let twin = a - mesh.triangles.len() / 2;
     let corners = |t: usize| mesh.triangles[t].map(|v| mesh.positions[v as usize]);
     assert_eq!(corners(a), corners(twin), "the wall and its twin coincide");
 }

@@ -29,7 +29,7 @@ const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
 /// configuration, meshes, ray casting, materials, bands, seeding, vector maths): any edit of them retires
 /// every stored field.
 const CODE: u64 = {
-    let sources: [&[u8]; 14] = [
+    let sources: [&[u8]; 15] = [
         include_bytes!("../seed.rs"),
         include_bytes!("../math.rs"),
         include_bytes!("../geometry/mod.rs"),
@@ -44,6 +44,7 @@ const CODE: u64 = {
         include_bytes!("../geometry/bvh/mod.rs"),
         include_bytes!("../geometry/bvh/build.rs"),
         include_bytes!("../geometry/bvh/lanes.rs"),
+        include_bytes!("../geometry/bvh/packet.rs"),
     ];
     let mut hash = FNV_OFFSET;
     let mut i = 0;

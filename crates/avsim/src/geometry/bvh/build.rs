@@ -1,6 +1,6 @@
-//! Building the hierarchy: binned SAH into a binary tree, then collapsed into 4-wide nodes.
+//! Building the hierarchy: binned SAH into a binary tree, then collapsed into wide nodes of [`ARITY`] children.
 
-use super::lanes::{fmax, fmin, Node, Node4, Tri4};
+use super::lanes::{fmax, fmin, Node, Tri4, WideNode, ARITY};
 use super::{Bvh, BINS, MAX_DEPTH, MAX_LEAF, MAX_SAH_LEAF, TRAVERSAL_COST};
 use crate::math::Vec3;
 
@@ -56,7 +56,7 @@ impl Bvh {
         let vertex = |i: u32| positions.get(i as usize).copied().unwrap_or(Vec3::ZERO);
         let n = triangles.len();
         if n == 0 {
-            return Bvh { nodes4: Vec::new(), depth4: 0, tris: Vec::new(), ids: Vec::new() };
+            return Bvh { wide_nodes: Vec::new(), wide_depth: 0, tris: Vec::new(), ids: Vec::new() };
         }
         // Build items hold their bounds inline (sequential access while binning and partitioning).
         let mut refs: Vec<Item> = Vec::with_capacity(n);
@@ -114,15 +114,17 @@ impl Bvh {
             tasks.push(Task { node: left + 1, start: mid, end: task.end, depth: task.depth + 1 });
         }
         let mut bvh = Bvh {
-            nodes4: Vec::new(),
-            depth4: 0,
+            wide_nodes: Vec::new(),
+            wide_depth: 0,
             tris: Vec::with_capacity(n / 2 + 1),
             ids: Vec::with_capacity(n / 2 + 1),
         };
-        // Leaf ranges of `refs` become runs of 4-triangle blocks.
+        // Leaf ranges of `refs` become runs of 4-triangle blocks, in mesh order within a leaf
+        // (so the highest lane of a tie is the latest triangle, as the traversal needs).
         let mut leaf = |first: u32, count: u32| -> (u32, u32) {
             let start = bvh.tris.len() as u32;
-            let range = refs.get(first as usize..(first + count) as usize).unwrap_or(&[]);
+            let range = refs.get_mut(first as usize..(first + count) as usize).unwrap_or(&mut []);
+            range.sort_unstable_by_key(|item| item.id);
             for chunk in range.chunks(4) {
                 let mut block = Tri4::default();
                 let mut ids = [u32::MAX; 4];
@@ -137,7 +139,7 @@ impl Bvh {
             }
             (start, bvh.tris.len() as u32 - start)
         };
-        (bvh.nodes4, bvh.depth4) = Self::collapse(&nodes, &mut leaf);
+        (bvh.wide_nodes, bvh.wide_depth) = Self::collapse(&nodes, &mut leaf);
         bvh
     }
 
@@ -215,16 +217,16 @@ impl Bvh {
         (i > 0 && i < count).then_some(i).or(Some(count / 2))
     }
 
-    /// Collapses the binary hierarchy into 4-wide nodes: each 4-wide node takes the children of
-    /// a binary node, repeatedly opening the inner child of largest area until it has four.
-    /// Returns the nodes and the depth (levels of 4-wide nodes).
-    fn collapse(bin: &[Node], leaf: &mut impl FnMut(u32, u32) -> (u32, u32)) -> (Vec<Node4>, usize) {
+    /// Collapses the binary hierarchy into wide nodes: each wide node takes the children of a
+    /// binary node, repeatedly opening the inner child of largest area until it has [`ARITY`].
+    /// Returns the nodes and the depth (levels of wide nodes).
+    fn collapse(bin: &[Node], leaf: &mut impl FnMut(u32, u32) -> (u32, u32)) -> (Vec<WideNode>, usize) {
         // Unused lanes: min = +1e30, max = −1e30, so their entry distance always exceeds their exit
         // (finite values: no NaN even with the 1e30 inverse of a zero direction component).
-        let empty = Node4 {
-            b: [[1e30; 4], [1e30; 4], [1e30; 4], [-1e30; 4], [-1e30; 4], [-1e30; 4]],
-            child: [0; 4],
-            count: [0; 4],
+        let empty = WideNode {
+            b: [[1e30; ARITY], [1e30; ARITY], [1e30; ARITY], [-1e30; ARITY], [-1e30; ARITY], [-1e30; ARITY]],
+            child: [0; ARITY],
+            count: [0; ARITY],
         };
         let mut out = vec![empty];
         let Some(root) = bin.first() else { return (out, 1) };
@@ -239,14 +241,15 @@ impl Bvh {
             let e = [n.max[0] - n.min[0], n.max[1] - n.min[1], n.max[2] - n.min[2]];
             e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
         };
-        let mut work = vec![(0usize, 0usize, 1usize)]; // (binary inner node, 4-wide node, depth)
+        let mut work = vec![(0usize, 0usize, 1usize)]; // (binary inner node, wide node, depth)
         let mut depth = 1;
         while let Some((b, o, level)) = work.pop() {
             depth = depth.max(level);
             let first = bin[b].first as usize;
-            let mut kids = [first, first + 1, 0, 0];
+            let mut kids = [0usize; ARITY];
+            (kids[0], kids[1]) = (first, first + 1);
             let mut n = 2;
-            while n < 4 {
+            while n < ARITY {
                 let open = (0..n)
                     .filter(|&i| bin[kids[i]].count == 0)
                     .max_by(|&i, &j| area(&bin[kids[i]]).total_cmp(&area(&bin[kids[j]])));

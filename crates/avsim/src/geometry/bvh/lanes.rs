@@ -1,5 +1,5 @@
-//! The 4-wide data of the hierarchy: nodes with SoA child bounds, the slab test over four boxes,
-//! and blocks of four precomputed triangles with their four-lane intersection test.
+//! The wide data of the hierarchy: nodes with SoA child bounds, the slab test over all of a
+//! node's boxes at once, and blocks of four precomputed triangles with their four-lane test.
 
 use super::BARY_EPS;
 use crate::math::Vec3;
@@ -15,18 +15,30 @@ pub(super) struct Node {
     pub(super) count: u32,
 }
 
-/// A 4-wide node: bounds of up to four children in SoA rows `[min x, min y, min z, max x, max y,
-/// max z]`, and per child either an inner node index (`count == 0`) or a leaf's first block and
-/// number of 4-triangle blocks. Unused lanes hold inverted boxes. 128 bytes, cache-line aligned.
+/// Children per wide node: eight boxes are one 256-bit slab test, and the tree is a third as
+/// deep as a binary one (8-wide nodes traced random rays 13 % faster than 4-wide ones).
+pub(super) const ARITY: usize = 8;
+
+/// A wide node: bounds of up to [`ARITY`] children in SoA rows `[min x, min y, min z, max x,
+/// max y, max z]`, and per child either an inner node index (`count == 0`) or a leaf's first
+/// block and number of 4-triangle blocks. Used lanes come first; unused ones hold inverted boxes
+/// that never pass and `child == count == 0` (node 0 is the root, never a child). 256 bytes,
+/// cache-line aligned.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-pub(super) struct Node4 {
-    pub(super) b: [[f32; 4]; 6],
-    pub(super) child: [u32; 4],
-    pub(super) count: [u32; 4],
+pub(super) struct WideNode {
+    pub(super) b: [[f32; ARITY]; 6],
+    pub(super) child: [u32; ARITY],
+    pub(super) count: [u32; ARITY],
 }
 
-impl Node4 {
+impl WideNode {
+    /// Whether `lane` holds a child (used lanes come first).
+    #[inline(always)]
+    pub(super) fn is_used(&self, lane: usize) -> bool {
+        self.child[lane] != 0 || self.count[lane] != 0
+    }
+
     pub(super) fn set(&mut self, lane: usize, n: &Node) {
         for a in 0..3 {
             self.b[a][lane] = n.min[a];
@@ -39,18 +51,28 @@ impl Node4 {
 
 /// `(b - o) · inv` per lane: slab plane distances along the ray.
 #[inline(always)]
-pub(super) fn slab(b: &[f32; 4], o: f32, inv: f32) -> [f32; 4] {
-    [(b[0] - o) * inv, (b[1] - o) * inv, (b[2] - o) * inv, (b[3] - o) * inv]
+pub(super) fn slab(b: &[f32; ARITY], o: f32, inv: f32) -> [f32; ARITY] {
+    std::array::from_fn(|i| (b[i] - o) * inv)
 }
 
 #[inline(always)]
-pub(super) fn vmax(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
-    [fmax(a[0], b[0]), fmax(a[1], b[1]), fmax(a[2], b[2]), fmax(a[3], b[3])]
+pub(super) fn vmax(a: [f32; ARITY], b: [f32; ARITY]) -> [f32; ARITY] {
+    std::array::from_fn(|i| fmax(a[i], b[i]))
 }
 
 #[inline(always)]
-pub(super) fn vmin(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
-    [fmin(a[0], b[0]), fmin(a[1], b[1]), fmin(a[2], b[2]), fmin(a[3], b[3])]
+pub(super) fn vmin(a: [f32; ARITY], b: [f32; ARITY]) -> [f32; ARITY] {
+    std::array::from_fn(|i| fmin(a[i], b[i]))
+}
+
+/// The lanes `0..N` where `pick` holds, as a bit mask (compiles to one packed compare).
+#[inline(always)]
+pub(super) fn lane_bits<const N: usize>(pick: impl Fn(usize) -> bool) -> u32 {
+    let mut bits = 0u32;
+    for lane in 0..N {
+        bits |= (pick(lane) as u32) << lane;
+    }
+    bits
 }
 
 /// Max/min by comparison: one instruction each (`f32::max` also orders NaN, which costs more);
@@ -96,7 +118,7 @@ impl Tri4 {
     }
 
     /// Ray against the four triangles at once: the nearest `(lane, t, u, v)` with `0 ≤ t ≤ t_max`
-    /// (the lowest lane on ties).
+    /// (the highest lane on ties).
     ///
     /// Solves `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `s = o - v0`,
     /// `q = d × s`: `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`. Branch-free over
@@ -123,7 +145,7 @@ impl Tri4 {
         }
         let mut best = 0;
         for i in 1..4 {
-            if t[i] < t[best] {
+            if t[i] <= t[best] {
                 best = i;
             }
         }

@@ -3,17 +3,19 @@
 //! - **Build**: binned surface-area heuristic (12 bins on each axis) into a binary tree of
 //!   32-byte nodes, iterative (no recursion), leaves of at most 4 triangles unless the
 //!   SAH prefers up to 16, depth capped at 56 levels so the fixed traversal stack
-//!   can never overflow; then collapsed into 4-wide nodes (the largest inner child opened first).
-//! - **Layout**: 4-wide nodes of 128 bytes with SoA child bounds; triangles reordered into leaf
+//!   can never overflow; then collapsed into 8-wide nodes (the largest inner child opened first).
+//! - **Layout**: 8-wide nodes of 256 bytes with SoA child bounds; triangles reordered into leaf
 //!   order and packed in blocks of four with precomputed data (vertex 0, two edges, unnormalised
 //!   normal, SoA), so one block test handles four triangles.
-//! - **Traversal**: iterative with a small stack of (child, entry distance); the four child boxes
-//!   tested at once, hit children visited nearest first, entries skipped once a closer hit is
+//! - **Traversal**: iterative with a small stack of (child, entry distance); a node's eight child
+//!   boxes tested at once, hit children visited nearest first, entries skipped once a closer hit is
 //!   known, early exit for any-hit (occlusion) queries.
 //! - **Packets** ([`Bvh::closest_packet`]): up to [`PACKET_RAYS`] coherent rays (a camera tile)
 //!   traversed together, each with exactly the hit it gets alone.
-//! - **Ties**: of two triangles hit at the same distance the one earlier in leaf order wins,
-//!   whatever order the traversal visits them in (so single rays and packets agree).
+//! - **Ties**: of two triangles hit at the same distance (coplanar overlapping faces: a curtain
+//!   on a wall, a cupboard's back against it) the later one in the mesh wins, since details are
+//!   laid over the structure they sit on; whatever the layout and the order of the traversal, so
+//!   single rays and packets, and any node width, agree.
 //! - **Triangle test**: Möller–Trumbore rearranged around the precomputed normal (one cross product
 //!   per lane), with a tolerance of 1e-6 on the barycentric bounds so that rays through a
 //!   shared edge never slip between its two triangles.
@@ -32,11 +34,11 @@ const MAX_LEAF: usize = 4;
 const MAX_SAH_LEAF: usize = 16;
 /// Deepest node level; deeper ranges become (possibly large) leaves.
 const MAX_DEPTH: usize = 56;
-/// Traversal stack size of the 4-wide hierarchy: at most three entries per level, and its depth
-/// is at most the binary depth [`MAX_DEPTH`].
-const STACK4_SIZE: usize = 3 * MAX_DEPTH + 8;
+/// Traversal stack size of the wide hierarchy: at most `ARITY − 1` entries per level, and its
+/// depth is at most the binary depth [`MAX_DEPTH`].
+const WIDE_STACK_SIZE: usize = (ARITY - 1) * MAX_DEPTH + 8;
 /// Stack size used when the hierarchy is shallow enough (most scenes): less to initialise per ray.
-const SMALL_STACK_SIZE: usize = 48;
+const SMALL_STACK_SIZE: usize = 64;
 /// Cost of one node traversal relative to one triangle test (SAH).
 const TRAVERSAL_COST: f32 = 1.0;
 /// Tolerance on barycentric coordinates (watertight enough for shared edges).
@@ -48,7 +50,7 @@ mod build;
 mod lanes;
 mod packet;
 
-use lanes::{slab, vmax, vmin, Node4, Tri4};
+use lanes::{lane_bits, slab, vmax, vmin, Tri4, WideNode, ARITY};
 pub use packet::PACKET_RAYS;
 
 /// A ray's intersection with the hierarchy.
@@ -69,9 +71,9 @@ pub struct BvhHit {
 /// Bounding volume hierarchy over a triangle soup.
 #[derive(Clone, Debug)]
 pub struct Bvh {
-    nodes4: Vec<Node4>,
-    /// Levels of 4-wide nodes (chooses the traversal stack size).
-    depth4: usize,
+    wide_nodes: Vec<WideNode>,
+    /// Levels of wide nodes (chooses the traversal stack size).
+    wide_depth: usize,
     /// Triangle blocks in leaf order.
     tris: Vec<Tri4>,
     /// Source triangle index of each lane of `tris` (`u32::MAX` for unused lanes).
@@ -87,48 +89,48 @@ fn inverse_direction(dir: Vec3) -> [f32; 3] {
 }
 
 impl Bvh {
-    /// Number of 4-wide nodes (for tests and statistics).
+    /// Number of wide nodes (for tests and statistics).
     pub fn num_nodes(&self) -> usize {
-        self.nodes4.len()
+        self.wide_nodes.len()
     }
 
     /// Nearest hit of `origin + t·dir` with `0 ≤ t < t_max`.
     pub fn closest(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
-        if self.depth4 * 3 < SMALL_STACK_SIZE {
+        if self.wide_depth * (ARITY - 1) < SMALL_STACK_SIZE {
             self.traverse::<false, SMALL_STACK_SIZE>(origin, dir, t_max)
         } else {
-            self.traverse::<false, STACK4_SIZE>(origin, dir, t_max)
+            self.traverse::<false, WIDE_STACK_SIZE>(origin, dir, t_max)
         }
     }
 
     /// Whether any triangle is hit with `0 ≤ t < t_max` (stops at the first one found).
     pub fn any_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
-        if self.depth4 * 3 < SMALL_STACK_SIZE {
+        if self.wide_depth * (ARITY - 1) < SMALL_STACK_SIZE {
             self.traverse::<true, SMALL_STACK_SIZE>(origin, dir, t_max).is_some()
         } else {
-            self.traverse::<true, STACK4_SIZE>(origin, dir, t_max).is_some()
+            self.traverse::<true, WIDE_STACK_SIZE>(origin, dir, t_max).is_some()
         }
     }
 
     #[inline(always)]
-    /// Traversal with a stack of `STACK` entries, which must exceed `3 × depth4` (the stack holds
-    /// at most three entries per level of the current path).
+    /// Traversal with a stack of `STACK` entries, which must exceed `(ARITY − 1) × wide_depth`
+    /// (the stack holds at most `ARITY − 1` entries per level of the current path).
     fn traverse<const ANY: bool, const STACK: usize>(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
         if t_max.is_nan() || t_max <= 0.0 || !origin.is_finite() || !dir.is_finite() || self.tris.is_empty() {
             return None;
         }
         let (o, d) = (origin.to_array(), dir.to_array());
         let inv = inverse_direction(dir);
-        // Near/far plane rows of `Node4::b` per axis, chosen once by the direction's signs.
+        // Near/far plane rows of `WideNode::b` per axis, chosen once by the direction's signs.
         let nx = if inv[0] >= 0.0 { 0 } else { 3 };
         let ny = if inv[1] >= 0.0 { 1 } else { 4 };
         let nz = if inv[2] >= 0.0 { 2 } else { 5 };
         let (fx, fy, fz) = (3 - nx, 5 - ny, 7 - nz);
         let mut best_t = t_max;
         let mut best: Option<(usize, usize, f32, f32)> = None;
-        // Leaf-order index `4 · block + lane` of `best` (0 while none: `t_max` is exclusive).
-        let mut best_idx = 0u32;
-        // Entries (child, block count, entry distance); at most 3 per level.
+        // Mesh index of `best`'s triangle, for ties (`u32::MAX` while none: `t_max` is exclusive).
+        let mut best_id = u32::MAX;
+        // Entries (child, block count, entry distance); at most `ARITY − 1` per level.
         let mut stack = [(0u32, 0u32, 0.0f32); STACK];
         let mut sp = 0usize;
         let (mut child, mut count) = (0u32, 0u32);
@@ -137,9 +139,9 @@ impl Bvh {
                 let first = child as usize;
                 for k in first..first + count as usize {
                     let Some((lane, t, u, v)) = self.tris[k].intersect(o, d, best_t) else { continue };
-                    let idx = (4 * k + lane) as u32;
-                    if t < best_t || idx < best_idx {
-                        (best_t, best_idx) = (t, idx);
+                    let id = self.ids[k][lane];
+                    if t < best_t || id > best_id {
+                        (best_t, best_id) = (t, id);
                         best = Some((k, lane, u, v));
                         if ANY {
                             return self.hit(best_t, best);
@@ -147,32 +149,32 @@ impl Bvh {
                     }
                 }
             } else {
-                let node = &self.nodes4[child as usize];
-                // Slab test of the four children at once, written lane-wise on plain arrays so that it
-                // compiles to packed SSE. Unused lanes hold inverted boxes that never pass.
+                let node = &self.wide_nodes[child as usize];
+                // Slab test of all children at once, written lane-wise on plain arrays so that it
+                // compiles to packed SIMD. Unused lanes hold inverted boxes that never pass.
                 let x0 = slab(&node.b[nx], o[0], inv[0]);
                 let x1 = slab(&node.b[fx], o[0], inv[0]);
                 let y0 = slab(&node.b[ny], o[1], inv[1]);
                 let y1 = slab(&node.b[fy], o[1], inv[1]);
                 let z0 = slab(&node.b[nz], o[2], inv[2]);
                 let z1 = slab(&node.b[fz], o[2], inv[2]);
-                let t_near = vmax(vmax(x0, y0), vmax(z0, [0.0; 4]));
-                let t_far = vmin(vmin(vmin(x1, y1), z1), [best_t; 4]);
-                let t_far =
-                    [t_far[0] * SLAB_WIDEN, t_far[1] * SLAB_WIDEN, t_far[2] * SLAB_WIDEN, t_far[3] * SLAB_WIDEN];
-                // Hit children sorted by entry distance (insertion sort of at most four).
-                let mut hits = [(0.0f32, 0u32, 0u32); 4];
+                let t_near = vmax(vmax(x0, y0), vmax(z0, [0.0; ARITY]));
+                let t_far = vmin(vmin(vmin(x1, y1), z1), [best_t; ARITY]);
+                let t_far: [f32; ARITY] = std::array::from_fn(|i| t_far[i] * SLAB_WIDEN);
+                // Hit children sorted by entry distance (insertion sort of at most `ARITY`).
+                let mut hits = [(0.0f32, 0u32, 0u32); ARITY];
                 let mut n_hits = 0;
-                for i in 0..4 {
-                    if t_near[i] <= t_far[i] {
-                        let mut j = n_hits;
-                        while j > 0 && hits[j - 1].0 > t_near[i] {
-                            hits[j] = hits[j - 1];
-                            j -= 1;
-                        }
-                        hits[j] = (t_near[i], node.child[i], node.count[i]);
-                        n_hits += 1;
+                let mut passed = lane_bits::<ARITY>(|i| t_near[i] <= t_far[i]);
+                while passed != 0 {
+                    let i = passed.trailing_zeros() as usize;
+                    passed &= passed - 1;
+                    let mut j = n_hits;
+                    while j > 0 && hits[j - 1].0 > t_near[i] {
+                        hits[j] = hits[j - 1];
+                        j -= 1;
                     }
+                    hits[j] = (t_near[i], node.child[i], node.count[i]);
+                    n_hits += 1;
                 }
                 if n_hits > 0 {
                     for &(t, c, n) in hits[1..n_hits].iter().rev() {

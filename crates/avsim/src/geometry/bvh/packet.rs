@@ -6,11 +6,11 @@
 //! packed SIMD. Each ray gets exactly the hit [`Bvh::closest`] gives it: the slab and triangle
 //! tests are the single-ray ones, operation for operation, every ray enters only the boxes its
 //! own slab test passes (a lane mask per stack entry), and ties between triangles at the same
-//! distance go to the lower index in leaf order in both paths, so the result does not depend on
-//! the order in which nodes are visited.
+//! distance go to the later triangle of the mesh in both paths, so the result does not depend on the order
+//! in which nodes are visited.
 
-use super::lanes::{fmax, fmin};
-use super::{inverse_direction, Bvh, BvhHit, BARY_EPS, SLAB_WIDEN, SMALL_STACK_SIZE, STACK4_SIZE};
+use super::lanes::{fmax, fmin, lane_bits, ARITY};
+use super::{inverse_direction, Bvh, BvhHit, BARY_EPS, SLAB_WIDEN, SMALL_STACK_SIZE, WIDE_STACK_SIZE};
 use crate::math::Vec3;
 
 /// Rays per packet (a 4 × 4 tile of pixels). A lane mask is a `u32`, so at most 32.
@@ -19,23 +19,14 @@ pub const PACKET_RAYS: usize = 16;
 /// One value per ray of a packet.
 type Lanes = [f32; PACKET_RAYS];
 
-/// The best hit so far of each ray: distance, triangle (block `idx / 4`, lane `idx % 4`), and
-/// barycentrics.
+/// The best hit so far of each ray: distance, mesh index of the triangle (for ties), its place
+/// (block `slot / 4`, lane `slot % 4`), and barycentrics.
 struct Best {
     t: Lanes,
-    idx: [u32; PACKET_RAYS],
+    id: [u32; PACKET_RAYS],
+    slot: [u32; PACKET_RAYS],
     u: Lanes,
     v: Lanes,
-}
-
-/// The lanes where `pick` holds, as a bit mask (compiles to one packed compare).
-#[inline(always)]
-fn lane_bits(pick: impl Fn(usize) -> bool) -> u32 {
-    let mut bits = 0u32;
-    for r in 0..PACKET_RAYS {
-        bits |= (pick(r) as u32) << r;
-    }
-    bits
 }
 
 /// Each lane's `best.t` if it is in `mask`, else −∞ (no box or triangle passes below it).
@@ -68,14 +59,14 @@ impl Bvh {
         dirs: &[Vec3; PACKET_RAYS],
         t_max: &[f32; PACKET_RAYS],
     ) -> [Option<BvhHit>; PACKET_RAYS] {
-        if self.depth4 * 3 < SMALL_STACK_SIZE {
+        if self.wide_depth * (ARITY - 1) < SMALL_STACK_SIZE {
             self.traverse_packet::<SMALL_STACK_SIZE>(origin, dirs, t_max)
         } else {
-            self.traverse_packet::<STACK4_SIZE>(origin, dirs, t_max)
+            self.traverse_packet::<WIDE_STACK_SIZE>(origin, dirs, t_max)
         }
     }
 
-    /// Packet traversal with a stack of `STACK` entries (more than `3 × depth4`, as for one ray).
+    /// Packet traversal with a stack of `STACK` entries (more than `(ARITY − 1) × wide_depth`, as for one ray).
     fn traverse_packet<const STACK: usize>(
         &self,
         origin: Vec3,
@@ -95,7 +86,8 @@ impl Bvh {
         let mut min_is_near = [[true; PACKET_RAYS]; 3];
         let mut best = Best {
             t: [f32::NEG_INFINITY; PACKET_RAYS],
-            idx: [0; PACKET_RAYS],
+            id: [u32::MAX; PACKET_RAYS],
+            slot: [0; PACKET_RAYS],
             u: [0.0; PACKET_RAYS],
             v: [0.0; PACKET_RAYS],
         };
@@ -125,11 +117,14 @@ impl Bvh {
             if count > 0 {
                 self.leaf_packet(child as usize, count as usize, o, &d, mask, &mut best);
             } else {
-                let node = &self.nodes4[child as usize];
+                let node = &self.wide_nodes[child as usize];
                 let limit = limits(&best.t, mask);
-                let mut hits = [(0.0f32, 0u32, 0u32, 0u32); 4];
+                let mut hits = [(0.0f32, 0u32, 0u32, 0u32); ARITY];
                 let mut n_hits = 0;
-                for c in 0..4 {
+                for c in 0..ARITY {
+                    if !node.is_used(c) {
+                        break;
+                    }
                     let lo = [node.b[0][c] - o[0], node.b[1][c] - o[1], node.b[2][c] - o[2]];
                     let hi = [node.b[3][c] - o[0], node.b[4][c] - o[1], node.b[5][c] - o[2]];
                     // The single-ray slab test of `Bvh::traverse`, lane by lane; the entry
@@ -145,7 +140,7 @@ impl Bvh {
                             fmin(fmin(fmin(plane(0, false), plane(1, false)), plane(2, false)), limit[r]) * SLAB_WIDEN;
                         entry[r] = if t_near <= t_far { t_near } else { f32::INFINITY };
                     }
-                    let passed = lane_bits(|r| entry[r] < f32::INFINITY);
+                    let passed = lane_bits::<PACKET_RAYS>(|r| entry[r] < f32::INFINITY);
                     let t_enter = lanes_min(&entry);
                     if passed != 0 {
                         let mut j = n_hits;
@@ -170,10 +165,10 @@ impl Bvh {
             loop {
                 if sp == 0 {
                     // A first hit is strictly below `t_max` (ties replace only an earlier hit).
-                    let found = active & lane_bits(|r| best.t[r] < t_max[r]);
+                    let found = active & lane_bits::<PACKET_RAYS>(|r| best.t[r] < t_max[r]);
                     for (r, slot) in out.iter_mut().enumerate() {
                         if (found >> r) & 1 != 0 {
-                            let (k, lane) = ((best.idx[r] / 4) as usize, (best.idx[r] % 4) as usize);
+                            let (k, lane) = ((best.slot[r] / 4) as usize, (best.slot[r] % 4) as usize);
                             *slot = self.hit(best.t[r], Some((k, lane, best.u[r], best.v[r])));
                         }
                     }
@@ -181,7 +176,7 @@ impl Bvh {
                 }
                 sp -= 1;
                 let (c, n, t_enter, m) = stack[sp];
-                let live = lane_bits(|r| t_enter <= best.t[r]);
+                let live = lane_bits::<PACKET_RAYS>(|r| t_enter <= best.t[r]);
                 if m & live != 0 {
                     (child, count, mask) = (c, n, m & live);
                     break;
@@ -191,17 +186,18 @@ impl Bvh {
     }
 
     /// The rays of `mask` against the `count` triangle blocks from `first`: the single-ray
-    /// test of `Tri4::intersect`, lane by lane, keeping each ray's nearest (lowest index on ties).
+    /// test of `Tri4::intersect`, lane by lane, keeping each ray's nearest (the later triangle of
+    /// the mesh on ties).
     #[inline(always)]
     fn leaf_packet(&self, first: usize, count: usize, o: [f32; 3], d: &[Lanes; 3], mask: u32, best: &mut Best) {
         let mut limit = limits(&best.t, mask);
         for k in first..first + count {
             let block = &self.tris[k];
-            for i in 0..4 {
+            for (i, &id) in self.ids[k].iter().enumerate() {
                 let (nx, ny, nz) = (block.n[0][i], block.n[1][i], block.n[2][i]);
                 let (sx, sy, sz) = (o[0] - block.v0[0][i], o[1] - block.v0[1][i], o[2] - block.v0[2][i]);
                 let s_dot_n = sx * nx + sy * ny + sz * nz;
-                let idx = (4 * k + i) as u32;
+                let slot = (4 * k + i) as u32;
                 for r in 0..PACKET_RAYS {
                     let (dx, dy, dz) = (d[0][r], d[1][r], d[2][r]);
                     let den = dx * nx + dy * ny + dz * nz;
@@ -210,10 +206,12 @@ impl Bvh {
                     let t = -s_dot_n * inv;
                     let u = (block.e2[0][i] * qx + block.e2[1][i] * qy + block.e2[2][i] * qz) * inv;
                     let v = -(block.e1[0][i] * qx + block.e1[1][i] * qy + block.e1[2][i] * qz) * inv;
-                    let nearer = t < limit[r] || (t == limit[r] && idx < best.idx[r]);
+                    // `best.id` is `u32::MAX` until a first hit: `t_max` itself never counts.
+                    let nearer = t < limit[r] || (t == limit[r] && id > best.id[r]);
                     let ok = t >= 0.0 && nearer && u >= -BARY_EPS && v >= -BARY_EPS && u + v <= 1.0 + BARY_EPS;
                     limit[r] = if ok { t } else { limit[r] };
-                    best.idx[r] = if ok { idx } else { best.idx[r] };
+                    best.id[r] = if ok { id } else { best.id[r] };
+                    best.slot[r] = if ok { slot } else { best.slot[r] };
                     best.u[r] = if ok { u } else { best.u[r] };
                     best.v[r] = if ok { v } else { best.v[r] };
                 }
