@@ -37,8 +37,19 @@ const MAX_DEPTH: usize = 56;
 /// Traversal stack size of the wide hierarchy: at most `ARITY − 1` entries per level, and its
 /// depth is at most the binary depth [`MAX_DEPTH`].
 const WIDE_STACK_SIZE: usize = (ARITY - 1) * MAX_DEPTH + 8;
-/// Stack size used when the hierarchy is shallow enough (most scenes): less to initialise per ray.
-const SMALL_STACK_SIZE: usize = 64;
+/// Stack sizes used when the hierarchy is shallow enough (the small one: up to four levels, a few
+/// thousand triangles; the medium one: nine): every ray zeroes its stack, so smaller is faster
+/// (32 entries instead of 64 traced random rays about 5 % faster).
+const SMALL_STACK_SIZE: usize = 32;
+const MEDIUM_STACK_SIZE: usize = 64;
+
+/// Which traversal stack size fits a hierarchy.
+#[derive(Clone, Copy)]
+enum Stack {
+    Small,
+    Medium,
+    Wide,
+}
 /// Cost of one node traversal relative to one triangle test (SAH).
 const TRAVERSAL_COST: f32 = 1.0;
 /// Tolerance on barycentric coordinates (watertight enough for shared edges).
@@ -94,22 +105,32 @@ impl Bvh {
         self.wide_nodes.len()
     }
 
+    /// The smallest traversal stack that holds `ARITY − 1` entries per level of this hierarchy.
+    fn stack(&self) -> Stack {
+        match self.wide_depth * (ARITY - 1) {
+            entries if entries < SMALL_STACK_SIZE => Stack::Small,
+            entries if entries < MEDIUM_STACK_SIZE => Stack::Medium,
+            _ => Stack::Wide,
+        }
+    }
+
     /// Nearest hit of `origin + t·dir` with `0 ≤ t < t_max`.
     pub fn closest(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<BvhHit> {
-        if self.wide_depth * (ARITY - 1) < SMALL_STACK_SIZE {
-            self.traverse::<false, SMALL_STACK_SIZE>(origin, dir, t_max)
-        } else {
-            self.traverse::<false, WIDE_STACK_SIZE>(origin, dir, t_max)
+        match self.stack() {
+            Stack::Small => self.traverse::<false, SMALL_STACK_SIZE>(origin, dir, t_max),
+            Stack::Medium => self.traverse::<false, MEDIUM_STACK_SIZE>(origin, dir, t_max),
+            Stack::Wide => self.traverse::<false, WIDE_STACK_SIZE>(origin, dir, t_max),
         }
     }
 
     /// Whether any triangle is hit with `0 ≤ t < t_max` (stops at the first one found).
     pub fn any_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
-        if self.wide_depth * (ARITY - 1) < SMALL_STACK_SIZE {
-            self.traverse::<true, SMALL_STACK_SIZE>(origin, dir, t_max).is_some()
-        } else {
-            self.traverse::<true, WIDE_STACK_SIZE>(origin, dir, t_max).is_some()
-        }
+        let hit = match self.stack() {
+            Stack::Small => self.traverse::<true, SMALL_STACK_SIZE>(origin, dir, t_max),
+            Stack::Medium => self.traverse::<true, MEDIUM_STACK_SIZE>(origin, dir, t_max),
+            Stack::Wide => self.traverse::<true, WIDE_STACK_SIZE>(origin, dir, t_max),
+        };
+        hit.is_some()
     }
 
     #[inline(always)]

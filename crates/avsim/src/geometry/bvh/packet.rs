@@ -10,7 +10,9 @@
 //! in which nodes are visited.
 
 use super::lanes::{fmax, fmin, lane_bits, ARITY};
-use super::{inverse_direction, Bvh, BvhHit, BARY_EPS, SLAB_WIDEN, SMALL_STACK_SIZE, WIDE_STACK_SIZE};
+use super::{
+    inverse_direction, Bvh, BvhHit, Stack, BARY_EPS, MEDIUM_STACK_SIZE, SLAB_WIDEN, SMALL_STACK_SIZE, WIDE_STACK_SIZE,
+};
 use crate::math::Vec3;
 
 /// Rays per packet (a 4 × 4 tile of pixels). A lane mask is a `u32`, so at most 32.
@@ -59,10 +61,10 @@ impl Bvh {
         dirs: &[Vec3; PACKET_RAYS],
         t_max: &[f32; PACKET_RAYS],
     ) -> [Option<BvhHit>; PACKET_RAYS] {
-        if self.wide_depth * (ARITY - 1) < SMALL_STACK_SIZE {
-            self.traverse_packet::<SMALL_STACK_SIZE>(origin, dirs, t_max)
-        } else {
-            self.traverse_packet::<WIDE_STACK_SIZE>(origin, dirs, t_max)
+        match self.stack() {
+            Stack::Small => self.traverse_packet::<SMALL_STACK_SIZE>(origin, dirs, t_max),
+            Stack::Medium => self.traverse_packet::<MEDIUM_STACK_SIZE>(origin, dirs, t_max),
+            Stack::Wide => self.traverse_packet::<WIDE_STACK_SIZE>(origin, dirs, t_max),
         }
     }
 
