@@ -84,20 +84,21 @@ pub fn render_into(
     // Pixels go in TILE × TILE packets (fewer at the right and bottom edges).
     for y0 in (0..height).step_by(TILE) {
         for x0 in (0..width).step_by(TILE) {
-            let mut pixels = [0usize; PACKET_RAYS];
+            // Per pixel of the tile: its index, world direction and ray length → z-depth factor.
+            let mut pixels = [(0usize, 0.0f32); PACKET_RAYS];
             let mut dirs = [Vec3::ZERO; PACKET_RAYS];
             let mut len = 0;
             for y in y0..(y0 + TILE).min(height) {
                 for x in x0..(x0 + TILE).min(width) {
                     let Some(ray) = rays.get(y * width + x) else { continue };
-                    (pixels[len], dirs[len]) = (y * width + x, Pose::rotate(cos_sin, *ray));
+                    (pixels[len], dirs[len]) = ((y * width + x, ray[3]), Pose::rotate(cos_sin, *ray));
                     len += 1;
                 }
             }
             let hits = scene.rays.cast_uv_packet(eye, &dirs, len, MAX_RENDER_DISTANCE_M);
-            for ((&i, &dir), hit) in pixels.iter().zip(&dirs).zip(hits).take(len) {
+            for ((&(i, z_scale), &dir), hit) in pixels.iter().zip(&dirs).zip(hits).take(len) {
                 if let Some(d) = depth.as_deref_mut().and_then(|d| d.get_mut(i)) {
-                    *d = hit.map_or(0.0, |h| h.hit.distance * rays.get(i).map_or(1.0, |r| r[3]));
+                    *d = hit.map_or(0.0, |h| h.hit.distance * z_scale);
                 }
                 if let Some(c) = rgb.as_deref_mut().and_then(|c| c.get_mut(3 * i..3 * i + 3)) {
                     let colour = hit.map_or([0; 3], |h| shade(mesh, eye, dir, &h));

@@ -39,9 +39,15 @@ const MAX_DEPTH: usize = 56;
 const WIDE_STACK_SIZE: usize = (ARITY - 1) * MAX_DEPTH + 8;
 /// Stack sizes used when the hierarchy is shallow enough (the small one: up to four levels, a few
 /// thousand triangles; the medium one: nine): every ray zeroes its stack, so smaller is faster
-/// (32 entries instead of 64 traced random rays about 5 % faster).
+/// (32 entries instead of 64 traced random rays 5–15 % faster).
 const SMALL_STACK_SIZE: usize = 32;
 const MEDIUM_STACK_SIZE: usize = 64;
+/// Cost of one node traversal relative to one triangle test (SAH).
+const TRAVERSAL_COST: f32 = 1.0;
+/// Tolerance on barycentric coordinates (watertight enough for shared edges).
+const BARY_EPS: f32 = 1e-6;
+/// Slab-test widening (Ize 2013: 1 + 2γ₃) so that float error never culls a box the ray touches.
+const SLAB_WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
 
 /// Which traversal stack size fits a hierarchy.
 #[derive(Clone, Copy)]
@@ -50,12 +56,6 @@ enum Stack {
     Medium,
     Wide,
 }
-/// Cost of one node traversal relative to one triangle test (SAH).
-const TRAVERSAL_COST: f32 = 1.0;
-/// Tolerance on barycentric coordinates (watertight enough for shared edges).
-const BARY_EPS: f32 = 1e-6;
-/// Slab-test widening (Ize 2013: 1 + 2γ₃) so that float error never culls a box the ray touches.
-const SLAB_WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
 
 mod build;
 mod lanes;
