@@ -311,6 +311,10 @@ def test_sigkill_at_random_points_then_resume_ends_on_the_uninterrupted_schedule
         print(f"killed at step {ck['step']}")  # -s shows where the kills fell
         steps_at_kill.append(ck["step"])
         assert ck["step"] > start_step
+    else:  # killed every time (a slow machine gains few updates per start): finish uninterrupted
+        resumed = [*command, "--resume"]
+        done = subprocess.run(resumed, cwd=tests, env=env, stdout=subprocess.DEVNULL, timeout=300)
+        assert done.returncode == 0, done.returncode
     assert kills >= 3, steps_at_kill  # it was interrupted several times before it finished
     assert (
         steps_at_kill == sorted(steps_at_kill) and steps_at_kill[-1] <= steps
