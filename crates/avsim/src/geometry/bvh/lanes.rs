@@ -95,6 +95,21 @@ pub(super) fn fmin(a: f32, b: f32) -> f32 {
     }
 }
 
+/// Whether a solved `(t, u, v)` is a hit: in front of the origin and inside the triangle (within
+/// the barycentric tolerance). Comparisons are false for NaN (parallel or degenerate), so those miss.
+#[inline(always)]
+pub(super) fn is_inside(t: f32, u: f32, v: f32) -> bool {
+    t >= 0.0 && u >= -BARY_EPS && v >= -BARY_EPS && u + v <= 1.0 + BARY_EPS
+}
+
+/// Whether a hit at `t` on triangle `id` (mesh index) replaces the best one (`best_t`, `best_id`):
+/// nearer, or as near and later in the mesh (details are laid over the structure they sit on).
+/// `best_id` is `u32::MAX` until a first hit, so `t_max` itself never counts.
+#[inline(always)]
+pub(super) fn beats(t: f32, id: u32, best_t: f32, best_id: u32) -> bool {
+    t < best_t || (t == best_t && id > best_id)
+}
+
 /// Four precomputed triangles in SoA rows: `v0` (x, y, z), `e1 = v1 - v0`, `e2 = v2 - v0`,
 /// `n = e1 × e2`. Unused lanes have `n = 0` and never hit.
 #[derive(Clone, Copy, Debug, Default)]
@@ -117,28 +132,38 @@ impl Tri4 {
         }
     }
 
+    /// `s = o − v0` of lane `i` for a ray from `o`, and `s · n` (both depend on the origin only,
+    /// so a packet from one origin computes them once per triangle).
+    #[inline(always)]
+    pub(super) fn offset(&self, i: usize, o: [f32; 3]) -> ([f32; 3], f32) {
+        let s = [o[0] - self.v0[0][i], o[1] - self.v0[1][i], o[2] - self.v0[2][i]];
+        (s, s[0] * self.n[0][i] + s[1] * self.n[1][i] + s[2] * self.n[2][i])
+    }
+
+    /// `(t, u, v)` of direction `d` against lane `i`, given that lane's [`Tri4::offset`]: solves
+    /// `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `q = d × s`:
+    /// `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`. NaN where `den = 0`.
+    #[inline(always)]
+    pub(super) fn solve(&self, i: usize, (s, s_dot_n): ([f32; 3], f32), d: [f32; 3]) -> (f32, f32, f32) {
+        let den = d[0] * self.n[0][i] + d[1] * self.n[1][i] + d[2] * self.n[2][i];
+        let q = [d[1] * s[2] - d[2] * s[1], d[2] * s[0] - d[0] * s[2], d[0] * s[1] - d[1] * s[0]];
+        let inv = 1.0 / den;
+        let t = -s_dot_n * inv;
+        let u = (self.e2[0][i] * q[0] + self.e2[1][i] * q[1] + self.e2[2][i] * q[2]) * inv;
+        let v = -(self.e1[0][i] * q[0] + self.e1[1][i] * q[1] + self.e1[2][i] * q[2]) * inv;
+        (t, u, v)
+    }
+
     /// Ray against the four triangles at once: the nearest `(lane, t, u, v)` with `0 ≤ t ≤ t_max`
-    /// (the highest lane on ties).
-    ///
-    /// Solves `o + t·d = v0 + u·e1 + v·e2` by Cramer's rule with `den = d·n`, `s = o - v0`,
-    /// `q = d × s`: `t = -(s·n)/den`, `u = (e2·q)/den`, `v = -(e1·q)/den`. Branch-free over
-    /// plain arrays so the lanes auto-vectorise.
+    /// (the highest lane on ties). Branch-free over plain arrays so the lanes auto-vectorise.
     #[inline(always)]
     pub(super) fn intersect(&self, o: [f32; 3], d: [f32; 3], t_max: f32) -> Option<(usize, f32, f32, f32)> {
         let mut t = [f32::INFINITY; 4];
         let mut u = [0.0f32; 4];
         let mut v = [0.0f32; 4];
         for i in 0..4 {
-            let (nx, ny, nz) = (self.n[0][i], self.n[1][i], self.n[2][i]);
-            let den = d[0] * nx + d[1] * ny + d[2] * nz;
-            let (sx, sy, sz) = (o[0] - self.v0[0][i], o[1] - self.v0[1][i], o[2] - self.v0[2][i]);
-            let (qx, qy, qz) = (d[1] * sz - d[2] * sy, d[2] * sx - d[0] * sz, d[0] * sy - d[1] * sx);
-            let inv = 1.0 / den;
-            let ti = -(sx * nx + sy * ny + sz * nz) * inv;
-            let ui = (self.e2[0][i] * qx + self.e2[1][i] * qy + self.e2[2][i] * qz) * inv;
-            let vi = -(self.e1[0][i] * qx + self.e1[1][i] * qy + self.e1[2][i] * qz) * inv;
-            // Comparisons are false for NaN (den = 0: parallel or degenerate), so those miss.
-            let ok = ti >= 0.0 && ti <= t_max && ui >= -BARY_EPS && vi >= -BARY_EPS && ui + vi <= 1.0 + BARY_EPS;
+            let (ti, ui, vi) = self.solve(i, self.offset(i, o), d);
+            let ok = is_inside(ti, ui, vi) && ti <= t_max;
             t[i] = if ok { ti } else { f32::INFINITY };
             u[i] = ui;
             v[i] = vi;

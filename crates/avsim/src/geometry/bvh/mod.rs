@@ -61,7 +61,7 @@ mod build;
 mod lanes;
 mod packet;
 
-use lanes::{lane_bits, slab, vmax, vmin, Tri4, WideNode, ARITY};
+use lanes::{beats, lane_bits, slab, vmax, vmin, Tri4, WideNode, ARITY};
 pub use packet::PACKET_RAYS;
 
 /// A ray's intersection with the hierarchy.
@@ -161,7 +161,7 @@ impl Bvh {
                 for k in first..first + count as usize {
                     let Some((lane, t, u, v)) = self.tris[k].intersect(o, d, best_t) else { continue };
                     let id = self.ids[k][lane];
-                    if t < best_t || id > best_id {
+                    if beats(t, id, best_t, best_id) {
                         (best_t, best_id) = (t, id);
                         best = Some((k, lane, u, v));
                         if ANY {

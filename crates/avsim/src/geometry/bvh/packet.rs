@@ -9,10 +9,8 @@
 //! distance go to the later triangle of the mesh in both paths, so the result does not depend on the order
 //! in which nodes are visited.
 
-use super::lanes::{fmax, fmin, lane_bits, ARITY};
-use super::{
-    inverse_direction, Bvh, BvhHit, Stack, BARY_EPS, MEDIUM_STACK_SIZE, SLAB_WIDEN, SMALL_STACK_SIZE, WIDE_STACK_SIZE,
-};
+use super::lanes::{beats, fmax, fmin, is_inside, lane_bits, ARITY};
+use super::{inverse_direction, Bvh, BvhHit, Stack, MEDIUM_STACK_SIZE, SLAB_WIDEN, SMALL_STACK_SIZE, WIDE_STACK_SIZE};
 use crate::math::Vec3;
 
 /// Rays per packet (a 4 × 4 tile of pixels). A lane mask is a `u32`, so at most 32.
@@ -196,21 +194,11 @@ impl Bvh {
         for k in first..first + count {
             let block = &self.tris[k];
             for (i, &id) in self.ids[k].iter().enumerate() {
-                let (nx, ny, nz) = (block.n[0][i], block.n[1][i], block.n[2][i]);
-                let (sx, sy, sz) = (o[0] - block.v0[0][i], o[1] - block.v0[1][i], o[2] - block.v0[2][i]);
-                let s_dot_n = sx * nx + sy * ny + sz * nz;
+                let offset = block.offset(i, o);
                 let slot = (4 * k + i) as u32;
                 for r in 0..PACKET_RAYS {
-                    let (dx, dy, dz) = (d[0][r], d[1][r], d[2][r]);
-                    let den = dx * nx + dy * ny + dz * nz;
-                    let (qx, qy, qz) = (dy * sz - dz * sy, dz * sx - dx * sz, dx * sy - dy * sx);
-                    let inv = 1.0 / den;
-                    let t = -s_dot_n * inv;
-                    let u = (block.e2[0][i] * qx + block.e2[1][i] * qy + block.e2[2][i] * qz) * inv;
-                    let v = -(block.e1[0][i] * qx + block.e1[1][i] * qy + block.e1[2][i] * qz) * inv;
-                    // `best.id` is `u32::MAX` until a first hit: `t_max` itself never counts.
-                    let nearer = t < limit[r] || (t == limit[r] && id > best.id[r]);
-                    let ok = t >= 0.0 && nearer && u >= -BARY_EPS && v >= -BARY_EPS && u + v <= 1.0 + BARY_EPS;
+                    let (t, u, v) = block.solve(i, offset, [d[0][r], d[1][r], d[2][r]]);
+                    let ok = beats(t, id, limit[r], best.id[r]) && is_inside(t, u, v);
                     limit[r] = if ok { t } else { limit[r] };
                     best.id[r] = if ok { id } else { best.id[r] };
                     best.slot[r] = if ok { slot } else { best.slot[r] };
