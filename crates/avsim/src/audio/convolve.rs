@@ -37,23 +37,32 @@ pub fn planned_rir_len(needed: usize, max: usize) -> usize {
     (1..=RIR_LEN_STEPS).map(|k| (k * max).div_ceil(RIR_LEN_STEPS)).find(|&len| len >= needed).unwrap_or(max)
 }
 
-/// Smallest even `n ≥ min_len` whose prime factors are all in {2, 3, 5, 7} (fast FFT sizes).
+/// The FFT size to use for at least `min_len` samples: the smallest `n ≥ min_len` whose prime
+/// factors are all in {2, 3, 5, 7} and that is a multiple of `2^k`, the largest power of two
+/// ≤ `min_len / 64` (clamped to 2 … 512).
+///
+/// RustFFT's AVX kernels are fastest on sizes with a large power-of-two factor: over the 16
+/// convolver sizes of 16 kHz and 44.1 kHz (1/8 … 8/8 of a 1 s RIR), this rule's inverse real FFTs
+/// take 10 % less time in all than those of the smallest 7-smooth sizes, up to 26 % at one size
+/// (`cargo bench -p avsim --bench audio -- fft_size`; docs/BENCHMARKS.md). The zero padding this
+/// adds is at most a few percent of `n` and changes only the FFTs' rounding.
 pub fn next_fast_len(min_len: usize) -> usize {
-    let mut n = min_len.max(2);
-    loop {
-        if n % 2 == 0 {
-            let mut m = n;
-            for p in [2, 3, 5, 7] {
-                while m % p == 0 {
-                    m /= p;
-                }
-            }
-            if m == 1 {
-                return n;
-            }
-        }
-        n += 1;
+    let factor = 1usize << (min_len / 64).clamp(2, 512).ilog2();
+    let mut n = min_len.max(2).next_multiple_of(factor);
+    while !is_7_smooth(n) {
+        n += factor;
     }
+    n
+}
+
+/// Whether every prime factor of `n ≥ 1` is 2, 3, 5 or 7.
+pub fn is_7_smooth(mut n: usize) -> bool {
+    for p in [2, 3, 5, 7] {
+        while n % p == 0 {
+            n /= p;
+        }
+    }
+    n == 1
 }
 
 /// The spectrum of one binaural RIR (left and right ear), zero-padded to the convolver's FFT
@@ -304,9 +313,19 @@ mod tests {
     #[test]
     fn fast_sizes() {
         assert_eq!(next_fast_len(31_999), 32_000);
+        assert_eq!(next_fast_len(88_199), 89_600);
+        assert_eq!(next_fast_len(17_999), 18_432);
         assert_eq!(next_fast_len(11), 12);
         assert_eq!(next_fast_len(1), 2);
         assert_eq!(next_fast_len(97), 98);
+        for min_len in (1..300_000).step_by(997) {
+            let n = next_fast_len(min_len);
+            let factor = 1 << (min_len / 64).clamp(2, 512).ilog2();
+            assert!(n >= min_len && n % factor == 0 && is_7_smooth(n), "{min_len} → {n}");
+            // The smallest such size: no smaller multiple of the factor qualifies.
+            assert!((min_len.next_multiple_of(factor)..n).step_by(factor).all(|m| !is_7_smooth(m)), "{min_len} → {n}");
+            assert!(n <= min_len + min_len / 8 + factor, "{min_len} → {n}: too much padding");
+        }
     }
 
     #[test]
