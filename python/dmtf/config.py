@@ -308,6 +308,7 @@ def _preset_paper(dataset: str, sounds: str, soundspaces_data: bool = False) -> 
     source = "soundspaces" if soundspaces_data else "paper"
     t.out, t.checkpoint_interval = f"runs/{source}-{dataset}{setting}", 50
     t.eval_episodes, t.eval_splits = 100, ("val", "test")
+    e.cache_dir = "~/.cache/avsim"  # as cpu-default: a second run over the same homes skips tracing
     return cfg
 
 

@@ -311,6 +311,7 @@ class Trainer:
         stats: dict[str, float] = {}
         self.policy.eval()
         pending: concurrent.futures.Future | None = None
+        first_update_at: float | None = None  # wall clock (s since the epoch): the startup benchmark's mark
         slot = 0  # the rollout the next update trains on
         ready = self._collect(self.policy, self.rollouts[slot], state)  # the first rollout, on-policy
         try:
@@ -328,6 +329,8 @@ class Trainer:
                 if self.actor is not None and not last_update:  # the next rollout, during this update
                     pending = self._collect_in_background(self.rollouts[1 - slot], state)
                 tic = time.perf_counter()
+                if first_update_at is None:
+                    first_update_at = time.time()
                 advantages, returns = compute_gae(
                     rewards=ro.rewards,
                     values=ro.values,
@@ -398,6 +401,7 @@ class Trainer:
             "env_time_share": self.timing["env"] / max(elapsed, 1e-9),
             "curriculum_stage": None if self.curriculum is None else self.curriculum.stage,
             "world_size": self.ctx.world_size,
+            "first_update_at": first_update_at,
             "episodes": {k: float(np.mean(v)) for k, v in self.episodes.items() if v},
             "losses": stats,
             "config": cfg.to_dict(),
