@@ -1,6 +1,7 @@
 """Training on the fake env: it learns, resumes exactly on schedule, and fails early on bad inputs."""
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -75,10 +76,13 @@ def test_short_training_run_improves_reward(tmp_path: Path) -> None:
         return summarize(rows)
 
     before = sampled_episodes()
+    started = time.time()
     summary = trainer.run()
+    ended = time.time()
     after = sampled_episodes()
     env.close()
     assert summary["step"] == 6144 and np.isfinite(summary["losses"]["loss"])
+    assert started < summary["first_update_at"] < ended  # the mark benchmarks/second_start.py reads
     assert after["r"]["mean"] > before["r"]["mean"] + 1.0, (before["r"], after["r"])
     assert after["success"]["mean"] > before["success"]["mean"] + 0.1, (before["success"], after["success"])
     assert summary["episodes"]["r"] > before["r"]["mean"]  # the last training episodes, too
