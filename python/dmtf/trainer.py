@@ -311,7 +311,7 @@ class Trainer:
         stats: dict[str, float] = {}
         self.policy.eval()
         pending: concurrent.futures.Future | None = None
-        first_update_at: float | None = None  # wall clock (s since the epoch): the startup benchmark's mark
+        first_update_at: float | None = None  # wall clock, s since the epoch (benchmarks/second_start.py)
         slot = 0  # the rollout the next update trains on
         ready = self._collect(self.policy, self.rollouts[slot], state)  # the first rollout, on-policy
         try:

@@ -1,7 +1,8 @@
 //! Per-step audio cost: overlap-save convolution with cached spectra + spectrogram, at 16 kHz and
 //! 44.1 kHz, for 0.5 s and 1 s RIRs (exponentially decaying noise); and the inverse real FFT of
-//! every convolver size at both rates (after copying in its spectrum, as a step does), at [`next_fast_len`] next to the smallest 7-smooth size of
-//! at least as many samples (`fft_size`). Single thread.
+//! every convolver size at both rates (after copying in its spectrum, as a step does), at
+//! [`next_fast_len`] next to the smallest 7-smooth size of at least as many samples (`fft_size`).
+//! Single thread.
 //!
 //! `cargo bench -p avsim --bench audio`, `cargo bench -p avsim --bench audio -- fft_size`
 

@@ -43,9 +43,9 @@ pub fn planned_rir_len(needed: usize, max: usize) -> usize {
 ///
 /// RustFFT's AVX kernels are fastest on sizes with a large power-of-two factor: over the 16
 /// convolver sizes of 16 kHz and 44.1 kHz (1/8 … 8/8 of a 1 s RIR), this rule's inverse real FFTs
-/// take 10 % less time in all than those of the smallest 7-smooth sizes, up to 26 % at one size
-/// (`cargo bench -p avsim --bench audio -- fft_size`; docs/BENCHMARKS.md). The zero padding this
-/// adds is at most a few percent of `n` and changes only the FFTs' rounding.
+/// take 9 % less time in all than those of the smallest 7-smooth sizes, up to 27 % at one size and
+/// 8 % more at another (`cargo bench -p avsim --bench audio -- fft_size`; docs/BENCHMARKS.md). The
+/// zero padding this adds is at most a few percent of `n` and changes only the FFTs' rounding.
 pub fn next_fast_len(min_len: usize) -> usize {
     let factor = 1usize << (min_len / 64).clamp(2, 512).ilog2();
     let mut n = min_len.max(2).next_multiple_of(factor);
