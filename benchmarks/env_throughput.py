@@ -30,6 +30,7 @@ import time
 import numpy as np
 
 import avsim
+from machine import describe
 
 CONFIGS = {
     "depth+spec16k": {"sensors": ["depth", "spectrogram"], "sample_rate": 16000},
@@ -102,6 +103,7 @@ def main() -> None:
     parser.add_argument("--scenes", type=int, default=2, help="num_scenes of the env")
     parser.add_argument("--sources", type=int, default=8, help="sources_per_scene of the env")
     args = parser.parse_args()
+    print(describe())
     print(
         f"scenes={args.scenes} sources/scene={args.sources}, {args.seconds:.0f} s of stepping per row; "
         "warm-up = first reset (scene precompute)"

@@ -17,6 +17,8 @@ import json
 import subprocess
 import sys
 
+from machine import describe
+
 CHILD = """
 import json, sys, time
 import numpy as np
@@ -46,6 +48,7 @@ def main() -> None:
     parser.add_argument("--batch-sizes", default="1,16")
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
+    print(describe())
     print("| envs | run | to first observation s | first step ms | next steps median ms | slowest ms |")
     print("|---:|---:|---:|---:|---:|---:|")
     for n in [int(b) for b in args.batch_sizes.split(",")]:

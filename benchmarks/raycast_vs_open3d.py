@@ -21,6 +21,7 @@ import numpy as np
 import open3d as o3d
 
 from avsim._native import _testing
+from machine import describe
 
 
 def random_rays(
@@ -70,6 +71,7 @@ def main() -> None:
     parser.add_argument("--rays", type=int, default=1_000_000)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
+    print(describe())
 
     vertices, triangles = _testing.box_apartment_arrays(0, 7)
     scene = _testing.scene_from_arrays(vertices, triangles)

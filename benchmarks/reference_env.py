@@ -34,6 +34,8 @@ import time
 import gymnasium as gym
 import numpy as np
 
+from machine import describe
+
 EAR_HEIGHT_M = 1.25
 MAX_DEPTH_M = 10.0
 
@@ -200,6 +202,7 @@ def main() -> None:
     parser.add_argument("--sources", type=int, default=4, help="source pool of the one scene")
     parser.add_argument("--sample-rate", type=int, default=16000, choices=[16000, 44100])
     args = parser.parse_args()
+    print(describe())
     sr = args.sample_rate
 
     import avsim

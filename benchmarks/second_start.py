@@ -21,6 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import describe
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -57,6 +59,7 @@ def main() -> int:
     parser.add_argument("--preset", default="cpu-default")
     parser.add_argument("--repeats", type=int, default=2, help="pairs of (cold, warm) starts")
     args = parser.parse_args()
+    print(describe())
     frames = frames_per_update(args.preset)
     print(f"preset {args.preset}: one rollout of {frames} frames and one update per start")
     print("| pair | start | cache files after | to first update (s) | to exit (s) |")
