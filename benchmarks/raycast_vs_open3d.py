@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import platform
 import time
 
 import numpy as np
@@ -77,7 +76,7 @@ def main() -> None:
     scene = _testing.scene_from_arrays(vertices, triangles)
     o3d_scene = o3d.t.geometry.RaycastingScene()
     o3d_scene.add_triangles(o3d.core.Tensor(vertices), o3d.core.Tensor(triangles))
-    print(f"mesh: box apartment, {len(triangles)} triangles; {platform.processor() or platform.machine()}")
+    print(f"mesh: box apartment, {len(triangles)} triangles")
     print(f"open3d {o3d.__version__}")
 
     rng = np.random.default_rng(0)
