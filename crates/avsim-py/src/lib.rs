@@ -5,6 +5,7 @@
 mod acoustics;
 mod args;
 mod audio;
+mod benchmark;
 mod env;
 mod errors;
 mod export;
@@ -24,6 +25,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     scene::register(m)?;
     nav::register(m)?;
     audio::register(m)?;
+    benchmark::register(m)?;
     acoustics::register(m)?;
     env::register(m)?;
     export::register(m)?;

@@ -355,8 +355,10 @@ fn stop_short_success_rate(success_distance_m: f32) -> f64 {
 
 #[test]
 fn the_success_radius_decides_whether_stopping_short_of_the_goal_node_succeeds() {
+    // The agent stops at the first node within 1 m, which on the 0.5 m grid lies exactly 1 m away.
     assert_eq!(stop_short_success_rate(0.0), 0.0, "radius 0: only the goal node succeeds");
-    assert_eq!(stop_short_success_rate(1.0), 1.0, "radius 1 m: stopping within 1 m succeeds");
+    assert_eq!(stop_short_success_rate(1.0), 0.0, "radius 1 m: closer than 1 m, strictly, as habitat-lab's Success");
+    assert_eq!(stop_short_success_rate(1.01), 1.0, "radius 1.01 m: 1 m away succeeds");
     let error = EnvConfig::from_json(r#"{"success_distance_m": -0.5}"#).unwrap_err().to_string();
     assert!(error.contains("success_distance_m") && error.contains("-0.5"), "{error}");
 }

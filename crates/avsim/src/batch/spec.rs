@@ -217,6 +217,7 @@ fields! {
     EpisodeNumActions: "num_actions", I64, Scalar, Episode, false, Always, [0.0, 0.0], "Actions taken.";
     EpisodeCollisions: "collisions", I64, Scalar, Episode, false, Always, [0.0, 0.0], "Forward moves that were blocked.";
     OracleAction: "oracle_action", I64, Scalar, Info, true, Flag("oracle_actions", |c| c.oracle_actions), [0.0, 0.0], "The shortest-path oracle's next action.";
+    GoalReached: "goal_reached", Bool, Scalar, Info, true, Flag("oracle_actions", |c| c.oracle_actions), [0.0, 0.0], "A STOP now would succeed: the oracle's stop signal of ss_baselines' simple agents.";
     GoalVector: "goal_vector", F32, Vector(2), Info, true, Flag("goal_info", |c| c.goal_info), [0.0, 0.0], "The goal in the agent's frame: distance (m), angle (rad, positive to the left); privileged, not an observation.";
     #[cfg(feature = "test-support")]
     TestProbe: "test_probe", I64, Scalar, Info, true, Flag("test_probe", |c| c.test_probe), [0.0, 0.0], "Test support: actions taken so far in the episode (a field added by one row and its writer).";

@@ -5,6 +5,7 @@
 use crate::error::{Error, Result};
 use crate::scene::Preset;
 pub use crate::split::Split;
+pub use crate::task::benchmark::Benchmark;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -149,9 +150,10 @@ pub struct EnvConfig {
     pub sample_rate: u32,
     /// Steps before truncation.
     pub max_steps: u32,
-    /// Success radius, metres of geodesic distance: STOP succeeds on the goal node, or within this
-    /// distance of it. 0 (the default) is the goal node only: the DMTF authors' `SUCCESS_DISTANCE`
-    /// 0.2 m on a 0.5 m / 1.0 m grid; SoundSpaces' later metric is 1.0 m.
+    /// Success radius, metres of geodesic distance: STOP succeeds on the goal node, or closer to it
+    /// than this (strictly, as habitat-lab's `Success` measure). 0 (the default) is the goal node
+    /// only: the DMTF authors' `SUCCESS_DISTANCE` 0.2 m on a 0.5 m / 1.0 m grid; SoundSpaces' and
+    /// AV-WaN's AudioGoal configs use 1.0 m (one step on a 0.5 m grid, the goal node on a 1 m one).
     pub success_distance_m: f32,
     /// Base seed: env `i` draws its episode stream from `seed + i`.
     pub seed: u64,
@@ -160,7 +162,12 @@ pub struct EnvConfig {
     /// Report the goal relative to the agent in the info (`goal_vector`: distance m, angle rad
     /// positive to the left): privileged ground truth for auxiliary losses, not an observation.
     pub goal_info: bool,
-    /// Number of procedural scenes of the split that episodes are drawn from.
+    /// A benchmark scene set (`replica`: 18 homes split 9 / 4 / 5; `mp3d`: 85 split 59 / 11 / 15):
+    /// the env's scenes are the homes of its `split` (and `preset` and `num_scenes` are not used);
+    /// val and test replay the benchmark's fixed episodes (`task::benchmark`), train draws new
+    /// ones in the train homes. `None`: the first `num_scenes` procedural scenes of the split.
+    pub benchmark: Option<Benchmark>,
+    /// Number of procedural scenes of the split that episodes are drawn from (without `benchmark`).
     pub num_scenes: u32,
     /// Candidate sound-source nodes per scene: acoustic fields are traced once per source and
     /// reused across episodes, as SoundSpaces' precomputed goals are.
@@ -227,6 +234,7 @@ impl Default for EnvConfig {
             seed: 0,
             oracle_actions: false,
             goal_info: false,
+            benchmark: None,
             num_scenes: 8,
             sources_per_scene: 16,
             dataset: None,
@@ -313,6 +321,23 @@ impl EnvConfig {
                 return Err(Error::invalid("sounds", "'files'", "the soundspaces-* presets read sounds/1s_all/"))
             }
             _ => {}
+        }
+        if let Some(benchmark) = self.benchmark {
+            let clash = match (self.preset.procedural(), &self.dataset) {
+                (None, _) => Some(("preset", format!("'{}'", self.preset.name()))),
+                (_, Some(path)) => Some(("dataset", path.display().to_string())),
+                _ => None,
+            };
+            if let Some((key, value)) = clash {
+                return Err(Error::invalid(
+                    key,
+                    value,
+                    format!(
+                        "cannot be combined with benchmark '{}', which brings its own homes and episodes",
+                        benchmark.name()
+                    ),
+                ));
+            }
         }
         if self.num_scenes == 0 && self.dataset.is_none() && self.data_root.is_none() {
             return Err(Error::invalid("num_scenes", self.num_scenes, "must be ≥ 1"));

@@ -3,7 +3,7 @@
 //! [`Percept`](super::percept::Percept).
 
 use super::assets::{GoalData, SceneAssets};
-use super::episode::{sample_episode, DistanceRange, Episode};
+use super::episode::{draw_until_hosted, sample_episode, sample_episode_in_range, DistanceRange, Episode, EpisodeDraw};
 use super::metrics::{sna, spl, EpisodeMetrics};
 use super::world::World;
 use crate::audio::{Spectrogram, StepConvolver};
@@ -171,11 +171,8 @@ impl Env {
             Draw::Dataset(episode) => episode.clone(),
             Draw::Generated { mut rng, scene } => {
                 let scene = world.scene(scene)?;
-                let goal = scene.source_nodes[rng.random_range(0..scene.source_nodes.len())];
-                let goal_data = world.goal(&scene, goal)?;
                 let sound = &world.sound_names[rng.random_range(0..world.sound_names.len())];
-                let range = self.distance_range;
-                sample_episode(&mut rng, k, &scene.name, &scene.nav, goal, &goal_data.distances, sound, range)?
+                draw_episode(world, &scene, k, sound, self.distance_range, &mut rng)?
             }
         };
         let assets = world.scene(world.scene_index(&episode.scene)?)?;
@@ -241,7 +238,7 @@ impl Env {
         self.trajectory.push((self.node, self.heading.index() as u8));
         let after = goal.distances[self.node as usize];
         let terminated = action == Action::Stop;
-        let success = terminated && (self.node == episode.goal_node || after <= world.config.success_distance_m);
+        let success = terminated && self.goal_reached(world.config.success_distance_m);
         let mut reward = SLACK_REWARD + (before - after);
         if success {
             reward += SUCCESS_REWARD;
@@ -263,6 +260,19 @@ impl Env {
             });
         }
         Ok(StepOutcome { reward, terminated, truncated, collided, metrics })
+    }
+
+    /// Whether a STOP here would succeed: on the goal node, or at a geodesic distance below
+    /// `success_distance_m` (strictly, as habitat-lab's `Success` measure compares it: with
+    /// SoundSpaces' 1.0 m that is one 0.5 m step on Replica's grid, the goal node on MP3D's 1 m one).
+    pub fn goal_reached(&self, success_distance_m: f32) -> bool {
+        match (&self.episode, &self.goal) {
+            (Some(episode), Some(goal)) => {
+                self.node == episode.goal_node
+                    || goal.distances.get(self.node as usize).is_some_and(|&d| d < success_distance_m)
+            }
+            _ => false,
+        }
     }
 
     /// Geodesic distance from the current node to the goal, metres.
@@ -311,4 +321,32 @@ enum Draw<'w> {
     Dataset(&'w Episode),
     /// A generated episode: its RNG, after drawing the scene index.
     Generated { rng: ChaCha8Rng, scene: u32 },
+}
+
+/// Episode `k` of a generated stream in `scene` with `sound`: goals drawn from the scene's source
+/// pool until one hosts an episode of the rule (or of the curriculum's `range`).
+fn draw_episode(
+    world: &World,
+    scene: &SceneAssets,
+    k: u64,
+    sound: &str,
+    range: Option<DistanceRange>,
+    rng: &mut ChaCha8Rng,
+) -> Result<Episode> {
+    draw_until_hosted(&scene.name, || {
+        let goal = scene.source_nodes[rng.random_range(0..scene.source_nodes.len())];
+        let goal_data = world.goal(scene, goal)?;
+        let draw = EpisodeDraw {
+            episode_id: k,
+            scene: &scene.name,
+            nav: &scene.nav,
+            goal_node: goal,
+            goal_distances: &goal_data.distances,
+            sound,
+        };
+        match range {
+            Some(range) => sample_episode_in_range(rng, draw, range).map(Some),
+            None => sample_episode(rng, draw),
+        }
+    })
 }

@@ -1,5 +1,5 @@
 //! Episodes: where the agent starts, where the sound is, which sound. Generated deterministically
-//! with SoundSpaces' filters, or read from / written to JSON-lines dataset files.
+//! by one [`rule`] for every split, or read from / written to JSON-lines dataset files.
 
 use crate::error::{Error, Result};
 use crate::nav::{Heading, NavGraph};
@@ -30,14 +30,36 @@ pub struct Episode {
     pub oracle_action_count: u32,
 }
 
-/// Shortest geodesic start–goal distance SoundSpaces asks for, metres.
-pub const MIN_GEODESIC_M: f32 = 4.0;
-/// Episodes whose geodesic/euclidean ratio is below this are mostly rejected (too straight).
-pub const MIN_DISTANCE_RATIO: f32 = 1.1;
-/// Share of too-straight episodes that are kept anyway (Habitat's ratio sample rate).
-pub const STRAIGHT_EPISODE_KEEP_RATE: f32 = 0.2;
+/// The episode rule of every generated episode, in every split: habitat-lab's PointNav episode
+/// generator (`habitat/datasets/pointnav/pointnav_generator.py`, `generate_pointnav_episode` with
+/// its defaults, and `is_compatible_episode`), which SoundSpaces' AudioNav episodes follow where its
+/// paper and code are silent (`docs/ARCHITECTURE.md`, "The task"). The rule never relaxes itself:
+/// a goal with no compatible start is skipped, and a home that cannot host the rule's episodes is
+/// rejected where homes are chosen ([`super::benchmark`]).
+pub mod rule {
+    /// Shortest geodesic start–goal distance, metres (`closest_dist_limit`).
+    pub const MIN_GEODESIC_M: f32 = 1.0;
+    /// Longest geodesic start–goal distance, metres (`furthest_dist_limit`).
+    pub const MAX_GEODESIC_M: f32 = 30.0;
+    /// Episodes whose geodesic/Euclidean ratio is below this are thinned out
+    /// (`geodesic_to_euclid_min_ratio`).
+    pub const MIN_DISTANCE_RATIO: f32 = 1.1;
+    /// Start positions tried per goal before another goal is drawn (`number_retries_per_target`).
+    pub const START_RETRIES_PER_GOAL: usize = 10;
+    /// Goals drawn for one episode before its home is declared unable to host the rule's episodes
+    /// (habitat-lab's generator draws forever; a home that needs this many is rejected).
+    pub const MAX_GOAL_DRAWS: usize = 1000;
+    /// Start and goal further apart in height than this, metres, are on different floors.
+    pub const MAX_FLOOR_GAP_M: f32 = 0.5;
 
-/// Start–goal geodesic distances a curriculum allows instead of SoundSpaces' filter, metres.
+    /// Probability of keeping an episode whose geodesic/Euclidean `ratio` lies below
+    /// [`MIN_DISTANCE_RATIO`] (`_ratio_sample_rate`: 0.008 at ratio 1.0, 0.288 just below 1.1).
+    pub fn straight_keep_probability(ratio: f32) -> f32 {
+        20.0 * (ratio - 0.98) * (ratio - 0.98)
+    }
+}
+
+/// Start–goal geodesic distances a curriculum allows instead of the episode rule, metres.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DistanceRange {
     /// Shortest geodesic start–goal distance, metres (> 0).
@@ -65,98 +87,104 @@ impl DistanceRange {
     }
 }
 
-/// Draws an episode with goal `goal_node`, `goal_distances` its geodesic distance field.
-///
-/// Without `range`, filters as SoundSpaces did: geodesic distance above [`MIN_GEODESIC_M`] (scaled
-/// down to half the farthest reachable node in scenes too small for it), and geodesic/euclidean
-/// ratio above [`MIN_DISTANCE_RATIO`] except for a share [`STRAIGHT_EPISODE_KEEP_RATE`] of
-/// episodes. With `range` (a distance curriculum), the start lies at a geodesic distance inside it,
-/// or as close to it as the scene allows.
-#[allow(clippy::too_many_arguments)]
-pub fn sample_episode(
-    rng: &mut impl Rng,
-    episode_id: u64,
-    scene: &str,
-    nav: &NavGraph,
-    goal_node: u32,
-    goal_distances: &[f32],
-    sound: &str,
-    range: Option<DistanceRange>,
-) -> Result<Episode> {
-    let farthest = goal_distances.iter().copied().filter(|d| d.is_finite()).fold(0.0f32, f32::max);
-    if farthest <= 0.0 {
-        return Err(Error::invalid("goal_node", goal_node, format!("no other node of scene '{scene}' reaches it")));
-    }
+/// What an episode is drawn for: its id, scene, goal (with the goal's geodesic distance field) and
+/// sound.
+#[derive(Clone, Copy, Debug)]
+pub struct EpisodeDraw<'a> {
+    /// Index of the episode in its stream or dataset.
+    pub episode_id: u64,
+    /// Scene name.
+    pub scene: &'a str,
+    /// The scene's navigation graph.
+    pub nav: &'a NavGraph,
+    /// Node under the sound source.
+    pub goal_node: u32,
+    /// Geodesic distance of every node to `goal_node`, metres.
+    pub goal_distances: &'a [f32],
+    /// Sound-bank name of the source sound.
+    pub sound: &'a str,
+}
+
+/// Tries to draw an episode of the [`rule`] for `draw`'s goal: up to
+/// [`rule::START_RETRIES_PER_GOAL`] uniformly drawn start nodes, the first compatible one kept.
+/// `Ok(None)` when none was: the caller draws another goal, as habitat-lab's generator does.
+pub fn sample_episode(rng: &mut impl Rng, draw: EpisodeDraw) -> Result<Option<Episode>> {
+    let nav = draw.nav;
+    let goal = nav.position(draw.goal_node)?;
     let n = nav.num_nodes() as u32;
-    if let Some(range) = range {
-        let mut best: Option<(u32, f32)> = None;
-        for _ in 0..256 {
-            let start = rng.random_range(0..n);
-            let d = goal_distances[start as usize];
-            if !d.is_finite() || d <= 0.0 {
-                continue;
-            }
-            if best.is_none_or(|(_, bd)| range.miss_m(d) < range.miss_m(bd)) {
-                best = Some((start, d));
-            }
-            if range.miss_m(d) == 0.0 {
-                break;
-            }
+    for _ in 0..rule::START_RETRIES_PER_GOAL {
+        let start = rng.random_range(0..n);
+        let p = nav.position(start)?;
+        if (p.y - goal.y).abs() > rule::MAX_FLOOR_GAP_M {
+            continue;
         }
-        let (start_node, d) = best.ok_or_else(|| {
-            Error::invalid("goal_node", goal_node, format!("no start node reaches it in scene '{scene}'"))
-        })?;
-        return finish_episode(rng, episode_id, scene, nav, goal_node, sound, start_node, d);
+        let d = draw.goal_distances.get(start as usize).copied().unwrap_or(f32::INFINITY);
+        if !(rule::MIN_GEODESIC_M..=rule::MAX_GEODESIC_M).contains(&d) {
+            continue;
+        }
+        let euclidean = ((p.x - goal.x).powi(2) + (p.y - goal.y).powi(2) + (p.z - goal.z).powi(2)).sqrt();
+        let ratio = d / euclidean.max(1e-6);
+        if ratio < rule::MIN_DISTANCE_RATIO && rng.random::<f32>() > rule::straight_keep_probability(ratio) {
+            continue;
+        }
+        return finish_episode(rng, draw, start, d).map(Some);
     }
-    let min_distance = MIN_GEODESIC_M.min(0.5 * farthest);
-    let goal = nav.position(goal_node)?;
+    Ok(None)
+}
+
+/// Calls `try_goal` (which draws a goal and tries [`sample_episode`] for it) until it returns an
+/// episode, at most [`rule::MAX_GOAL_DRAWS`] times; then `scene` is too small for the rule.
+pub fn draw_until_hosted(scene: &str, mut try_goal: impl FnMut() -> Result<Option<Episode>>) -> Result<Episode> {
+    for _ in 0..rule::MAX_GOAL_DRAWS {
+        if let Some(episode) = try_goal()? {
+            return Ok(episode);
+        }
+    }
+    Err(Error::invalid(
+        "scene",
+        scene,
+        format!("hosts no episode of the episode rule in {} goal draws (too small)", rule::MAX_GOAL_DRAWS),
+    ))
+}
+
+/// Draws an episode whose start lies at a geodesic distance inside `range` (a distance
+/// curriculum), or as close to it as the scene allows.
+pub fn sample_episode_in_range(rng: &mut impl Rng, draw: EpisodeDraw, range: DistanceRange) -> Result<Episode> {
+    let n = draw.nav.num_nodes() as u32;
     let mut best: Option<(u32, f32)> = None;
     for _ in 0..256 {
         let start = rng.random_range(0..n);
-        let d = goal_distances[start as usize];
-        if !d.is_finite() || d < min_distance {
+        let d = draw.goal_distances.get(start as usize).copied().unwrap_or(f32::INFINITY);
+        if !d.is_finite() || d <= 0.0 {
             continue;
         }
-        if best.is_none_or(|(_, bd)| d > bd) {
+        if best.is_none_or(|(_, bd)| range.miss_m(d) < range.miss_m(bd)) {
             best = Some((start, d));
         }
-        let p = nav.position(start)?;
-        let euclidean = ((p.x - goal.x).powi(2) + (p.z - goal.z).powi(2)).sqrt().max(1e-6);
-        if d / euclidean < MIN_DISTANCE_RATIO && rng.random::<f32>() > STRAIGHT_EPISODE_KEEP_RATE {
-            continue;
+        if range.miss_m(d) == 0.0 {
+            break;
         }
-        best = Some((start, d));
-        break;
     }
-    let (start_node, geodesic_distance_m) = best.ok_or_else(|| {
-        Error::invalid("goal_node", goal_node, format!("no start node at ≥ {min_distance} m in scene '{scene}'"))
+    let (start_node, d) = best.ok_or_else(|| {
+        Error::invalid("goal_node", draw.goal_node, format!("no start node reaches it in scene '{}'", draw.scene))
     })?;
-    finish_episode(rng, episode_id, scene, nav, goal_node, sound, start_node, geodesic_distance_m)
+    finish_episode(rng, draw, start_node, d)
 }
 
 /// The episode from `start_node`: a random start heading and the oracle's action count.
-#[allow(clippy::too_many_arguments)]
-fn finish_episode(
-    rng: &mut impl Rng,
-    episode_id: u64,
-    scene: &str,
-    nav: &NavGraph,
-    goal_node: u32,
-    sound: &str,
-    start_node: u32,
-    geodesic_distance_m: f32,
-) -> Result<Episode> {
+fn finish_episode(rng: &mut impl Rng, draw: EpisodeDraw, start_node: u32, geodesic_distance_m: f32) -> Result<Episode> {
     let start_heading = rng.random_range(0..4u8);
-    let oracle_action_count = nav
-        .oracle_action_count(start_node, Heading::new(start_heading)?, goal_node)?
-        .ok_or_else(|| Error::invalid("goal_node", goal_node, format!("unreachable from node {start_node}")))?;
+    let oracle_action_count =
+        draw.nav.oracle_action_count(start_node, Heading::new(start_heading)?, draw.goal_node)?.ok_or_else(|| {
+            Error::invalid("goal_node", draw.goal_node, format!("unreachable from node {start_node}"))
+        })?;
     Ok(Episode {
-        episode_id,
-        scene: scene.to_string(),
+        episode_id: draw.episode_id,
+        scene: draw.scene.to_string(),
         start_node,
         start_heading,
-        goal_node,
-        sound: sound.to_string(),
+        goal_node: draw.goal_node,
+        sound: draw.sound.to_string(),
         geodesic_distance_m,
         oracle_action_count,
     })

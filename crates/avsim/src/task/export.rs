@@ -7,7 +7,7 @@
 //! SoundSpaces' playback of the sound (see `World::source`).
 
 use super::config::{EnvConfig, ScenePreset, Sensor};
-use super::episode::sample_episode;
+use super::episode::{rule, sample_episode, EpisodeDraw};
 use super::world::World;
 use crate::audio::SoundBank;
 use crate::error::{Error, Result};
@@ -156,11 +156,30 @@ impl SoundSpacesExport {
         let multiple: Vec<&str> = SoundBank::builtin().split(split);
         let mut goals = Vec::new();
         for e in 0..self.spec.episodes_per_scene {
-            let goal = assets.source_nodes[e as usize % assets.source_nodes.len()];
-            let data = world.goal(&assets, goal)?;
             let id = self.episodes.len() as u64;
-            let episode =
-                sample_episode(&mut rng, id, &assets.name, &assets.nav, goal, &data.distances, "telephone", None)?;
+            let mut drawn = None;
+            // The goals of the pool in turn, from this episode's, until one hosts an episode of
+            // the rule.
+            for g in 0..assets.source_nodes.len().max(1) * rule::START_RETRIES_PER_GOAL {
+                let goal = assets.source_nodes[(e as usize + g) % assets.source_nodes.len()];
+                let data = world.goal(&assets, goal)?;
+                let draw = EpisodeDraw {
+                    episode_id: id,
+                    scene: &assets.name,
+                    nav: &assets.nav,
+                    goal_node: goal,
+                    goal_distances: &data.distances,
+                    sound: "telephone",
+                };
+                if let Some(episode) = sample_episode(&mut rng, draw)? {
+                    drawn = Some(episode);
+                    break;
+                }
+            }
+            let episode = drawn.ok_or_else(|| {
+                Error::invalid("scene", &assets.name, "hosts no episode of the episode rule (too small)")
+            })?;
+            let goal = episode.goal_node;
             let sound = multiple.get(rng.random_range(0..multiple.len().max(1))).copied().unwrap_or("telephone");
             let nav = &assets.nav;
             let at = |node: u32| -> Result<[f64; 3]> {

@@ -3,6 +3,7 @@
 //! world, the scene assets it builds, and whole-scene precomputation).
 
 pub mod assets;
+pub mod benchmark;
 pub mod config;
 pub mod env;
 pub mod episode;
@@ -14,6 +15,7 @@ pub mod view;
 pub mod world;
 
 pub use assets::{GoalData, SceneAssets};
+pub use benchmark::{Benchmark, TEST_EPISODE_COUNT};
 pub use config::{AutoresetMode, EnvConfig, ScenePreset, Sensor, SoundSetting, Split, TaskKind};
 pub use env::{Env, StepOutcome};
 pub use episode::{load_dataset, parse_dataset, save_dataset, DistanceRange, Episode};

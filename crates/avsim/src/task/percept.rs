@@ -28,6 +28,11 @@ impl<'a> Percept<'a> {
         self.env
     }
 
+    /// The world it perceives.
+    pub fn world(&self) -> &World {
+        self.world
+    }
+
     /// The frame seen from the current pose (depth in metres), from the world's cache.
     fn frame(&mut self) -> Result<&Frame> {
         if self.frame.is_none() {

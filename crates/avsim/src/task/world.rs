@@ -72,16 +72,24 @@ impl World {
             }
             _ => None,
         };
-        let (sound_bank, sound_names, dataset) = match &soundspaces {
+        let (sound_bank, sound_names, mut dataset) = match &soundspaces {
             Some(data) => soundspaces_episodes(data)?,
             None => procedural_sounds_and_dataset(&config)?,
         };
+        if let Some(benchmark) = config.benchmark {
+            if config.split != Split::Train {
+                dataset = Some(crate::task::benchmark::fixed_episodes(benchmark, config.split, &sound_names)?);
+            }
+        }
         let scene_names: Vec<String> = match &dataset {
             Some(episodes) => {
                 let mut names: Vec<String> = episodes.iter().map(|e| e.scene.clone()).collect();
                 names.sort();
                 names.dedup();
                 names
+            }
+            None if config.benchmark.is_some() => {
+                config.benchmark.map(|b| b.homes()).transpose()?.map(|h| h.names(config.split)).unwrap_or_default()
             }
             None => {
                 let preset = config.preset.procedural().unwrap_or(crate::scene::Preset::Replica);
@@ -147,6 +155,12 @@ impl World {
             .join(", ")
     }
 
+    /// The episodes this world replays (a benchmark's fixed val/test episodes, a dataset file's,
+    /// SoundSpaces' split), or `None` when its envs generate theirs.
+    pub fn replayed_episodes(&self) -> Option<&[Episode]> {
+        self.dataset.as_deref()
+    }
+
     /// Whether an audio sensor is on (acoustic fields are traced only then).
     pub fn hears(&self) -> bool {
         self.sensors.iter().any(|s| matches!(s, Sensor::Spectrogram | Sensor::Waveform))
@@ -160,6 +174,11 @@ impl World {
     /// Number of scenes episodes are drawn from.
     pub fn num_scenes(&self) -> usize {
         self.scene_names.len()
+    }
+
+    /// Names of the scenes episodes are drawn from, in index order.
+    pub fn scene_names(&self) -> &[String] {
+        &self.scene_names
     }
 
     /// Index of a scene name in this world.
