@@ -21,10 +21,43 @@ def obs_to_torch(obs: dict[str, np.ndarray], device: torch.device | str) -> dict
     return {k: torch.as_tensor(np.asarray(v)).to(device, non_blocking=True) for k, v in obs.items()}
 
 
-class RandomAgent:
-    """Uniformly random actions (seeded)."""
+PRIVILEGED_INFO = {"oracle_actions": True, "goal_info": True}
+"""Env settings that give an agent the simulator's ground truth: ``infos["goal_reached"]`` and
+``infos["oracle_action"]`` (``oracle_actions``), ``infos["goal_vector"]`` (``goal_info``)."""
 
-    needs_oracle = False
+
+def _goal_reached(infos: dict, n: int) -> np.ndarray:
+    """``infos["goal_reached"]``: where a STOP now would succeed (the oracle stop of ss_baselines'
+    simple agents, which STOP "once the goal is within the success distance")."""
+    if "goal_reached" not in infos:
+        raise RuntimeError(
+            "this agent stops by the oracle's infos['goal_reached']: make the env with oracle_actions=True"
+        )
+    return np.asarray(infos["goal_reached"], bool).reshape(n)
+
+
+class RandomAgent:
+    """ss_baselines' ``RandomAgent`` (``ss_baselines/common/simple_agents.py``), the paper's Random
+    row: uniformly FORWARD, LEFT or RIGHT, and STOP as soon as a STOP would succeed (the env's own
+    success rule, ``success_distance_m``; ss_baselines reads the distance off a goal sensor, which
+    on SoundSpaces' grid graph is the rule the env then applies). Seeded."""
+
+    env_kwargs = PRIVILEGED_INFO
+
+    def __init__(self, seed: int = 0) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
+        actions = self.rng.choice(np.array([FORWARD, LEFT, RIGHT]), len(starts))
+        actions[_goal_reached(infos, len(starts))] = STOP
+        return actions
+
+
+class UniformRandomAgent:
+    """Uniformly random among all four actions, STOP included (ends in about four steps): a floor,
+    not the paper's Random row. Seeded."""
+
+    env_kwargs: dict = {}
 
     def __init__(self, seed: int = 0) -> None:
         self.rng = np.random.default_rng(seed)
@@ -36,14 +69,35 @@ class RandomAgent:
 class ForwardAgent:
     """Always MOVE_FORWARD (never calls STOP; episodes end by truncation)."""
 
-    needs_oracle = False
+    env_kwargs: dict = {}
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
         return np.full(len(starts), FORWARD)
 
 
 class GoalFollowerAgent:
-    """Turn towards the goal, walk, and STOP when close.
+    """ss_baselines' ``GoalFollower``: the ground-truth direction to the goal (``infos["goal_vector"]``,
+    angle positive to the left), FORWARD when it lies within 15° of the heading, else a turn towards
+    it; STOP as :class:`RandomAgent` does. With 90° turns a goal off the grid's axes leaves it turning
+    back and forth, as ss_baselines' agent does on SoundSpaces' grid."""
+
+    env_kwargs = PRIVILEGED_INFO
+    angle_threshold_rad = math.radians(15.0)
+
+    def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
+        n = len(starts)
+        if "goal_vector" not in infos:
+            raise RuntimeError("the goal follower needs infos['goal_vector']: make the env with goal_info=True")
+        angle = np.asarray(infos["goal_vector"], np.float64).reshape(n, 2)[:, 1]
+        angle = (angle + math.pi) % (2 * math.pi) - math.pi
+        actions = np.where(angle > 0, LEFT, RIGHT)
+        actions[np.abs(angle) < self.angle_threshold_rad] = FORWARD
+        actions[_goal_reached(infos, n)] = STOP
+        return actions
+
+
+class IldFollowerAgent:
+    """Turn towards the goal, walk, and STOP when close, from what the agent perceives.
 
     With ``pointgoal`` (AudioPointGoal; polar (distance m, angle rad), angle positive to the left):
     STOP when distance < ``stop_radius_m``; turn left if angle > 45°, right if < −45° (ties at exactly
@@ -56,7 +110,7 @@ class GoalFollowerAgent:
     walls are not avoided: this is a weak, sensor-honest baseline, not a planner.
     """
 
-    needs_oracle = False
+    env_kwargs: dict = {}
 
     def __init__(
         self, stop_radius_m: float = 0.25, ild_threshold: float = 0.05, stop_level: float = 0.75
@@ -87,7 +141,7 @@ class GoalFollowerAgent:
 class OracleAgent:
     """The env's shortest-path action ``infos["oracle_action"]`` (make the env with oracle_actions=True)."""
 
-    needs_oracle = True
+    env_kwargs = {"oracle_actions": True}
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
         if "oracle_action" not in infos:
@@ -105,7 +159,7 @@ class PolicyAgent:
     training often repeats one action (STOP on the first step, or a wall) forever.
     """
 
-    needs_oracle = False
+    env_kwargs: dict = {}
 
     def __init__(
         self, policy: ActorCritic, device: torch.device, deterministic: bool = False, seed: int = 0
@@ -127,15 +181,19 @@ class PolicyAgent:
 
 BASELINES = {
     "random": RandomAgent,
-    "forward": ForwardAgent,
     "goal-follower": GoalFollowerAgent,
     "oracle": OracleAgent,
+    "uniform-random": UniformRandomAgent,
+    "forward": ForwardAgent,
+    "ild-follower": IldFollowerAgent,
 }
-"""Baseline agents by name."""
+"""Baseline agents by name: ss_baselines' ``RandomAgent`` and ``GoalFollower`` (the papers' Random and
+Goal Follower rows), the oracle shortest path, and three more that use no ground truth."""
 
 
 def make_baseline(name: str, seed: int = 0):
     """A baseline agent by name; unknown names raise ValueError listing the valid ones."""
     if name not in BASELINES:
         raise ValueError(f"unknown agent {name!r}; valid agents: {', '.join(BASELINES)}")
-    return RandomAgent(seed) if name == "random" else BASELINES[name]()
+    cls = BASELINES[name]
+    return cls(seed) if cls in (RandomAgent, UniformRandomAgent) else cls()
