@@ -5,15 +5,9 @@ import numpy as np
 import pytest
 
 import avsim
+from reference_acoustics import eyring_rt60
 
 SR = 16000
-
-
-def eyring_rt60(size, alpha, air_m=0.001082):
-    """Eyring's formula with air absorption (1 kHz, ISO 9613-1 at 20 °C / 50 % RH)."""
-    x, y, z = size
-    volume, surface = x * y * z, 2 * (x * y + y * z + x * z)
-    return 0.161 * volume / (-surface * np.log(1 - alpha) + 4 * air_m * volume)
 
 
 def test_shape_dtype_and_channel_order():
@@ -64,7 +58,7 @@ def _broadband_rt60(h):
 
 
 @pytest.mark.parametrize("alpha", [0.2, 0.3])
-def test_shoebox_rt60_agrees_with_eyring_and_pyroomacoustics(alpha):
+def test_shoebox_rt60_agrees_with_eyring_and_pyroomacoustics(alpha, reference_room):
     """Broadband T30 (pyroomacoustics' own `measure_rt60`, the same estimator on both RIRs) of
     avsim's left ear and of pyroomacoustics' ISM + ray-tracing hybrid for the same 5 × 3 × 4 m room
     (absorption `alpha`, scattering 0.1, air absorption): avsim within 15 % of Eyring and of
@@ -76,26 +70,12 @@ def test_shoebox_rt60_agrees_with_eyring_and_pyroomacoustics(alpha):
     absorbs differently (8 kHz decays faster than Eyring's 1 kHz value). Measured deviations are
     ≤ 6 % for these two absorptions (docs/BENCHMARKS.md "Acoustics"; α = 0.5 is covered by the Rust
     test with diffuse walls)."""
-    pra = pytest.importorskip("pyroomacoustics")
     size = (5.0, 3.0, 4.0)
     source, receiver = (1.5, 1.4, 1.4), (3.5, 1.25, 2.4)
     scene = avsim.Scene.shoebox(size, [alpha])
     h = avsim.binaural_rir(scene, source, receiver, 30.0, sample_rate=SR, quality="accurate")
     ours = _broadband_rt60(h[0])
-    # pyroomacoustics is z-up: (x, z, y) in its frame.
-    room = pra.ShoeBox(
-        [size[0], size[2], size[1]],
-        fs=SR,
-        materials=pra.Material(alpha, 0.1),
-        max_order=3,
-        ray_tracing=True,
-        air_absorption=True,
-    )
-    room.set_ray_tracing(receiver_radius=0.5, n_rays=10000, energy_thres=1e-7)
-    room.add_source([source[0], source[2], source[1]])
-    room.add_microphone([receiver[0], receiver[2], receiver[1]])
-    room.compute_rir()
-    theirs = _broadband_rt60(np.asarray(room.rir[0][0]))
+    theirs = _broadband_rt60(reference_room(size, alpha, source, receiver, SR)[0])
     eyring = eyring_rt60(size, alpha)
     assert abs(ours / eyring - 1) < 0.15, (ours, eyring)
     assert abs(theirs / eyring - 1) < 0.25, (theirs, eyring)

@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import avsim
+from same_tree import assert_same_tree
 
 # Small and quick: tiny images, few scenes and sources, short episodes.
 SMALL: dict[str, Any] = {
@@ -88,21 +89,8 @@ def _run_both(mode: AutoresetMode, steps: int = 40) -> None:
     reference.close()
 
 
-def _assert_same(a: Any, b: Any, path: str = "") -> None:
-    if isinstance(a, dict):
-        assert set(a) == set(b), f"{path}: keys {sorted(a)} vs {sorted(b)}"
-        for k in a:
-            _assert_same(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, np.ndarray) and a.dtype == object:
-        assert a.shape == b.shape, path
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            _assert_same(x, y, f"{path}[{i}]")
-    elif a is None or b is None:
-        assert a is None and b is None, path
-    else:
-        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-6, atol=1e-6, err_msg=path)
-        dtypes = (np.asarray(a).dtype, np.asarray(b).dtype)
-        assert dtypes[0] == dtypes[1], f"{path}: {dtypes[0]} vs {dtypes[1]}"
+def _assert_same(a: Any, b: Any) -> None:
+    assert_same_tree(a, b, exact=False)
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP, AutoresetMode.DISABLED])

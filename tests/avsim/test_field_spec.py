@@ -16,6 +16,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 import avsim
 from avsim import _native
 from avsim._native import _testing
+from same_tree import assert_same_tree
 
 TINY: dict[str, Any] = {
     "width": 8,
@@ -28,19 +29,8 @@ TINY: dict[str, Any] = {
 }
 
 
-def _same(a: Any, b: Any, path: str = "") -> None:
-    if isinstance(a, dict):
-        assert set(a) == set(b), f"{path}: {sorted(a)} vs {sorted(b)}"
-        for k in a:
-            _same(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, np.ndarray) and a.dtype == object:
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            _same(x, y, f"{path}[{i}]")
-    elif a is None or b is None:
-        assert a is None and b is None, path
-    else:
-        np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=path)
-        assert np.asarray(a).dtype == np.asarray(b).dtype, path
+def _same(a: Any, b: Any) -> None:
+    assert_same_tree(a, b, exact=True)
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])

@@ -1,5 +1,5 @@
 """SoundSpaces 1.0 data through avsim: a fixture in exactly SoundSpaces' layout
-(tests/soundspaces_fixture.py) against SoundSpaces' own rules re-implemented there — coordinates,
+(tests/helpers/soundspaces_fixture.py) against SoundSpaces' own rules re-implemented there — coordinates,
 the azimuth folder of each heading, the audio (the sound convolved with that WAV, then the
 SoundSpaces spectrogram), movement, metrics — and an error naming the file for each bad input."""
 
@@ -159,44 +159,6 @@ def test_mp3d_data_reads_with_its_offsets_grid_rate_and_glb_mesh(tmp_path: Path)
         scale = max(1e-3, float(np.abs(expected_audio).max()))
         np.testing.assert_allclose(obs["waveform"][0], expected_audio, atol=2e-5 * scale, rtol=0)
     envs.close()
-
-
-def test_dmtf_trains_and_evaluates_on_soundspaces_data(tmp_path: Path) -> None:
-    from dmtf.evaluate import main as evaluate_main
-    from dmtf.train import main as train_main
-
-    data = ss.build(tmp_path / "data", splits=("train", "val"))
-    sets = [
-        "env.preset=soundspaces-replica",
-        f"env.data_root={data.root}",
-        "env.sample_rate=44100",
-        "env.width=36",
-        "env.height=36",
-        "env.num_envs=2",
-        "model.d_model=32",
-        "model.ff_dim=64",
-        "model.hidden_size=64",
-        "model.feature_size=64",
-        "ppo.num_steps=8",
-        "ppo.num_minibatches=1",
-        "ppo.sequence_length=0",
-        "train.eval_episodes=0",
-        "train.progress=false",
-        "train.torch_threads=1",
-    ]
-    args = [a for s in sets for a in ("--set", s)]
-    run = tmp_path / "run"
-    assert train_main([*args, "--out", str(run), "--total-steps", "32"]) == 0
-    out = tmp_path / "eval"
-    checkpoint = run / "checkpoint.pt"
-    assert (
-        evaluate_main(
-            ["--checkpoint", str(checkpoint), "--splits", "val", "--episodes", "2", "--out", str(out)]
-        )
-        == 0
-    )
-    report = json.loads((out / "report.json").read_text())
-    assert set(report["results"]) == {"val/heard"} and report["results"]["val/heard"]["success"]["n"] == 2
 
 
 def _copy(data: ss.Fixture, tmp_path: Path) -> Path:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from avsim import _native
 
-STUBS = Path(__file__).resolve().parents[1] / "python" / "avsim" / "_native.pyi"
+STUBS = Path(__file__).resolve().parents[2] / "python" / "avsim" / "_native.pyi"
 
 
 def _stubbed() -> dict[str, set[str]]:

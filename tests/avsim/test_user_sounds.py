@@ -7,27 +7,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.io import wavfile
+
+from user_sounds import write_sound_dir, write_tone
 
 avsim = pytest.importorskip("avsim", reason="the avsim native module is not built (maturin develop)")
 
 SMALL = dict(width=8, height=8, num_scenes=1, sources_per_scene=2, max_steps=20)
 
 
-def _tone(path: Path, hz: float, rate: int = 22_050, channels: int = 2) -> None:
-    t = np.arange(rate) / rate
-    wave = (0.5 * np.sin(2 * np.pi * hz * t) * 32767).astype(np.int16)
-    wavfile.write(path, rate, np.stack([wave] * channels, axis=1) if channels > 1 else wave)
-
-
 @pytest.fixture
 def sound_dir(tmp_path: Path) -> Path:
-    for split, names in {"train": ["kettle", "doorbell"], "val": ["cat"]}.items():
-        (tmp_path / split).mkdir()
-        for k, name in enumerate(names):
-            _tone(tmp_path / split / f"{name}.wav", 500.0 * (k + 1))
-    (tmp_path / "train" / "notes.txt").write_text("not a sound")  # ignored: not .wav
-    return tmp_path
+    return write_sound_dir(tmp_path)
 
 
 def test_episodes_use_the_wav_files_of_their_split(sound_dir: Path) -> None:
@@ -47,7 +37,7 @@ def test_the_user_sound_reaches_the_ears_at_the_env_rate(sound_dir: Path) -> Non
     """A 500 Hz tone recorded at 22.05 kHz, played at 16 kHz: the waveform's spectrum peaks at 500 Hz."""
     only = sound_dir / "one"
     (only / "train").mkdir(parents=True)
-    _tone(only / "train" / "hum.wav", 500.0)
+    write_tone(only / "train" / "hum.wav", 500.0)
     env = avsim.AudioGoalVectorEnv(1, sounds="files", sound_dir=str(only), sensors=("waveform",), **SMALL)
     obs, _ = env.reset(seed=0)
     left = np.asarray(obs["waveform"])[0, 0]
@@ -67,7 +57,7 @@ def test_bad_sound_folders_and_files_are_named(tmp_path: Path, sound_dir: Path) 
     with pytest.raises(ValueError, match=r"malformed WAV file .*broken\.wav"):
         avsim.AudioGoalVectorEnv(1, split="val", sounds="files", sound_dir=str(sound_dir), **SMALL)
     (sound_dir / "val" / "broken.wav").unlink()
-    _tone(sound_dir / "val" / "kettle.wav", 300.0)  # the same name as a train sound
+    write_tone(sound_dir / "val" / "kettle.wav", 300.0)  # the same name as a train sound
     with pytest.raises(ValueError, match=r"kettle.wav.*another sound has this name"):
         avsim.AudioGoalVectorEnv(1, sounds="files", sound_dir=str(sound_dir), **SMALL)
 
@@ -77,29 +67,3 @@ def test_the_built_in_settings_ignore_the_user_sounds(sound_dir: Path) -> None:
     env.reset(seed=0)
     assert "cat" not in {e["sound"] for e in env.episodes()}
     env.close()
-
-
-def test_dmtf_evaluates_on_the_user_sounds(sound_dir: Path, tmp_path: Path) -> None:
-    import json
-
-    import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
-    from dmtf.evaluate import main as evaluate_main
-
-    out = tmp_path / "eval"
-    sets = ["--set", f"env.sound_dir={sound_dir}", "--set", "env.width=36", "--set", "env.height=36"]
-    argv = [
-        "--agent",
-        "oracle",
-        *sets,
-        "--splits",
-        "val",
-        "--sounds",
-        "files",
-        "--episodes",
-        "2",
-        "--plots",
-        "0",
-    ]
-    assert evaluate_main([*argv, "--out", str(out)]) == 0
-    result = json.loads((out / "report.json").read_text())["results"]["val/files"]
-    assert result["success"]["mean"] == 1.0 and result["success"]["n"] == 2

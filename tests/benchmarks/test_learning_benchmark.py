@@ -15,7 +15,7 @@ import torch
 
 import dmtf_fakes
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SETS = [
     "env.width=36",
     "env.height=36",

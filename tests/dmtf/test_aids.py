@@ -20,19 +20,10 @@ from dmtf.rollout import Minibatch
 
 torch.set_num_threads(1)
 
-SMALL = ModelConfig(
-    hidden_size=32,
-    feature_size=32,
-    d_model=32,
-    num_heads=2,
-    ff_dim=48,
-    num_encoder_layers=1,
-    num_decoder_layers=1,
-)
 SPEC = ObsSpec(("depth", "spectrogram"), 32, 32, 65, 26, 16000)
 
 
-def _batch(steps: int = 4, n: int = 3) -> Minibatch:
+def _batch(hidden_size: int, steps: int = 4, n: int = 3) -> Minibatch:
     g = torch.Generator().manual_seed(0)
     return Minibatch(
         obs={
@@ -40,7 +31,7 @@ def _batch(steps: int = 4, n: int = 3) -> Minibatch:
             "spectrogram": torch.rand(steps, n, 65, 26, 2, generator=g),
         },
         episode_starts=torch.tensor([[1.0] * n] + [[0.0] * n] * (steps - 1)),
-        hidden0=torch.zeros(1, n, SMALL.hidden_size),
+        hidden0=torch.zeros(1, n, hidden_size),
         actions=torch.randint(0, 4, (steps, n), generator=g),
         log_probs=torch.full((steps, n), -1.4),
         values=torch.randn(steps, n, generator=g),
@@ -56,13 +47,15 @@ def _batch(steps: int = 4, n: int = 3) -> Minibatch:
 
 
 @pytest.mark.parametrize("aid", ["goal_head_coef", "set_matching_coef"])
-def test_each_auxiliary_loss_runs_backward_and_equals_the_plain_loss_at_weight_zero(aid: str) -> None:
+def test_each_auxiliary_loss_runs_backward_and_equals_the_plain_loss_at_weight_zero(
+    aid: str, small_model: ModelConfig
+) -> None:
     torch.manual_seed(0)
-    plain = build_policy("dmtf", SPEC, SMALL)
-    aided = build_policy("dmtf", SPEC, SMALL, AidsConfig(**{aid: 1.0}))
+    plain = build_policy("dmtf", SPEC, small_model)
+    aided = build_policy("dmtf", SPEC, small_model, AidsConfig(**{aid: 1.0}))
     assert len(aided.aux_heads) == 1 and len(plain.aux_heads) == 0
     aided.load_state_dict(plain.state_dict(), strict=False)  # same policy weights, plus a head
-    batch, ppo = _batch(), PPOConfig(normalize_advantages=True)
+    batch, ppo = _batch(small_model.hidden_size), PPOConfig(normalize_advantages=True)
     base, _ = minibatch_loss(plain, batch, cfg=ppo, aids=AidsConfig(), clip_coef=0.1, amp_mode="off")
     zero, stats = minibatch_loss(
         aided, batch, cfg=ppo, aids=AidsConfig(**{aid: 0.0}), clip_coef=0.1, amp_mode="off"
@@ -80,9 +73,9 @@ def test_each_auxiliary_loss_runs_backward_and_equals_the_plain_loss_at_weight_z
     assert all(torch.isfinite(p.grad).all() for p in aided.parameters() if p.grad is not None)
 
 
-def test_set_matching_needs_a_policy_with_queries() -> None:
+def test_set_matching_needs_a_policy_with_queries(small_model: ModelConfig) -> None:
     with pytest.raises(ValueError, match="set_matching_coef needs a DMTF variant"):
-        build_policy("av-nav", SPEC, SMALL, AidsConfig(set_matching_coef=1.0))
+        build_policy("av-nav", SPEC, small_model, AidsConfig(set_matching_coef=1.0))
 
 
 @pytest.mark.parametrize("queries,targets", [(4, 2), (3, 3), (1, 2), (2, 4)])
@@ -149,11 +142,11 @@ def test_curriculum_state_round_trips_and_bad_stages_are_refused() -> None:
         DistanceCurriculum([4.0, 2.0], min_m=1.0, threshold=0.5, window=4)
 
 
-def test_trainer_moves_the_env_through_the_curriculum(tmp_path) -> None:
+def test_trainer_moves_the_env_through_the_curriculum(tmp_path, fake_env_id: str) -> None:
     cfg = C.apply_overrides(
         C.preset("cpu-default"),
         [
-            f"env.id={dmtf_fakes.FAKE_ENV_ID}",
+            f"env.id={fake_env_id}",
             "env.sensors=pointgoal",
             "env.num_envs=4",
             "ppo.num_steps=16",

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 import torch
 
-import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
 from dmtf.checkpoint import (
     CheckpointError,
     load_checkpoint,
@@ -21,15 +20,6 @@ from dmtf.models import ObsSpec, build_policy
 
 torch.set_num_threads(1)
 
-SMALL = ModelConfig(
-    hidden_size=32,
-    feature_size=32,
-    d_model=32,
-    num_heads=2,
-    ff_dim=48,
-    num_encoder_layers=1,
-    num_decoder_layers=1,
-)
 SPEC = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
 
 
@@ -41,9 +31,9 @@ def _obs(n: int) -> dict[str, torch.Tensor]:
     }
 
 
-def _trained_policy_and_optimizer(variant: str = "dmtf"):
+def _trained_policy_and_optimizer(model: ModelConfig, variant: str = "dmtf"):
     torch.manual_seed(0)
-    policy = build_policy(variant, SPEC, SMALL)
+    policy = build_policy(variant, SPEC, model)
     opt = torch.optim.Adam(policy.parameters(), lr=1e-3, eps=1e-5)
     obs = {k: v.unsqueeze(0) for k, v in _obs(3).items()}
     for _ in range(2):  # give Adam some state
@@ -56,8 +46,10 @@ def _trained_policy_and_optimizer(variant: str = "dmtf"):
     return policy, opt
 
 
-def test_round_trip_restores_identical_outputs_optimizer_and_rng(tmp_path: Path) -> None:
-    policy, opt = _trained_policy_and_optimizer()
+def test_round_trip_restores_identical_outputs_optimizer_and_rng(
+    tmp_path: Path, small_model: ModelConfig
+) -> None:
+    policy, opt = _trained_policy_and_optimizer(small_model)
     cfg = preset("cpu-default").to_dict()
     random.seed(1)
     np.random.seed(2)
@@ -74,7 +66,7 @@ def test_round_trip_restores_identical_outputs_optimizer_and_rng(tmp_path: Path)
     assert not list(tmp_path.glob("*.tmp")), "the temporary file must be renamed away"
     ck = load_checkpoint(path)  # weights_only=True inside
     assert ck["step"] == 1234 and ck["update"] == 7 and ck["config"] == cfg
-    restored = build_policy("dmtf", SPEC, SMALL)
+    restored = build_policy("dmtf", SPEC, small_model)
     load_policy_state(restored, ck)
     opt2 = torch.optim.Adam(restored.parameters(), lr=1e-3, eps=1e-5)
     opt2.load_state_dict(ck["optimizer"])
@@ -91,8 +83,8 @@ def test_round_trip_restores_identical_outputs_optimizer_and_rng(tmp_path: Path)
     assert (random.random(), np.random.rand(), torch.rand(1).item()) == after_save
 
 
-def test_corrupted_checkpoint_is_a_clear_error(tmp_path: Path) -> None:
-    policy, opt = _trained_policy_and_optimizer()
+def test_corrupted_checkpoint_is_a_clear_error(tmp_path: Path, small_model: ModelConfig) -> None:
+    policy, opt = _trained_policy_and_optimizer(small_model)
     path = save_checkpoint(
         tmp_path / "ck.pt",
         state_dict=policy.state_dict(),
@@ -115,8 +107,8 @@ def test_corrupted_checkpoint_is_a_clear_error(tmp_path: Path) -> None:
         load_checkpoint(tmp_path / "missing.pt")
 
 
-def test_checkpoint_of_another_variant_is_rejected(tmp_path: Path) -> None:
-    policy, opt = _trained_policy_and_optimizer("av-nav")
+def test_checkpoint_of_another_variant_is_rejected(tmp_path: Path, small_model: ModelConfig) -> None:
+    policy, opt = _trained_policy_and_optimizer(small_model, "av-nav")
     path = save_checkpoint(
         tmp_path / "ck.pt",
         state_dict=policy.state_dict(),
@@ -126,4 +118,4 @@ def test_checkpoint_of_another_variant_is_rejected(tmp_path: Path) -> None:
         update=0,
     )
     with pytest.raises(CheckpointError, match=r"variant 'av-nav'.*does not match"):
-        load_policy_state(build_policy("dmtf", SPEC, SMALL), load_checkpoint(path), path)
+        load_policy_state(build_policy("dmtf", SPEC, small_model), load_checkpoint(path), path)

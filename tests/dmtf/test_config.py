@@ -5,7 +5,6 @@ from pathlib import Path
 
 import pytest
 
-import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
 from dmtf import config as C
 from dmtf.config import ConfigError
 

@@ -10,24 +10,16 @@ import dmtf_fakes
 from dmtf.checkpoint import load_checkpoint
 
 
-def test_two_gloo_ranks_stay_in_sync(tmp_path: Path) -> None:
+def test_two_gloo_ranks_stay_in_sync(tmp_path: Path, tiny_run: list[str]) -> None:
     out = tmp_path / "ddppo"
     sets = [
-        "env.width=36",
-        "env.height=36",
-        "model.d_model=32",
-        "model.ff_dim=64",
-        "model.hidden_size=64",
-        "model.feature_size=64",
-        "train.progress=false",
-        "train.torch_threads=1",
+        *tiny_run,
         "env.num_envs=2",
         "ppo.num_steps=8",
         "ppo.sequence_length=0",
         "ppo.num_minibatches=1",
         "train.eval_episodes=0",
         "ppo.lr=1e-3",
-        f"env.id={dmtf_fakes.FAKE_ENV_ID}",
     ]
     cmd = [
         sys.executable,
@@ -46,12 +38,7 @@ def test_two_gloo_ranks_stay_in_sync(tmp_path: Path) -> None:
         str(out),
     ]
     cmd += [a for s in sets for a in ("--set", s)]
-    paths = [
-        str(dmtf_fakes.REPO / "python"),
-        str(Path(dmtf_fakes.__file__).parent),
-        os.environ.get("PYTHONPATH", ""),
-    ]
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in paths if p), "OMP_NUM_THREADS": "1"}
+    env = {**os.environ, "PYTHONPATH": dmtf_fakes.child_pythonpath(), "OMP_NUM_THREADS": "1"}
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
     summary = json.loads((out / "summary.json").read_text())

@@ -3,6 +3,7 @@ the evaluation's trajectory maps and attention figures, and ``python -m dmtf.viz
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from pathlib import Path
 
@@ -10,7 +11,6 @@ import numpy as np
 import pytest
 import torch
 
-import dmtf_fakes  # noqa: F401  (puts python/ on the path when dmtf is not installed)
 from dmtf import config as C
 from dmtf.checkpoint import save_checkpoint
 from dmtf.config import ModelConfig
@@ -23,16 +23,6 @@ from dmtf.figures import (
 from dmtf.models import ObsSpec, build_policy
 from dmtf.models.dmtf import AUDIO, GOAL, VISUAL, self_attention_weights
 
-MODEL = ModelConfig(
-    hidden_size=32,
-    feature_size=32,
-    d_model=32,
-    num_heads=2,
-    ff_dim=48,
-    num_encoder_layers=2,
-    num_decoder_layers=2,
-    num_queries=3,
-)
 SPEC = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26, 16000)
 
 
@@ -44,13 +34,19 @@ def _obs(n: int, seed: int) -> dict[str, torch.Tensor]:
     }
 
 
-def _policy(variant: str = "dmtf"):
+@pytest.fixture
+def model(small_model: ModelConfig) -> ModelConfig:
+    """The shared small model, two layers deep (the encoder maps are per layer) with three queries."""
+    return dataclasses.replace(small_model, num_encoder_layers=2, num_decoder_layers=2, num_queries=3)
+
+
+def _policy(model: ModelConfig, variant: str = "dmtf"):
     torch.manual_seed(0)
-    return build_policy(variant, SPEC, MODEL).eval()
+    return build_policy(variant, SPEC, model).eval()
 
 
-def test_recorded_shares_are_per_query_fractions_of_audio_and_visual() -> None:
-    policy = _policy()
+def test_recorded_shares_are_per_query_fractions_of_audio_and_visual(model: ModelConfig) -> None:
+    policy = _policy(model)
     with policy.fusion.recording() as records:
         policy.act(_obs(4, 1), policy.initial_hidden(4), torch.ones(4))
     (record,) = records
@@ -64,8 +60,8 @@ def test_recorded_shares_are_per_query_fractions_of_audio_and_visual() -> None:
     torch.testing.assert_close(policy.last_extras["attn_audio"], shares[..., AUDIO].mean(dim=1))
 
 
-def test_recorded_encoder_attention_is_each_layers_softmax() -> None:
-    policy = _policy()
+def test_recorded_encoder_attention_is_each_layers_softmax(model: ModelConfig) -> None:
+    policy = _policy(model)
     obs = _obs(2, 2)
     with policy.fusion.recording() as records:
         policy.fusion(obs)
@@ -87,8 +83,8 @@ def test_recorded_encoder_attention_is_each_layers_softmax() -> None:
 
 
 @pytest.mark.parametrize("variant", ["dmtf", "dmtf-wo-ensa"])
-def test_recording_leaves_the_policy_outputs_bit_identical(variant: str) -> None:
-    policy = _policy(variant)
+def test_recording_leaves_the_policy_outputs_bit_identical(variant: str, model: ModelConfig) -> None:
+    policy = _policy(model, variant)
     obs, hidden, starts = _obs(3, 3), policy.initial_hidden(3), torch.ones(3)
 
     def act() -> tuple[torch.Tensor, ...]:
@@ -103,8 +99,8 @@ def test_recording_leaves_the_policy_outputs_bit_identical(variant: str) -> None
         assert torch.equal(a, b) and torch.equal(a, c)
 
 
-def _episode(steps: int = 5) -> AttentionEpisode:
-    policy = _policy()
+def _episode(model: ModelConfig, steps: int = 5) -> AttentionEpisode:
+    policy = _policy(model)
     observations, records_all = [], []
     with policy.fusion.recording() as records:
         hidden = policy.initial_hidden(1)
@@ -116,8 +112,8 @@ def _episode(steps: int = 5) -> AttentionEpisode:
     return AttentionEpisode(records_all, observations, success=False)
 
 
-def test_attention_figures_have_their_axes_and_keys() -> None:
-    episode = _episode()
+def test_attention_figures_have_their_axes_and_keys(model: ModelConfig) -> None:
+    episode = _episode(model)
     fig5 = attention_shares_figure(episode, "test")
     (ax,) = fig5.axes
     labels = [t.get_text() for t in ax.get_legend().get_texts()]

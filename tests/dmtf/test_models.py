@@ -1,25 +1,24 @@
 """Every policy variant runs forward and backward at both sample rates; DMTF internals behave."""
 
+import dataclasses
+
 import pytest
 import torch
 
-import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
 from dmtf.config import ModelConfig
 from dmtf.models import VARIANTS, ObsSpec, build_policy, count_parameters
 from dmtf.models.dmtf import crop_or_pad, patch_grid
 
 torch.set_num_threads(1)
 
-SMALL = ModelConfig(
-    hidden_size=32,
-    feature_size=32,
-    d_model=32,
-    num_heads=2,
-    ff_dim=48,
-    num_encoder_layers=1,
-    num_decoder_layers=1,
-    num_queries=3,
-)
+
+@pytest.fixture
+def small(small_model: ModelConfig) -> ModelConfig:
+    """The shared small model with three fusion queries instead of four, so that a query count read
+    back is this one and not the default."""
+    return dataclasses.replace(small_model, num_queries=3)
+
+
 SENSORS = ("depth", "rgb", "spectrogram", "pointgoal")
 
 
@@ -34,10 +33,10 @@ def _obs(steps: int, n: int, size: int, t: int, gen: torch.Generator) -> dict[st
 
 @pytest.mark.parametrize("sample_rate,frames", [(16000, 26), (44100, 69)])
 @pytest.mark.parametrize("variant", list(VARIANTS))
-def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -> None:
+def test_variant_forward_backward(variant: str, sample_rate: int, frames: int, small: ModelConfig) -> None:
     torch.manual_seed(0)
     spec = ObsSpec(SENSORS, 48, 48, 65, frames, sample_rate)
-    policy = build_policy(variant, spec, SMALL)
+    policy = build_policy(variant, spec, small)
     gen = torch.Generator().manual_seed(1)
     steps, n = 3, 2
     obs = _obs(steps, n, 48, frames, gen)
@@ -46,7 +45,7 @@ def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -
     log_probs, values, entropy, states, _ = policy.evaluate_actions(
         obs, policy.initial_hidden(n), starts, actions
     )
-    assert states.shape == (steps, n, SMALL.hidden_size)
+    assert states.shape == (steps, n, small.hidden_size)
     assert log_probs.shape == values.shape == entropy.shape == (steps, n)
     assert torch.isfinite(log_probs).all() and torch.isfinite(values).all()
     # a near-uniform initial policy: actor gain 0.01 → entropy ≈ log 4
@@ -58,7 +57,7 @@ def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -
     action, lp, value, hidden = policy.act(
         {k: v[0] for k, v in obs.items()}, policy.initial_hidden(n), torch.ones(n)
     )
-    assert action.shape == (n,) and hidden.shape == (1, n, SMALL.hidden_size)
+    assert action.shape == (n,) and hidden.shape == (1, n, small.hidden_size)
     # act() at a sequence start agrees with the first step of evaluate_actions
     lp0, v0, *_ = policy.evaluate_actions(
         {k: v[:1] for k, v in obs.items()}, policy.initial_hidden(n), starts[:1], action.view(1, n)
@@ -66,10 +65,10 @@ def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -
     assert torch.allclose(lp0[0], lp, atol=1e-5) and torch.allclose(v0[0], value, atol=1e-5)
 
 
-def test_episode_starts_reset_the_hidden_state_inside_a_sequence() -> None:
+def test_episode_starts_reset_the_hidden_state_inside_a_sequence(small: ModelConfig) -> None:
     torch.manual_seed(0)
     spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
-    policy = build_policy("dmtf", spec, SMALL)
+    policy = build_policy("dmtf", spec, small)
     obs = {k: v for k, v in _obs(3, 2, 48, 26, torch.Generator().manual_seed(2)).items() if k in spec.sensors}
     actions = torch.zeros(3, 2, dtype=torch.long)
     starts = torch.tensor([[1.0, 1.0], [1.0, 0.0], [0.0, 0.0]])  # env 0 starts a new episode at t=1
@@ -82,11 +81,11 @@ def test_episode_starts_reset_the_hidden_state_inside_a_sequence() -> None:
     assert not torch.allclose(values[1:, 1], fresh[:, 1], atol=1e-5)  # env 1 carried its state
 
 
-def test_sequence_replay_equals_stepwise_act() -> None:
+def test_sequence_replay_equals_stepwise_act(small: ModelConfig) -> None:
     """evaluate_actions (GRU runs split at episode starts) reproduces act() step by step."""
     torch.manual_seed(0)
     spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
-    policy = build_policy("av-nav", spec, SMALL)
+    policy = build_policy("av-nav", spec, small)
     steps, n = 12, 3
     obs = {
         k: v for k, v in _obs(steps, n, 48, 26, torch.Generator().manual_seed(4)).items() if k in spec.sensors
@@ -104,20 +103,20 @@ def test_sequence_replay_equals_stepwise_act() -> None:
         assert torch.allclose(values[t], policy.critic(x).squeeze(-1), atol=1e-5), t
 
 
-def fusion_queries(variant: str) -> int:
-    return 1 if variant == "dmtf-wo-mti" else SMALL.num_queries
+def fusion_queries(variant: str, model: ModelConfig) -> int:
+    return 1 if variant == "dmtf-wo-mti" else model.num_queries
 
 
 @pytest.mark.parametrize("variant", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"])
-def test_dmtf_attention_shares_sum_to_one(variant: str) -> None:
+def test_dmtf_attention_shares_sum_to_one(variant: str, small: ModelConfig) -> None:
     spec = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26, 16000)
-    policy = build_policy(variant, spec, SMALL)
+    policy = build_policy(variant, spec, small)
     obs = {
         k: v[0] for k, v in _obs(1, 4, 64, 26, torch.Generator().manual_seed(3)).items() if k in spec.sensors
     }
     policy.act(obs, policy.initial_hidden(4), torch.ones(4))
     shares = policy.last_extras
-    assert shares["queries"].shape == (4, fusion_queries(variant), SMALL.d_model)
+    assert shares["queries"].shape == (4, fusion_queries(variant, small), small.d_model)
     total = shares["attn_audio"] + shares["attn_visual"] + shares["attn_goal"]
     assert torch.allclose(total, torch.ones(4), atol=1e-5)
     assert (shares["attn_audio"] > 0).all() and (shares["attn_visual"] > 0).all()
@@ -126,7 +125,7 @@ def test_dmtf_attention_shares_sum_to_one(variant: str) -> None:
     audio_tokens = int((fusion.token_kinds == 0).sum())
     assert audio_tokens == (1 if variant == "dmtf-wo-pe" else 4 * 2)  # 65×26 → 64×32 → 4×2 patches
     assert int((fusion.token_kinds == 1).sum()) == 16  # 64×64 depth → 4×4 patches
-    assert fusion.num_queries == (1 if variant == "dmtf-wo-mti" else SMALL.num_queries)
+    assert fusion.num_queries == (1 if variant == "dmtf-wo-mti" else small.num_queries)
     assert (fusion.modalities[0].encoder is None) == (variant == "dmtf-wo-ensa")
 
 
@@ -138,33 +137,33 @@ def test_patch_grid_rounds_to_the_nearest_multiple() -> None:
     assert torch.equal(y[:, :, :, :26], x[:, :, :64, :]) and (y[:, :, :, 26:] == 0).all()
 
 
-def test_unknown_variant_lists_the_valid_names() -> None:
+def test_unknown_variant_lists_the_valid_names(small: ModelConfig) -> None:
     spec = ObsSpec(("depth",), 64, 64)
     with pytest.raises(ValueError, match=r"unknown policy variant 'dmtf-xl'.*av-nav.*dmtf-wo-ensa"):
-        build_policy("dmtf-xl", spec, SMALL)
+        build_policy("dmtf-xl", spec, small)
 
 
-def test_too_small_image_is_a_clear_error() -> None:
+def test_too_small_image_is_a_clear_error(small: ModelConfig) -> None:
     with pytest.raises(ValueError, match="image of size 16x16 is too small"):
-        build_policy("av-nav", ObsSpec(("depth",), 16, 16), SMALL)
+        build_policy("av-nav", ObsSpec(("depth",), 16, 16), small)
 
 
-def test_reference_dmtf_is_larger_than_the_small_one() -> None:
+def test_reference_dmtf_is_larger_than_the_small_one(small: ModelConfig) -> None:
     spec = ObsSpec(("depth", "spectrogram"), 128, 128, 65, 26, 16000)
     ref = count_parameters(build_policy("dmtf", spec, ModelConfig()))
-    small = count_parameters(build_policy("dmtf", spec, SMALL))
+    small = count_parameters(build_policy("dmtf", spec, small))
     # reference: d_model 256, 4 queries → GRU input 1024 → GRU 512 alone has 3·512·(1024+512+2) weights
     assert ref > 3 * 512 * (1024 + 512 + 2) > small
 
 
-def test_policy_agent_samples_reproducibly_and_greedy_is_argmax() -> None:
+def test_policy_agent_samples_reproducibly_and_greedy_is_argmax(small: ModelConfig) -> None:
     import numpy as np
 
     from dmtf.agents import PolicyAgent
 
     torch.manual_seed(0)
     spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
-    policy = build_policy("av-nav", spec, SMALL)
+    policy = build_policy("av-nav", spec, small)
     with torch.no_grad():  # a policy far from uniform, so samples and argmax are distinguishable
         policy.actor.bias.copy_(torch.tensor([0.0, 1.5, 0.5, 0.0]))
     n = 64
@@ -193,8 +192,8 @@ def test_policy_agent_samples_reproducibly_and_greedy_is_argmax() -> None:
 
 
 @pytest.mark.parametrize("variant", ["dmtf", "av-nav", "mean", "self-attention"])
-def test_pointgoal_alone_is_a_valid_sensor_set(variant: str) -> None:
-    policy = build_policy(variant, ObsSpec(("pointgoal",)), SMALL)
+def test_pointgoal_alone_is_a_valid_sensor_set(variant: str, small: ModelConfig) -> None:
+    policy = build_policy(variant, ObsSpec(("pointgoal",)), small)
     obs = {"pointgoal": torch.rand(5, 3, 2)}
     log_probs, values, _entropy, _, _ = policy.evaluate_actions(
         obs, policy.initial_hidden(3), torch.zeros(5, 3), torch.zeros(5, 3, dtype=torch.long)

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 import torch
 
-import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
 from dmtf.ppo import explained_variance, ppo_loss
 from dmtf.rollout import Rollout, compute_gae
 

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 import torch
 
-import dmtf_fakes  # noqa: F401  (puts dmtf on sys.path when not installed)
 from dmtf import config as C
 from dmtf.agents import OracleAgent, PolicyAgent, RandomAgent, obs_to_torch
 from dmtf.envs import make_vector_env

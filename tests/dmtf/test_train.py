@@ -2,6 +2,7 @@
 
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -19,39 +20,36 @@ from dmtf.trainer import Trainer
 
 torch.set_num_threads(1)
 
-TINY = [
-    "env.width=36",
-    "env.height=36",
-    "model.d_model=32",
-    "model.ff_dim=64",
-    "model.hidden_size=64",
-    "model.feature_size=64",
-    "train.progress=false",
-    "train.torch_threads=1",
-    f"env.id={dmtf_fakes.FAKE_ENV_ID}",
-]
+RunArgs = Callable[..., list[str]]
+"""``run_args(*extra_sets, out=folder, steps=frames)`` → ``dmtf.train`` arguments."""
 
 
-def _args(*extra: str, out: Path, steps: int) -> list[str]:
-    sets = [
-        *TINY,
-        "env.num_envs=2",
-        "ppo.num_steps=8",
-        "ppo.num_minibatches=1",
-        "ppo.sequence_length=0",
-        "ppo.lr=2.5e-4",
-        "train.eval_episodes=0",
-        *extra,
-    ]
-    return [a for s in sets for a in ("--set", s)] + ["--out", str(out), "--total-steps", str(steps)]
+@pytest.fixture
+def run_args(tiny_run: list[str]) -> RunArgs:
+    """A tiny run on the fake env: 2 envs × 8 steps an update, one minibatch, no evaluation."""
+
+    def args(*extra: str, out: Path, steps: int) -> list[str]:
+        sets = [
+            *tiny_run,
+            "env.num_envs=2",
+            "ppo.num_steps=8",
+            "ppo.num_minibatches=1",
+            "ppo.sequence_length=0",
+            "ppo.lr=2.5e-4",
+            "train.eval_episodes=0",
+            *extra,
+        ]
+        return [a for s in sets for a in ("--set", s)] + ["--out", str(out), "--total-steps", str(steps)]
+
+    return args
 
 
-def test_short_training_run_improves_reward(tmp_path: Path) -> None:
+def test_short_training_run_improves_reward(tmp_path: Path, tiny_run: list[str]) -> None:
     # AV-Nav learns the fake task within a few thousand frames (DMTF needs ~15k, too slow for a unit test).
     cfg = C.apply_overrides(
         C.preset("cpu-default"),
         [
-            *TINY,
+            *tiny_run,
             "model.variant=av-nav",
             "env.num_envs=8",
             "ppo.num_steps=32",
@@ -88,14 +86,14 @@ def test_short_training_run_improves_reward(tmp_path: Path) -> None:
     assert summary["episodes"]["r"] > before["r"]["mean"]  # the last training episodes, too
 
 
-def test_resume_continues_the_step_count_and_lr_schedule(tmp_path: Path) -> None:
+def test_resume_continues_the_step_count_and_lr_schedule(tmp_path: Path, run_args: RunArgs) -> None:
     straight, split = tmp_path / "straight", tmp_path / "split"
-    assert main(_args(out=straight, steps=64)) == 0  # 4 updates of 2 envs × 8 steps
-    assert main(_args("train.max_updates=2", out=split, steps=64)) == 0  # "interrupted" after 2 updates
+    assert main(run_args(out=straight, steps=64)) == 0  # 4 updates of 2 envs × 8 steps
+    assert main(run_args("train.max_updates=2", out=split, steps=64)) == 0  # "interrupted" after 2 updates
     half = load_checkpoint(split / "checkpoint.pt")
     assert half["step"] == 32 and half["update"] == 2
     assert half["optimizer"]["param_groups"][0]["lr"] == pytest.approx(2.5e-4 * (1 - 1 / 4))
-    assert main([*_args(out=split, steps=64), "--resume"]) == 0
+    assert main([*run_args(out=split, steps=64), "--resume"]) == 0
     assert (straight / "learning_curves.png").stat().st_size > 10_000
     a = json.loads((straight / "summary.json").read_text())
     b = json.loads((split / "summary.json").read_text())
@@ -128,33 +126,39 @@ def test_learning_curves_are_read_back_and_drawn(tmp_path: Path) -> None:
     assert not (tmp_path / "none.png").exists()
 
 
-def test_resume_rejects_bad_checkpoints(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    assert main([*_args(out=tmp_path / "none", steps=16), "--resume"]) == 2
+def test_resume_rejects_bad_checkpoints(
+    tmp_path: Path, capsys: pytest.CaptureFixture, run_args: RunArgs
+) -> None:
+    assert main([*run_args(out=tmp_path / "none", steps=16), "--resume"]) == 2
     assert "no checkpoint" in capsys.readouterr().err
     run = tmp_path / "run"
-    assert main(_args(out=run, steps=16)) == 0
-    assert main([*_args(out=run, steps=32), "--resume", "--model", "av-nav"]) == 2
+    assert main(run_args(out=run, steps=16)) == 0
+    assert main([*run_args(out=run, steps=32), "--resume", "--model", "av-nav"]) == 2
     assert "different model: model.variant='dmtf' (now 'av-nav')" in capsys.readouterr().err
     whole = (run / "checkpoint.pt").read_bytes()
     for bad in (b"\x80\x02garbage", whole[: len(whole) // 2]):  # foreign bytes; a truncated checkpoint
         (run / "checkpoint.pt").write_bytes(bad)
-        assert main([*_args(out=run, steps=32), "--resume"]) == 2
+        assert main([*run_args(out=run, steps=32), "--resume"]) == 2
         err = capsys.readouterr().err
         assert f"checkpoint {str(run / 'checkpoint.pt')!r} is corrupted or not a dmtf checkpoint" in err
 
 
-def test_unwritable_output_dir_fails_before_training(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+def test_unwritable_output_dir_fails_before_training(
+    tmp_path: Path, capsys: pytest.CaptureFixture, run_args: RunArgs
+) -> None:
     blocker = tmp_path / "a-file"
     blocker.write_text("x")
-    assert main(_args(out=blocker / "run", steps=16)) == 2
+    assert main(run_args(out=blocker / "run", steps=16)) == 2
     err = capsys.readouterr().err
     assert "output directory" in err and "not writable" in err and "a-file" in err
 
 
-def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
+def test_evaluate_cli_baselines_and_checkpoint(
+    tmp_path: Path, tiny_run: list[str], run_args: RunArgs
+) -> None:
     from dmtf.evaluate import main as evaluate_main
 
-    sets = [a for s in TINY for a in ("--set", s)]
+    sets = [a for s in tiny_run for a in ("--set", s)]
     out = tmp_path / "oracle"
     assert (
         evaluate_main(["--agent", "oracle", *sets, "--episodes", "6", "--out", str(out), "--plots", "2"]) == 0
@@ -195,7 +199,7 @@ def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
     assert json.loads((gf / "report.json").read_text())["results"]["val/heard"]["success"]["mean"] == 1.0
     # a checkpoint: report plus the DMTF attention figure
     run = tmp_path / "run"
-    assert main(_args(out=run, steps=16)) == 0
+    assert main(run_args(out=run, steps=16)) == 0
     ev = tmp_path / "ck"
     assert (
         evaluate_main(
@@ -239,11 +243,13 @@ def test_evaluate_cli_baselines_and_checkpoint(tmp_path: Path) -> None:
     assert list(results) == ["test/unheard (trained: heard)"]
 
 
-def test_evaluate_refuses_other_sounds_than_the_checkpoint_trained_with(tmp_path: Path, capsys) -> None:
+def test_evaluate_refuses_other_sounds_than_the_checkpoint_trained_with(
+    tmp_path: Path, capsys, run_args: RunArgs
+) -> None:
     from dmtf.evaluate import main as evaluate_main
 
     run = tmp_path / "run"
-    assert main(_args(out=run, steps=16)) == 0
+    assert main(run_args(out=run, steps=16)) == 0
     argv = ["--checkpoint", str(run / "checkpoint.pt"), "--splits", "test", "--episodes", "2"]
     capsys.readouterr()
     assert evaluate_main([*argv, "--sounds", "unheard", "--plots", "0"]) == 2
@@ -252,7 +258,7 @@ def test_evaluate_refuses_other_sounds_than_the_checkpoint_trained_with(tmp_path
     assert not (run / "eval").exists(), "nothing written"
     # a model trained for unheard sounds is evaluated on unheard sounds by default
     unheard = tmp_path / "unheard"
-    assert main(_args("env.sounds=unheard", out=unheard, steps=16)) == 0
+    assert main(run_args("env.sounds=unheard", out=unheard, steps=16)) == 0
     capsys.readouterr()
     assert (
         evaluate_main(["--checkpoint", str(unheard / "checkpoint.pt"), "--splits", "test", "--episodes", "2"])
@@ -263,9 +269,11 @@ def test_evaluate_refuses_other_sounds_than_the_checkpoint_trained_with(tmp_path
     assert list(results) == ["test/unheard"]
 
 
-def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episodes(tmp_path: Path) -> None:
+def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episodes(
+    tmp_path: Path, run_args: RunArgs
+) -> None:
     run = tmp_path / "run"
-    args = _args("train.eval_episodes=4", "train.eval_splits=train,val", out=run, steps=16)
+    args = run_args("train.eval_episodes=4", "train.eval_splits=train,val", out=run, steps=16)
     assert main(args) == 0
     table = (run / "eval" / "comparison.md").read_text()
     for agent in ("dmtf", "random", "goal-follower", "oracle"):
@@ -276,7 +284,9 @@ def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episode
 
 
 @pytest.mark.slow
-def test_sigkill_at_random_points_then_resume_ends_on_the_uninterrupted_schedule(tmp_path: Path) -> None:
+def test_sigkill_at_random_points_then_resume_ends_on_the_uninterrupted_schedule(
+    tmp_path: Path, run_args: RunArgs
+) -> None:
     """Crash safety: ``python -m dmtf.train`` killed with SIGKILL at random moments (checkpoint after
     every update), each time resumed with ``--resume``; the checkpoint is readable after every kill,
     and the run ends on the step count and lr of an uninterrupted one."""
@@ -290,15 +300,15 @@ def test_sigkill_at_random_points_then_resume_ends_on_the_uninterrupted_schedule
     steps = 2 * 8 * 48  # 48 updates
     extra = ("train.checkpoint_interval=1",)
     straight, killed = tmp_path / "straight", tmp_path / "killed"
-    assert main(_args(*extra, out=straight, steps=steps)) == 0
-    tests = Path(__file__).resolve().parent
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tests), str(tests.parent / "python")])}
-    command = [sys.executable, "-m", "dmtf.train", *_args(*extra, out=killed, steps=steps)]
+    assert main(run_args(*extra, out=straight, steps=steps)) == 0
+    helpers = Path(dmtf_fakes.__file__).resolve().parent
+    env = {**os.environ, "PYTHONPATH": dmtf_fakes.child_pythonpath()}
+    command = [sys.executable, "-m", "dmtf.train", *run_args(*extra, out=killed, steps=steps)]
     checkpoint, rng, kills, steps_at_kill = killed / "checkpoint.pt", random.Random(0), 0, []
     for _ in range(12):
         resume = ["--resume"] if checkpoint.is_file() else []
         start_step = load_checkpoint(checkpoint)["step"] if resume else -1
-        proc = subprocess.Popen([*command, *resume], cwd=tests, env=env, stdout=subprocess.DEVNULL)
+        proc = subprocess.Popen([*command, *resume], cwd=helpers, env=env, stdout=subprocess.DEVNULL)
         deadline = time.monotonic() + 120
         while proc.poll() is None and time.monotonic() < deadline:  # wait for progress, then kill
             if checkpoint.is_file() and load_checkpoint(checkpoint)["step"] > start_step:
@@ -317,7 +327,7 @@ def test_sigkill_at_random_points_then_resume_ends_on_the_uninterrupted_schedule
         assert ck["step"] > start_step
     else:  # killed every time (a slow machine gains few updates per start): finish uninterrupted
         resumed = [*command, "--resume"]
-        done = subprocess.run(resumed, cwd=tests, env=env, stdout=subprocess.DEVNULL, timeout=300)
+        done = subprocess.run(resumed, cwd=helpers, env=env, stdout=subprocess.DEVNULL, timeout=300)
         assert done.returncode == 0, done.returncode
     assert kills >= 3, steps_at_kill  # it was interrupted several times before it finished
     assert (
@@ -355,15 +365,17 @@ def test_a_full_disk_while_saving_leaves_the_previous_checkpoint_intact(
     assert [p.name for p in tmp_path.iterdir()] == ["checkpoint.pt"]  # no temp file left behind
 
 
-def test_a_second_run_into_the_same_folder_writes_next_to_the_first(tmp_path: Path, capsys) -> None:
+def test_a_second_run_into_the_same_folder_writes_next_to_the_first(
+    tmp_path: Path, capsys, run_args: RunArgs
+) -> None:
     out = tmp_path / "run"
-    assert main(_args(out=out, steps=16)) == 0
+    assert main(run_args(out=out, steps=16)) == 0
     first = (out / "checkpoint.pt").read_bytes()
-    assert main(_args(out=out, steps=32)) == 0  # no --resume: the first run must survive
+    assert main(run_args(out=out, steps=32)) == 0  # no --resume: the first run must survive
     assert "holds an earlier run (continue it with --resume); this run writes to" in capsys.readouterr().out
     assert (out / "checkpoint.pt").read_bytes() == first
     assert load_checkpoint(tmp_path / "run-2" / "checkpoint.pt")["step"] == 32
-    assert main([*_args(out=out, steps=32), "--resume"]) == 0  # --resume continues the first in place
+    assert main([*run_args(out=out, steps=32), "--resume"]) == 0  # --resume continues the first in place
     assert load_checkpoint(out / "checkpoint.pt")["step"] == 32 and not (tmp_path / "run-3").exists()
 
 

@@ -18,8 +18,7 @@ Registered as ``dmtf_fakes:FakeAudioGoal-v0`` (``gymnasium.make_vec`` imports th
 
 from __future__ import annotations
 
-import importlib.util
-import sys
+import os
 from pathlib import Path
 
 import gymnasium
@@ -27,11 +26,16 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-if importlib.util.find_spec("dmtf") is None:  # not installed with maturin develop: use the source tree
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
-
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 """Repository root."""
+
+
+def child_pythonpath() -> str:
+    """``PYTHONPATH`` for a child ``python -m dmtf.train``: the source tree and this folder (pytest's
+    ``pythonpath`` setting reaches this process only), then the caller's own."""
+    paths = [str(REPO / "python"), str(Path(__file__).resolve().parent), os.environ.get("PYTHONPATH", "")]
+    return os.pathsep.join(p for p in paths if p)
+
 
 HEADINGS = np.array([[0, -1], [-1, 0], [0, 1], [1, 0]])  # (dx, dz) for yaw 0, 90, 180, 270 degrees
 

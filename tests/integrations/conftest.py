@@ -1,8 +1,17 @@
-"""Fixtures shared across test modules."""
+"""Fixtures shared by the tests of avsim with other libraries (Stable-Baselines3, TorchRL, CleanRL)."""
+
+from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import Any
 
 import pytest
+
+
+@pytest.fixture
+def small_env() -> dict[str, Any]:
+    """Env keyword arguments for quick runs: 16 px images, one scene with two sources, 20-step episodes."""
+    return {"width": 16, "height": 16, "num_scenes": 1, "sources_per_scene": 2, "max_steps": 20}
 
 
 @pytest.fixture

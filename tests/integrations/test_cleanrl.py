@@ -14,8 +14,6 @@ from gymnasium.wrappers.vector import RecordEpisodeStatistics
 
 from avsim.integrations.cleanrl import finished_episodes, make_envs
 
-SMALL: dict[str, Any] = {"width": 16, "height": 16, "num_scenes": 1, "sources_per_scene": 2, "max_steps": 20}
-
 
 def _random_episodes(envs: gymnasium.vector.VectorEnv, steps: int) -> list[tuple[float, int]]:
     """(return, length) of every episode that ended in ``steps`` random steps."""
@@ -30,30 +28,30 @@ def _random_episodes(envs: gymnasium.vector.VectorEnv, steps: int) -> list[tuple
     return ended
 
 
-def test_every_autoreset_mode_reports_the_same_episodes() -> None:
+def test_every_autoreset_mode_reports_the_same_episodes(small_env: dict[str, Any]) -> None:
     """Random actions that never STOP: every episode lasts max_steps, whatever the autoreset mode."""
-    same = _random_episodes(make_envs(2, **SMALL), 45)
-    nxt = _random_episodes(make_envs(2, autoreset_mode="next_step", **SMALL), 45)
-    assert same and all(length == SMALL["max_steps"] for _, length in same)
+    same = _random_episodes(make_envs(2, **small_env), 45)
+    nxt = _random_episodes(make_envs(2, autoreset_mode="next_step", **small_env), 45)
+    assert same and all(length == small_env["max_steps"] for _, length in same)
     # The first episode of each env saw the same actions in both modes (later ones do not: NEXT_STEP
     # spends a step, and so an action, on each reset).
     assert len(nxt) >= 2 and nxt[:2] == same[:2]
 
 
-def test_make_vec_builds_the_native_vector_env() -> None:
+def test_make_vec_builds_the_native_vector_env(small_env: dict[str, Any]) -> None:
     envs = gymnasium.make_vec(
         "avsim/AudioGoal-v0",
         num_envs=3,
         vectorization_mode="vector_entry_point",
         autoreset_mode="same_step",
-        **SMALL,
+        **small_env,
     )
     assert envs.num_envs == 3 and envs.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
     assert _random_episodes(envs, 25)
 
 
-def test_record_episode_statistics_agrees_with_avsims_own() -> None:
-    envs = RecordEpisodeStatistics(make_envs(2, **SMALL))
+def test_record_episode_statistics_agrees_with_avsims_own(small_env: dict[str, Any]) -> None:
+    envs = RecordEpisodeStatistics(make_envs(2, **small_env))
     envs.reset(seed=0)
     rng = np.random.default_rng(1)
     for _ in range(45):
@@ -65,7 +63,7 @@ def test_record_episode_statistics_agrees_with_avsims_own() -> None:
     assert envs.episode_count > 0
 
 
-def test_cleanrl_style_ppo_trains_a_few_thousand_frames() -> None:
+def test_cleanrl_style_ppo_trains_a_few_thousand_frames(small_env: dict[str, Any]) -> None:
     torch = pytest.importorskip("torch")
     from torch import nn
     from torch.distributions import Categorical
@@ -75,7 +73,7 @@ def test_cleanrl_style_ppo_trains_a_few_thousand_frames() -> None:
     torch.manual_seed(0)
     # Args (CleanRL's names): 4 envs × 128 steps per rollout, 4 rollouts = 2048 frames.
     num_envs, num_steps, iterations, gamma, gae_lambda, clip_coef = 4, 128, 4, 0.99, 0.95, 0.2
-    envs = make_envs(num_envs, **SMALL)
+    envs = make_envs(num_envs, **small_env)
     obs_dim = sum(int(np.prod(envs.single_observation_space[k].shape)) for k in ("depth", "spectrogram"))
 
     def flat(obs: dict[str, np.ndarray]) -> torch.Tensor:

@@ -14,7 +14,7 @@ import pytest
 
 pytest.importorskip("avsim", reason="the avsim native module is not built (maturin develop)")
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+README = Path(__file__).resolve().parents[2] / "README.md"
 BLOCK = re.compile(r"```(python|bash)\n(.*?)```", re.S)
 
 SHRINK = {

@@ -18,17 +18,15 @@ from stable_baselines3.common.vec_env import VecCheckNan
 import avsim
 from avsim.integrations.sb3 import AvsimVecEnv, make_vec_env
 
-SMALL: dict[str, Any] = {"width": 16, "height": 16, "num_scenes": 1, "sources_per_scene": 2, "max_steps": 20}
 
-
-def test_sb3_check_env_passes_on_the_registered_env() -> None:
-    env = gymnasium.make("avsim/AudioGoal-v0", **SMALL)
+def test_sb3_check_env_passes_on_the_registered_env(small_env: dict[str, Any]) -> None:
+    env = gymnasium.make("avsim/AudioGoal-v0", **small_env)
     check_env(env, warn=True, skip_render_check=True)
     env.close()
 
 
-def test_vec_env_steps_under_vec_check_nan_and_reports_ended_episodes() -> None:
-    venv = VecCheckNan(make_vec_env(3, **SMALL), raise_exception=True)
+def test_vec_env_steps_under_vec_check_nan_and_reports_ended_episodes(small_env: dict[str, Any]) -> None:
+    venv = VecCheckNan(make_vec_env(3, **small_env), raise_exception=True)
     obs = venv.reset()
     assert set(obs) == {"depth", "spectrogram"} and obs["depth"].shape == (3, 16, 16, 1)
     ended = []
@@ -42,14 +40,14 @@ def test_vec_env_steps_under_vec_check_nan_and_reports_ended_episodes() -> None:
             assert info["terminal_observation"]["depth"].shape == (16, 16, 1)
             assert {"r", "l", "success", "spl"} <= set(info["episode"])
             assert info["is_success"] == info["episode"]["success"]
-            assert info["TimeLimit.truncated"] == (info["episode"]["l"] == SMALL["max_steps"])
+            assert info["TimeLimit.truncated"] == (info["episode"]["l"] == small_env["max_steps"])
             ended.append(info["episode"])
     assert ended, "max_steps=20 ends episodes within 45 steps"
     venv.close()
 
 
-def test_observations_are_owned_and_seeding_is_reproducible() -> None:
-    venv = make_vec_env(2, **SMALL)
+def test_observations_are_owned_and_seeding_is_reproducible(small_env: dict[str, Any]) -> None:
+    venv = make_vec_env(2, **small_env)
     venv.seed(5)
     first = venv.reset()
     kept = {k: v.copy() for k, v in first.items()}
@@ -61,15 +59,15 @@ def test_observations_are_owned_and_seeding_is_reproducible() -> None:
     venv.close()
 
 
-def test_the_adapter_refuses_a_next_step_env_and_says_how_to_fix_it() -> None:
+def test_the_adapter_refuses_a_next_step_env_and_says_how_to_fix_it(small_env: dict[str, Any]) -> None:
     with pytest.raises(ValueError, match="same_step"):
-        AvsimVecEnv(avsim.AudioGoalVectorEnv(1, **SMALL))
+        AvsimVecEnv(avsim.AudioGoalVectorEnv(1, **small_env))
 
 
 @pytest.mark.usefixtures("one_torch_thread")
-def test_ppo_trains_a_few_thousand_frames() -> None:
+def test_ppo_trains_a_few_thousand_frames(small_env: dict[str, Any]) -> None:
     torch.manual_seed(0)
-    venv = make_vec_env(4, **SMALL)
+    venv = make_vec_env(4, **small_env)
     model = PPO(
         "MultiInputPolicy", venv, n_steps=128, batch_size=256, n_epochs=2, seed=0, device="cpu", verbose=0
     )

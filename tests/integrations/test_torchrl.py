@@ -25,23 +25,21 @@ try:  # TorchRL ≥ 0.11 names the single-process collector Collector
 except ImportError:
     from torchrl.collectors import SyncDataCollector as Collector
 
-SMALL: dict[str, Any] = {"width": 16, "height": 16, "num_scenes": 1, "sources_per_scene": 2, "max_steps": 20}
 
-
-def test_gym_env_by_id_builds_and_rolls_out() -> None:
+def test_gym_env_by_id_builds_and_rolls_out(small_env: dict[str, Any]) -> None:
     """TorchRL passes frameskip=1 to every env it makes; a frame_skip > 1 it applies itself."""
-    env = GymEnv("avsim/AudioGoal-v0", **SMALL)
+    env = GymEnv("avsim/AudioGoal-v0", **small_env)
     check_env_specs(env)
     rollout = env.rollout(25)
     assert rollout["next", "depth"].shape[-3:] == (16, 16, 1)
-    skipping = GymEnv("avsim/AudioGoal-v0", frame_skip=2, **SMALL)
+    skipping = GymEnv("avsim/AudioGoal-v0", frame_skip=2, **small_env)
     assert skipping.rollout(3)["next", "reward"].shape[-1] == 1
     env.close()
     skipping.close()
 
 
-def test_batched_env_resets_finished_envs() -> None:
-    env = make_env(3, **SMALL)
+def test_batched_env_resets_finished_envs(small_env: dict[str, Any]) -> None:
+    env = make_env(3, **small_env)
     assert env.batch_size == torch.Size([3])
     check_env_specs(env)
     rollout = env.rollout(45, break_when_any_done=False)
@@ -62,9 +60,9 @@ class _Net(nn.Module):
 
 
 @pytest.mark.usefixtures("one_torch_thread")
-def test_collector_and_ppo_train_a_few_thousand_frames() -> None:
+def test_collector_and_ppo_train_a_few_thousand_frames(small_env: dict[str, Any]) -> None:
     torch.manual_seed(0)
-    env = make_env(4, **SMALL)
+    env = make_env(4, **small_env)
     keys = ["depth", "spectrogram"]
     actor = ProbabilisticActor(
         TensorDictModule(_Net(4), in_keys=keys, out_keys=["logits"]),
