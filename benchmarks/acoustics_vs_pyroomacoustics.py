@@ -12,7 +12,9 @@
 Run: `python benchmarks/acoustics_vs_pyroomacoustics.py` (≈ 2–3 min on 2 cores).
 """
 
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pyroomacoustics as pra
@@ -21,14 +23,11 @@ from scipy.signal import butter, sosfiltfilt
 import avsim
 from avsim._native import _testing
 
+# The reference room and Eyring's formula, shared with the test suite's check of the same shoeboxes.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
+from reference_acoustics import eyring_rt60, pyroomacoustics_rir
+
 SR = 16000
-AIR_1K = 0.001082  # ISO 9613-1, 20 °C, 50 % RH, energy attenuation per metre at 1 kHz
-
-
-def eyring(size, alpha):
-    x, y, z = size
-    v, s = x * y * z, 2 * (x * y + y * z + x * z)
-    return 0.161 * v / (-s * np.log(1 - alpha) + 4 * AIR_1K * v)
 
 
 def band_1k(h):
@@ -40,23 +39,6 @@ def rt60(h):
     return pra.experimental.measure_rt60(h, fs=SR, decay_db=30), pra.experimental.measure_rt60(
         band_1k(h), fs=SR, decay_db=30
     )
-
-
-def pra_rir(size, alpha, source, receiver):
-    room = pra.ShoeBox(
-        [size[0], size[2], size[1]],
-        fs=SR,
-        materials=pra.Material(alpha, 0.1),
-        max_order=3,
-        ray_tracing=True,
-        air_absorption=True,
-    )
-    room.set_ray_tracing(receiver_radius=0.5, n_rays=10000, energy_thres=1e-7)
-    room.add_source([source[0], source[2], source[1]])
-    room.add_microphone([receiver[0], receiver[2], receiver[1]])
-    t0 = time.perf_counter()
-    room.compute_rir()
-    return np.asarray(room.rir[0][0]), time.perf_counter() - t0
 
 
 def rt60_table():
@@ -74,9 +56,9 @@ def rt60_table():
             t0 = time.perf_counter()
             h = avsim.binaural_rir(scene, source, receiver, 30.0, sample_rate=SR, quality="accurate")[0]
             t_avsim = time.perf_counter() - t0
-            hp, t_pra = pra_rir(size, alpha, source, receiver)
+            hp, t_pra = pyroomacoustics_rir(size, alpha, source, receiver, SR)
             (ab, a1), (pb, p1) = rt60(h), rt60(hp)
-            e = eyring(size, alpha)
+            e = eyring_rt60(size, alpha)
             print(
                 f"| {size[0]:g}×{size[1]:g}×{size[2]:g} | {alpha} | {e:.3f} | {ab:.3f} ({ab / e - 1:+.0%}) "
                 f"| {pb:.3f} ({pb / e - 1:+.0%}) | {a1:.3f} ({a1 / e - 1:+.0%}) "
@@ -109,7 +91,7 @@ def cost_table():
             f"| {quality} | {st['trace_s']:.3f} | {st['synth_s'] * 1e3:.3f} | {st44['synth_s'] * 1e3:.3f} "
             f"| {st['bytes'] / 1e6:.1f} | {st['bytes_per_receiver']} |"
         )
-    _, t_pra = pra_rir((12.5, 3.0, 12.0), 0.2, (3.0, 1.25, 4.0), (9.0, 1.25, 8.0))
+    _, t_pra = pyroomacoustics_rir((12.5, 3.0, 12.0), 0.2, (3.0, 1.25, 4.0), (9.0, 1.25, 8.0), SR)
     print(
         f"\npyroomacoustics, same room, one source–receiver pair: {t_pra:.2f} s per RIR "
         f"(600 receivers ≈ {600 * t_pra:.0f} s)"
@@ -125,7 +107,7 @@ def fidelity_table():
     ref = _testing.acoustic_field_stats(scene, src, receivers, num_rays=50000, **kw)
     print(
         f"Reference T30 (1 kHz) over {len(receivers)} receivers: mean {np.nanmean(ref['rt60_1khz']):.3f} s, "
-        f"Eyring {eyring((12.5, 3.0, 12.0), 0.2):.3f} s\n"
+        f"Eyring {eyring_rt60((12.5, 3.0, 12.0), 0.2):.3f} s\n"
     )
     print(
         "| rays | trace s (86 receivers) | mean abs T30 error | mean abs DRR error dB (1 kHz) "
