@@ -37,8 +37,9 @@ def _run(out: Path, *extra: str) -> subprocess.CompletedProcess:
     argv = [sys.executable, str(ROOT / "benchmarks" / "learning.py"), "--frames", "32", "--episodes", "2"]
     argv += ["--seeds", "0,1", "--variants", "av-nav", "--out", str(out), *extra]
     argv += [a for s in SETS for a in ("--set", s)]
-    env = {"PYTHONPATH": str(ROOT / "tests"), "PATH": "/usr/bin:/bin"}
-    return subprocess.run(argv, capture_output=True, text=True, timeout=600, cwd=ROOT / "tests", env=env)
+    helpers = Path(dmtf_fakes.__file__).resolve().parent  # where the fake env's module is
+    env = {"PYTHONPATH": str(helpers), "PATH": "/usr/bin:/bin"}
+    return subprocess.run(argv, capture_output=True, text=True, timeout=600, cwd=helpers, env=env)
 
 
 def test_cells_follow_the_protocol_and_reuse_keeps_finished_ones(tmp_path: Path) -> None:
