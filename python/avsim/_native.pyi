@@ -166,6 +166,11 @@ ACTION_NAMES: tuple[str, ...]
 #: Every key a ``BatchEnv`` config (and the env constructors' keyword arguments) may hold, sorted.
 CONFIG_KEYS: tuple[str, ...]
 
+def check_config(config: dict[str, object]) -> dict[str, object]:
+    """Validates ``config`` as :class:`BatchEnv` does, without building a world, and returns the
+    whole configuration (every key, missing ones at their defaults); ValueError names a bad key."""
+    ...
+
 class BatchEnv:
     """N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
 

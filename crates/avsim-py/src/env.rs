@@ -249,8 +249,21 @@ impl PyBatchEnv {
     }
 }
 
+/// Validates `config` exactly as `BatchEnv` does (`EnvConfig::deserialize_validated`) without
+/// building a world, and returns the whole configuration it stands for: every key of
+/// `CONFIG_KEYS`, missing ones at their defaults. Unknown keys, wrong types and out-of-range
+/// values raise ValueError naming the key and what is valid.
+#[pyfunction]
+fn check_config<'py>(py: Python<'py>, config: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
+    let value = crate::value::from_python(config.as_any(), "")?;
+    let config = EnvConfig::deserialize_validated(value).py()?;
+    let value = serde_json::to_value(&config).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    crate::value::to_python(py, &value)?.cast_into::<PyDict>().map_err(Into::into)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBatchEnv>()?;
+    m.add_function(wrap_pyfunction!(check_config, m)?)?;
     // The action spec: action `i` is `ACTION_NAMES[i]`.
     m.add("ACTION_NAMES", PyTuple::new(m.py(), Action::ALL.map(Action::name))?)?;
     // Every key a config dict may hold (`avsim::task::EnvConfig::keys`).
