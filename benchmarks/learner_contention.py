@@ -33,6 +33,7 @@ import numpy as np
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+import avsim
 from dmtf import config as C
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
@@ -69,19 +70,24 @@ def dense_math_side_by_side() -> dict[str, float]:
     }
 
 
+NUM_ACTIONS = len(avsim.ACTION_NAMES)
+"""The env's actions (no env is built here: the observations are random)."""
+
+
 def _policy_and_batches(cfg: C.Config) -> tuple[torch.nn.Module, dict, list]:
     """The preset's policy and two PPO minibatches of random observations of its shapes."""
-    spec = ObsSpec(tuple(cfg.env.sensors), cfg.env.height, cfg.env.width, 65, 26, cfg.env.sample_rate)
-    policy = build_policy(cfg.model.variant, spec, cfg.model, cfg.aids)
+    env = C.check_env(cfg.env)
+    spec = ObsSpec(tuple(env["sensors"]), env["height"], env["width"], 65, 26)
+    policy = build_policy(cfg.model.variant, spec, cfg.model, cfg.aids, num_actions=NUM_ACTIONS)
     n, steps = cfg.env.num_envs, cfg.ppo.num_steps
     shapes = {
-        "depth": ((cfg.env.height, cfg.env.width, 1), torch.float32),
+        "depth": ((env["height"], env["width"], 1), torch.float32),
         "spectrogram": ((65, 26, 2), torch.float32),
     }
     ro = Rollout(
         num_steps=steps,
         num_envs=n,
-        obs_shapes={k: shapes[k] for k in cfg.env.sensors},
+        obs_shapes={k: shapes[k] for k in spec.sensors},
         target_shapes={"goal_vector": ((2,), torch.float32)} if cfg.aids.goal_head_coef > 0 else {},
         hidden_size=cfg.model.hidden_size,
         device="cpu",
@@ -89,7 +95,7 @@ def _policy_and_batches(cfg: C.Config) -> tuple[torch.nn.Module, dict, list]:
     gen = torch.Generator().manual_seed(0)
     for buf in ro.obs.values():
         buf.uniform_(0, 1, generator=gen)
-    ro.actions.random_(0, 4, generator=gen)
+    ro.actions.random_(0, NUM_ACTIONS, generator=gen)
     noise = torch.randn(steps, n, generator=gen)
     batches = list(
         ro.minibatches(
@@ -108,7 +114,9 @@ def acting_beside_other_work(cfg: C.Config, calls: int = 150) -> dict[str, float
     """Milliseconds per 16-env ``act`` call alone and beside each kind of background thread."""
     torch.set_num_threads(1)
     policy, obs, batches = _policy_and_batches(cfg)
-    learner = build_policy(cfg.model.variant, policy.fusion.spec, cfg.model, cfg.aids).train()
+    learner = build_policy(
+        cfg.model.variant, policy.fusion.spec, cfg.model, cfg.aids, num_actions=NUM_ACTIONS
+    ).train()
     policy.eval()
     hidden, starts = policy.initial_hidden(cfg.env.num_envs), torch.zeros(cfg.env.num_envs)
     stop = threading.Event()

@@ -100,7 +100,7 @@ def run_sb3(args, *, defaults: bool, recurrent: bool = False) -> dict:
     env = gymnasium.make_vec(
         cfg.env.id, num_envs=cfg.env.num_envs, vectorization_mode="vector_entry_point", **env_kwargs(cfg)
     )
-    spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), cfg.env.sample_rate)
+    spec = ObsSpec.from_space(env.single_observation_space)
     venv = AvsimVecEnv(env)
     p = cfg.ppo
     extractor = {
@@ -189,9 +189,10 @@ def main() -> None:
             rows.append(run_sb3(args, defaults=False, recurrent=True))
             print(rows[-1], flush=True)
     cfg = _cfg(args)
+    env = C.check_env(cfg.env)
     print(
         f"\n{args.frames:,} frames each; {cfg.env.num_envs} envs × {cfg.ppo.num_steps} steps, "
-        f"{cfg.env.width}×{cfg.env.height} depth + {cfg.env.sample_rate // 1000} kHz spectrogram\n"
+        f"{env['width']}×{env['height']} depth + {env['sample_rate'] // 1000} kHz spectrogram\n"
     )
     print(
         "| learner | settings | parameters | frames/s | dmtf is this many times faster | env | act | update |"

@@ -29,7 +29,7 @@ SMALL = ModelConfig(
     num_encoder_layers=1,
     num_decoder_layers=1,
 )
-SPEC = ObsSpec(("depth", "spectrogram"), 32, 32, 65, 26, 16000)
+SPEC = ObsSpec(("depth", "spectrogram"), 32, 32, 65, 26)
 
 
 def _batch(steps: int = 4, n: int = 3) -> Minibatch:
@@ -58,8 +58,8 @@ def _batch(steps: int = 4, n: int = 3) -> Minibatch:
 @pytest.mark.parametrize("aid", ["goal_head_coef", "set_matching_coef"])
 def test_each_auxiliary_loss_runs_backward_and_equals_the_plain_loss_at_weight_zero(aid: str) -> None:
     torch.manual_seed(0)
-    plain = build_policy("dmtf", SPEC, SMALL)
-    aided = build_policy("dmtf", SPEC, SMALL, AidsConfig(**{aid: 1.0}))
+    plain = build_policy("dmtf", SPEC, SMALL, num_actions=4)
+    aided = build_policy("dmtf", SPEC, SMALL, AidsConfig(**{aid: 1.0}), num_actions=4)
     assert len(aided.aux_heads) == 1 and len(plain.aux_heads) == 0
     aided.load_state_dict(plain.state_dict(), strict=False)  # same policy weights, plus a head
     batch, ppo = _batch(), PPOConfig(normalize_advantages=True)
@@ -82,7 +82,7 @@ def test_each_auxiliary_loss_runs_backward_and_equals_the_plain_loss_at_weight_z
 
 def test_set_matching_needs_a_policy_with_queries() -> None:
     with pytest.raises(ValueError, match="set_matching_coef needs a DMTF variant"):
-        build_policy("av-nav", SPEC, SMALL, AidsConfig(set_matching_coef=1.0))
+        build_policy("av-nav", SPEC, SMALL, AidsConfig(set_matching_coef=1.0), num_actions=4)
 
 
 @pytest.mark.parametrize("queries,targets", [(4, 2), (3, 3), (1, 2), (2, 4)])
@@ -104,7 +104,7 @@ def test_targets_encode_distance_and_direction() -> None:
     )
     assert torch.allclose(goal_targets(goal)[:3], expected, atol=1e-6)
     assert direction_sector(goal[:, 1]).tolist() == [0, 2, 4, 7]
-    assert set_targets(torch.tensor([1, 2, 0, 3]), goal).tolist() == [[1, 4], [2, 6], [0, 8], [3, 11]]
+    assert set_targets(torch.tensor([1, 2, 0, 3]), goal, 4).tolist() == [[1, 4], [2, 6], [0, 8], [3, 11]]
 
 
 class _RangeEnv:

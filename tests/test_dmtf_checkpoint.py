@@ -30,7 +30,7 @@ SMALL = ModelConfig(
     num_encoder_layers=1,
     num_decoder_layers=1,
 )
-SPEC = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
+SPEC = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26)
 
 
 def _obs(n: int) -> dict[str, torch.Tensor]:
@@ -43,7 +43,7 @@ def _obs(n: int) -> dict[str, torch.Tensor]:
 
 def _trained_policy_and_optimizer(variant: str = "dmtf"):
     torch.manual_seed(0)
-    policy = build_policy(variant, SPEC, SMALL)
+    policy = build_policy(variant, SPEC, SMALL, num_actions=4)
     opt = torch.optim.Adam(policy.parameters(), lr=1e-3, eps=1e-5)
     obs = {k: v.unsqueeze(0) for k, v in _obs(3).items()}
     for _ in range(2):  # give Adam some state
@@ -74,7 +74,7 @@ def test_round_trip_restores_identical_outputs_optimizer_and_rng(tmp_path: Path)
     assert not list(tmp_path.glob("*.tmp")), "the temporary file must be renamed away"
     ck = load_checkpoint(path)  # weights_only=True inside
     assert ck["step"] == 1234 and ck["update"] == 7 and ck["config"] == cfg
-    restored = build_policy("dmtf", SPEC, SMALL)
+    restored = build_policy("dmtf", SPEC, SMALL, num_actions=4)
     load_policy_state(restored, ck)
     opt2 = torch.optim.Adam(restored.parameters(), lr=1e-3, eps=1e-5)
     opt2.load_state_dict(ck["optimizer"])
@@ -126,4 +126,4 @@ def test_checkpoint_of_another_variant_is_rejected(tmp_path: Path) -> None:
         update=0,
     )
     with pytest.raises(CheckpointError, match=r"variant 'av-nav'.*does not match"):
-        load_policy_state(build_policy("dmtf", SPEC, SMALL), load_checkpoint(path), path)
+        load_policy_state(build_policy("dmtf", SPEC, SMALL, num_actions=4), load_checkpoint(path), path)

@@ -13,10 +13,10 @@ from dmtf.config import ConfigError
 @pytest.mark.parametrize("name", list(C.PRESETS))
 def test_presets_validate(name: str) -> None:
     cfg = C.preset(name)
-    if cfg.env.preset.startswith("soundspaces-"):
-        with pytest.raises(ConfigError, match=r"env\.data_root"):
+    if cfg.env.kwargs["preset"].startswith("soundspaces-"):
+        with pytest.raises(ConfigError, match=r"needs data_root"):
             C.validate(cfg)
-        cfg.env.data_root = "/data/soundspaces"
+        cfg.env.kwargs["data_root"] = "/data/soundspaces"
     cfg = C.validate(cfg)
     assert cfg.ppo.clip_coef == 0.1 and cfg.ppo.gamma == 0.99
     # SoundSpaces' 4 PPO epochs in the paper presets; the CPU default trades them for throughput.
@@ -39,9 +39,9 @@ PAPER_RUNS = {
 def test_paper_presets_are_the_authors_runs(name: str) -> None:
     dataset, sounds, rate, envs, updates, lr = PAPER_RUNS[name]
     cfg = C.validate(C.preset(name))
-    e, m, p = cfg.env, cfg.model, cfg.ppo
-    assert (e.preset, e.sounds, e.sample_rate, e.num_envs) == (dataset, sounds, rate, envs)
-    assert (e.width, e.height, e.max_steps, e.success_distance_m) == (128, 128, 500, 0.0)
+    e, m, p = C.check_env(cfg.env), cfg.model, cfg.ppo
+    assert (e["preset"], e["sounds"], e["sample_rate"], cfg.env.num_envs) == (dataset, sounds, rate, envs)
+    assert (e["width"], e["height"], e["max_steps"], e["success_distance_m"]) == (128, 128, 500, 0.0)
     assert p.num_steps == 150 and cfg.train.total_steps == updates * envs * 150
     assert p.lr == lr and p.normalize_advantages is True
     assert (p.epochs, p.num_minibatches, p.clip_coef, p.entropy_coef, p.value_coef) == (4, 1, 0.1, 0.2, 0.5)
@@ -58,9 +58,9 @@ def test_soundspaces_presets_are_the_paper_runs_on_soundspaces_data(run: str) ->
 
     ours, paper = C.preset(f"soundspaces-{run}"), C.preset(f"paper-{run}")
     dataset = run.split("-")[0]
-    assert ours.env.preset == f"soundspaces-{dataset}" and paper.env.preset == dataset
+    assert ours.env.kwargs["preset"] == f"soundspaces-{dataset}" and paper.env.kwargs["preset"] == dataset
     assert ours.train.out == f"runs/soundspaces-{run}"
-    ours.env.preset, ours.train.out = paper.env.preset, paper.train.out
+    ours.env.kwargs["preset"], ours.train.out = paper.env.kwargs["preset"], paper.train.out
     assert ours.to_dict() == paper.to_dict()
     cfg = C.validate(C.apply_overrides(C.preset(f"soundspaces-{run}"), ["env.data_root=/data/ss"]))
     assert (
@@ -76,10 +76,10 @@ def test_success_radius_reaches_the_env_and_must_not_be_negative() -> None:
     from dmtf.envs import env_kwargs
 
     cfg = C.preset("cpu-default")
-    assert "success_distance_m" not in env_kwargs(cfg), "0 leaves the env's default (goal node)"
+    assert env_kwargs(cfg)["success_distance_m"] == 0.0, "the goal node, named by the preset"
     C.apply_overrides(cfg, ["env.success_distance_m=1.0"])
     assert env_kwargs(cfg)["success_distance_m"] == 1.0
-    with pytest.raises(C.ConfigError, match=r"env\.success_distance_m"):
+    with pytest.raises(C.ConfigError, match=r"success_distance_m"):
         C.validate(C.apply_overrides(cfg, ["env.success_distance_m=-1"]))
 
 
@@ -95,7 +95,7 @@ def test_overrides_parse_each_type() -> None:
         ],
     )
     assert cfg.ppo.lr == 1e-4 and cfg.env.num_envs == 2 and cfg.ppo.clip_value_loss is False
-    assert cfg.env.sensors == ("depth", "rgb", "spectrogram") and cfg.model.variant == "av-nav"
+    assert cfg.env.kwargs["sensors"] == ["depth", "rgb", "spectrogram"] and cfg.model.variant == "av-nav"
 
 
 @pytest.mark.parametrize(
@@ -118,7 +118,7 @@ def test_files_toml_and_json(tmp_path: Path) -> None:
     toml = tmp_path / "run.toml"
     toml.write_text('[ppo]\nlr = 3e-4\nepochs = 2\n[env]\nsensors = ["depth", "spectrogram", "pointgoal"]\n')
     cfg = C.load_file(C.Config(), toml)
-    assert cfg.ppo.lr == 3e-4 and cfg.ppo.epochs == 2 and cfg.env.sensors[-1] == "pointgoal"
+    assert cfg.ppo.lr == 3e-4 and cfg.ppo.epochs == 2 and cfg.env.kwargs["sensors"][-1] == "pointgoal"
     js = tmp_path / "run.json"
     js.write_text(json.dumps({"train": {"total_steps": 1000, "seed": 3}, "ppo": {"lr": 1}}))
     cfg = C.load_file(C.Config(), js)
@@ -131,7 +131,6 @@ def test_files_toml_and_json(tmp_path: Path) -> None:
         ('[ppo]\nepochs = "4"\n', r"'ppo.epochs' expects int, got '4' \(str\)"),
         ("[ppo]\nepochs = true\n", r"'ppo.epochs' expects int, got True"),
         ("[ppo]\nlearning_rate = 1.0\n", r"unknown config key 'ppo.learning_rate'"),
-        ('[env]\nsensors = "depth"\n', r"'env.sensors' expects list of str"),
         ("ppo = 3\n", r"config section 'ppo' must be a table"),
         ("[ppo\n", r"is not valid"),
     ],
@@ -146,9 +145,8 @@ def test_bad_files_are_rejected(tmp_path: Path, text: str, pattern: str) -> None
 @pytest.mark.parametrize(
     "item,pattern",
     [
-        ("env.sample_rate=22050", r"'env.sample_rate' must be one of \(16000, 44100\)"),
-        ("model.variant=dmtf-xl", r"unknown variant 'dmtf-xl'; valid variants: av-nav, mean"),
-        ("env.sensors=depth,sonar", r"'env.sensors' must be a non-empty subset"),
+        ("env.sample_rate=1000", r"sample_rate = 1000.*8000"),
+        ("env.sensors=depth,sonar", r"'sensors\[1\]': unknown variant `sonar`"),
         ("ppo.num_minibatches=3", r"'ppo.num_minibatches' \(3\) must divide the 64 GRU sequences"),
         ("ppo.sequence_length=24", r"'ppo.sequence_length' \(24\) must divide ppo.num_steps \(64\)"),
         ("aids.curriculum=4,2", r"'aids.curriculum' must increase"),
@@ -156,8 +154,8 @@ def test_bad_files_are_rejected(tmp_path: Path, text: str, pattern: str) -> None
         ("model.num_heads=3", r"'model.d_model' \(64\) must be divisible"),
         ("ppo.lr=0", r"'ppo.lr' must be > 0"),
         ("model.num_decoder_layers=0", r"'model.num_decoder_layers' must be >= 1 for 'dmtf'"),
-        ("env.sounds=files", r"'env.sounds' is 'files' but 'env.sound_dir' is empty"),
-        ("env.sounds=loud", r"unknown sound setting 'loud'; valid: heard, multiple, files, unheard"),
+        ("env.sounds=files", r"sounds = 'files': needs sound_dir"),
+        ("env.sounds=loud", r"'sounds': unknown variant `loud`"),
     ],
 )
 def test_bad_values_are_rejected(item: str, pattern: str) -> None:
@@ -186,5 +184,5 @@ def test_cli_rejects_bad_config_before_any_work(tmp_path: Path, capsys: pytest.C
 
 def test_unheard_names_the_multiple_sound_setting() -> None:
     cfg = C.validate(C.apply_overrides(C.preset("cpu-default"), ["env.sounds=unheard"]))
-    assert cfg.env.sounds == "multiple"
+    assert cfg.env.kwargs["sounds"] == "multiple"
     assert C.sound_setting("heard") == "heard" and C.sound_setting("unheard") == "multiple"

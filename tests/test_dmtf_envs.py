@@ -24,7 +24,7 @@ def test_env_kwargs_follow_the_contract() -> None:
         "preset": "replica",
         "split": "test",
         "sounds": "multiple",
-        "sensors": ("depth", "rgb", "spectrogram", "pointgoal"),
+        "sensors": ["depth", "rgb", "spectrogram", "pointgoal"],
         "sample_rate": 44100,
         "width": 36,
         "height": 36,
@@ -33,6 +33,7 @@ def test_env_kwargs_follow_the_contract() -> None:
         "autoreset_mode": "same_step",
         "max_steps": 150,  # cpu-default's; 0 (the env's default) is not passed
         "num_scenes": 2,
+        "success_distance_m": 0.0,  # cpu-default's: STOP on the goal node
         "cache_dir": os.path.expanduser("~/.cache/avsim"),  # cpu-default's, "~" expanded
     }
     assert "max_steps" not in env_kwargs(C.apply_overrides(cfg, ["env.max_steps=0"]))

@@ -33,7 +33,7 @@ MODEL = ModelConfig(
     num_decoder_layers=2,
     num_queries=3,
 )
-SPEC = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26, 16000)
+SPEC = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26)
 
 
 def _obs(n: int, seed: int) -> dict[str, torch.Tensor]:
@@ -46,7 +46,7 @@ def _obs(n: int, seed: int) -> dict[str, torch.Tensor]:
 
 def _policy(variant: str = "dmtf"):
     torch.manual_seed(0)
-    return build_policy(variant, SPEC, MODEL).eval()
+    return build_policy(variant, SPEC, MODEL, num_actions=4).eval()
 
 
 def test_recorded_shares_are_per_query_fractions_of_audio_and_visual() -> None:
@@ -180,8 +180,8 @@ def test_dmtf_viz_episode_writes_a_gif_of_each_step(tmp_path: Path, capsys) -> N
             "model.num_encoder_layers=2",
         ],
     )
-    spec = ObsSpec(("depth", "spectrogram"), 32, 32, 65, 26, 16000)
-    policy = build_policy("dmtf", spec, cfg.model, cfg.aids)
+    spec = ObsSpec(("depth", "spectrogram"), 32, 32, 65, 26)
+    policy = build_policy("dmtf", spec, cfg.model, cfg.aids, num_actions=4)
     ck = save_checkpoint(
         tmp_path / "ck.pt",
         state_dict=policy.state_dict(),

@@ -36,8 +36,8 @@ def _obs(steps: int, n: int, size: int, t: int, gen: torch.Generator) -> dict[st
 @pytest.mark.parametrize("variant", list(VARIANTS))
 def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -> None:
     torch.manual_seed(0)
-    spec = ObsSpec(SENSORS, 48, 48, 65, frames, sample_rate)
-    policy = build_policy(variant, spec, SMALL)
+    spec = ObsSpec(SENSORS, 48, 48, 65, frames)
+    policy = build_policy(variant, spec, SMALL, num_actions=4)
     gen = torch.Generator().manual_seed(1)
     steps, n = 3, 2
     obs = _obs(steps, n, 48, frames, gen)
@@ -68,8 +68,8 @@ def test_variant_forward_backward(variant: str, sample_rate: int, frames: int) -
 
 def test_episode_starts_reset_the_hidden_state_inside_a_sequence() -> None:
     torch.manual_seed(0)
-    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
-    policy = build_policy("dmtf", spec, SMALL)
+    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26)
+    policy = build_policy("dmtf", spec, SMALL, num_actions=4)
     obs = {k: v for k, v in _obs(3, 2, 48, 26, torch.Generator().manual_seed(2)).items() if k in spec.sensors}
     actions = torch.zeros(3, 2, dtype=torch.long)
     starts = torch.tensor([[1.0, 1.0], [1.0, 0.0], [0.0, 0.0]])  # env 0 starts a new episode at t=1
@@ -85,8 +85,8 @@ def test_episode_starts_reset_the_hidden_state_inside_a_sequence() -> None:
 def test_sequence_replay_equals_stepwise_act() -> None:
     """evaluate_actions (GRU runs split at episode starts) reproduces act() step by step."""
     torch.manual_seed(0)
-    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
-    policy = build_policy("av-nav", spec, SMALL)
+    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26)
+    policy = build_policy("av-nav", spec, SMALL, num_actions=4)
     steps, n = 12, 3
     obs = {
         k: v for k, v in _obs(steps, n, 48, 26, torch.Generator().manual_seed(4)).items() if k in spec.sensors
@@ -110,8 +110,8 @@ def fusion_queries(variant: str) -> int:
 
 @pytest.mark.parametrize("variant", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"])
 def test_dmtf_attention_shares_sum_to_one(variant: str) -> None:
-    spec = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26, 16000)
-    policy = build_policy(variant, spec, SMALL)
+    spec = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26)
+    policy = build_policy(variant, spec, SMALL, num_actions=4)
     obs = {
         k: v[0] for k, v in _obs(1, 4, 64, 26, torch.Generator().manual_seed(3)).items() if k in spec.sensors
     }
@@ -141,18 +141,18 @@ def test_patch_grid_rounds_to_the_nearest_multiple() -> None:
 def test_unknown_variant_lists_the_valid_names() -> None:
     spec = ObsSpec(("depth",), 64, 64)
     with pytest.raises(ValueError, match=r"unknown policy variant 'dmtf-xl'.*av-nav.*dmtf-wo-ensa"):
-        build_policy("dmtf-xl", spec, SMALL)
+        build_policy("dmtf-xl", spec, SMALL, num_actions=4)
 
 
 def test_too_small_image_is_a_clear_error() -> None:
     with pytest.raises(ValueError, match="image of size 16x16 is too small"):
-        build_policy("av-nav", ObsSpec(("depth",), 16, 16), SMALL)
+        build_policy("av-nav", ObsSpec(("depth",), 16, 16), SMALL, num_actions=4)
 
 
 def test_reference_dmtf_is_larger_than_the_small_one() -> None:
-    spec = ObsSpec(("depth", "spectrogram"), 128, 128, 65, 26, 16000)
-    ref = count_parameters(build_policy("dmtf", spec, ModelConfig()))
-    small = count_parameters(build_policy("dmtf", spec, SMALL))
+    spec = ObsSpec(("depth", "spectrogram"), 128, 128, 65, 26)
+    ref = count_parameters(build_policy("dmtf", spec, ModelConfig(), num_actions=4))
+    small = count_parameters(build_policy("dmtf", spec, SMALL, num_actions=4))
     # reference: d_model 256, 4 queries → GRU input 1024 → GRU 512 alone has 3·512·(1024+512+2) weights
     assert ref > 3 * 512 * (1024 + 512 + 2) > small
 
@@ -163,8 +163,8 @@ def test_policy_agent_samples_reproducibly_and_greedy_is_argmax() -> None:
     from dmtf.agents import PolicyAgent
 
     torch.manual_seed(0)
-    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26, 16000)
-    policy = build_policy("av-nav", spec, SMALL)
+    spec = ObsSpec(("depth", "spectrogram"), 48, 48, 65, 26)
+    policy = build_policy("av-nav", spec, SMALL, num_actions=4)
     with torch.no_grad():  # a policy far from uniform, so samples and argmax are distinguishable
         policy.actor.bias.copy_(torch.tensor([0.0, 1.5, 0.5, 0.0]))
     n = 64
@@ -194,7 +194,7 @@ def test_policy_agent_samples_reproducibly_and_greedy_is_argmax() -> None:
 
 @pytest.mark.parametrize("variant", ["dmtf", "av-nav", "mean", "self-attention"])
 def test_pointgoal_alone_is_a_valid_sensor_set(variant: str) -> None:
-    policy = build_policy(variant, ObsSpec(("pointgoal",)), SMALL)
+    policy = build_policy(variant, ObsSpec(("pointgoal",)), SMALL, num_actions=4)
     obs = {"pointgoal": torch.rand(5, 3, 2)}
     log_probs, values, _entropy, _, _ = policy.evaluate_actions(
         obs, policy.initial_hidden(3), torch.zeros(5, 3), torch.zeros(5, 3, dtype=torch.long)

@@ -51,7 +51,7 @@ def test_every_variant_runs_on_real_observations(sample_rate: int, frames: int) 
     for _ in range(2):
         obs, *_ = env.step(np.array([2, 1]))  # turn left, move forward
         steps.append(obs_to_torch(obs, torch.device("cpu")))
-    spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), sample_rate)
+    spec = ObsSpec.from_space(env.single_observation_space)
     env.close()
     assert steps[0]["spectrogram"].shape == (2, 65, frames, 2) and spec.spec_time == frames
     batch = {k: torch.stack([s[k] for s in steps]) for k in steps[0]}  # (3, 2, ...)
@@ -59,7 +59,7 @@ def test_every_variant_runs_on_real_observations(sample_rate: int, frames: int) 
     actions = torch.tensor([[1, 2], [2, 1], [3, 0]])
     for variant in VARIANTS:
         torch.manual_seed(0)
-        policy = build_policy(variant, spec, cfg.model)
+        policy = build_policy(variant, spec, cfg.model, num_actions=int(env.single_action_space.n))
         log_probs, values, entropy, *_ = policy.evaluate_actions(
             batch, policy.initial_hidden(2), starts, actions
         )

@@ -21,24 +21,10 @@ import math
 import torch
 from torch import nn
 
-from dmtf.models.policy import NUM_ACTIONS
+from dmtf.models.heads import DIRECTION_SECTORS
 
-GOAL_HEAD, SET_HEAD = "goal", "set"
-"""Keys of the heads in ``ActorCritic.aux_heads``."""
-DIRECTION_SECTORS = 8
-"""The goal-direction target of the set loss: the angle θ in 8 sectors of 45°."""
-NO_TARGET = NUM_ACTIONS + DIRECTION_SECTORS
-"""Class index of "no target" (after the 4 action classes and the 8 direction sectors)."""
 NO_TARGET_WEIGHT = 0.1
 """Weight of the "no target" class for unmatched queries (DETR's ``eos_coef``)."""
-
-
-def add_aux_heads(policy: nn.Module, *, goal: bool, set_matching: bool, d_model: int) -> None:
-    """Attach the heads that the enabled losses need to ``policy.aux_heads``."""
-    if goal:
-        policy.aux_heads[GOAL_HEAD] = nn.Linear(policy.hidden_size, 3)
-    if set_matching:
-        policy.aux_heads[SET_HEAD] = nn.Linear(d_model, NO_TARGET + 1)
 
 
 def goal_targets(goal_vector: torch.Tensor) -> torch.Tensor:
@@ -58,9 +44,11 @@ def direction_sector(angle: torch.Tensor) -> torch.Tensor:
     return torch.remainder(torch.round(angle / width), DIRECTION_SECTORS).long()
 
 
-def set_targets(oracle_action: torch.Tensor, goal_vector: torch.Tensor) -> torch.Tensor:
-    """The target set per sample as class indices, (..., 2): [oracle action, 4 + direction sector]."""
-    return torch.stack([oracle_action.long(), NUM_ACTIONS + direction_sector(goal_vector[..., 1])], dim=-1)
+def set_targets(oracle_action: torch.Tensor, goal_vector: torch.Tensor, num_actions: int) -> torch.Tensor:
+    """The target set per sample as class indices, (..., 2): [oracle action, ``num_actions`` +
+    direction sector]; class ``num_actions + DIRECTION_SECTORS`` is "no target"."""
+    sector = num_actions + direction_sector(goal_vector[..., 1])
+    return torch.stack([oracle_action.long(), sector], dim=-1)
 
 
 def min_cost_assignment(cost: torch.Tensor) -> torch.Tensor:
@@ -94,7 +82,7 @@ def set_matching_loss(head: nn.Module, queries: torch.Tensor, targets: torch.Ten
     """DETR-style set loss of the query classifications.
 
     Args:
-        head: linear classifier d_model → NO_TARGET + 1 classes.
+        head: linear classifier d_model → actions + direction sectors + "no target" (the last).
         queries: (..., T, d_model) decoded target queries.
         targets: (..., K) target classes (see :func:`set_targets`).
 
@@ -104,10 +92,11 @@ def set_matching_loss(head: nn.Module, queries: torch.Tensor, targets: torch.Ten
     q = queries.reshape(-1, *queries.shape[-2:])
     tgt = targets.reshape(-1, targets.shape[-1])
     log_probs = torch.log_softmax(head(q).float(), dim=-1)  # (B, T, C)
+    no_target = log_probs.shape[-1] - 1
     with torch.no_grad():
         cost = -log_probs.gather(2, tgt.unsqueeze(1).expand(-1, q.shape[1], -1))  # (B, T, K)
         matched = min_cost_assignment(cost)
-        labels = torch.where(matched >= 0, tgt.gather(1, matched.clamp(min=0)), NO_TARGET)
+        labels = torch.where(matched >= 0, tgt.gather(1, matched.clamp(min=0)), no_target)
         weights = torch.where(matched >= 0, 1.0, NO_TARGET_WEIGHT)
     nll = -log_probs.gather(2, labels.unsqueeze(-1)).squeeze(-1)
     return (weights * nll).sum() / weights.sum()

@@ -1,15 +1,18 @@
 """Typed training configuration: dataclasses, presets, config files and dotted overrides.
 
-A :class:`Config` has four sections (``env``, ``model``, ``ppo``, ``train``). It is built from a
-preset, then a TOML/JSON file, then ``--set section.key=value`` overrides, in that order. Every key and
-type is checked before any work starts: an unknown key or a wrong type raises :class:`ConfigError`
-naming the key and the expected type.
+A :class:`Config` has five sections (``env``, ``model``, ``ppo``, ``aids``, ``train``). It is built
+from a preset, then a TOML/JSON file, then ``--set section.key=value`` overrides, in that order. Every
+key and type is checked before any work starts: an unknown key or a wrong type raises
+:class:`ConfigError` naming the key and the expected type. ``[env]`` holds the env's own keyword
+arguments besides ``id`` and ``num_envs``; this module declares none of them (the env checks them,
+avsim through ``avsim.check_config``: docs/ARCHITECTURE.md, "The learner").
 """
 
 from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import json
 import typing
 from dataclasses import dataclass, field
@@ -25,47 +28,27 @@ class ConfigError(ValueError):
 
 @dataclass
 class EnvConfig:
-    """The vector environment (docs/ARCHITECTURE.md, "The task" and "The Python layer")."""
+    """The vector environment (docs/ARCHITECTURE.md, "The learner"): a Gymnasium id, how many envs,
+    and the env's own keyword arguments, handed to ``gymnasium.make_vec`` unchanged.
+
+    In a file or an override every ``[env]`` key other than ``id`` and ``num_envs`` is one of those
+    keyword arguments (``--set env.hfov=70``, ``[env] preset = "mp3d"``), typed as the value parses;
+    for avsim's ids they are checked by ``avsim.check_config`` (``avsim.CONFIG_KEYS``; the error
+    names the key), for any other id by the env when it is built.
+    """
 
     id: str = "avsim/AudioGoal-v0"
     """Gymnasium id passed to ``gymnasium.make_vec`` (``module:Id-v0`` imports ``module`` first)."""
     num_envs: int = 4
     """Environments stepped in parallel per process (per rank when distributed)."""
-    preset: str = "replica"
-    """Scene preset: procedural ``replica`` (0.5 m grid) or ``mp3d`` (1.0 m grid), or SoundSpaces
-    data ``soundspaces-replica`` / ``soundspaces-mp3d`` (real scenes and RIRs under ``data_root``)."""
-    data_root: str = ""
-    """SoundSpaces' ``data/`` folder, for the ``soundspaces-*`` presets; empty: none."""
-    split: str = "train"
-    """Episode split used for training: ``train``, ``val`` or ``test``."""
-    sounds: str = "heard"
-    """Sound setting: ``heard`` (one telephone sound), ``multiple`` (alias ``unheard``: the bank's
-    sounds of each split) or ``files`` (your WAV files in ``sound_dir``)."""
-    sound_dir: str = ""
-    """Folder of your own sounds: ``train/``, ``val/``, ``test/`` subfolders of WAV files (used with
-    ``sounds=files``); empty: none."""
-    cache_dir: str = ""
-    """Folder of avsim's on-disk cache of traced acoustic fields (``~`` expands): a later run with the
-    same scenes reads them instead of tracing again; empty: no disk cache."""
-    sensors: tuple[str, ...] = ("depth", "spectrogram")
-    """Observation keys requested from the env: any of ``depth``, ``rgb``, ``spectrogram``, ``pointgoal``."""
-    sample_rate: int = 16000
-    """Audio sample rate in Hz: 16000 (spectrogram T=26) or 44100 (T=69)."""
-    width: int = 128
-    """Image width in pixels."""
-    height: int = 128
-    """Image height in pixels."""
-    oracle_actions: bool = False
-    """Ask the env for ``info["oracle_action"]`` (needed by the oracle agent)."""
-    max_steps: int = 0
-    """Episode step limit passed to the env (0: the env's default, 500)."""
-    success_distance_m: float = 0.0
-    """Success radius in metres of geodesic distance: 0 counts STOP on the goal node only (the DMTF
-    authors' 0.2 m on the grid), 1.0 is SoundSpaces' later metric. Named in every report."""
-    num_scenes: int = 0
-    """Scenes of the split the env draws episodes from (0: the env's default); few scenes keep caches warm."""
-    sources_per_scene: int = 0
-    """Goal sound positions per scene (0: the env's default)."""
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    """The env's keyword arguments (for avsim: any of ``avsim.CONFIG_KEYS`` except the ones the
+    learner sets itself, :data:`LEARNER_ENV_KEYS`); a key left out takes the env's default."""
+
+
+LEARNER_ENV_KEYS = ("seed", "autoreset_mode")
+"""Env keyword arguments the learner sets itself: the seed from ``train.seed`` (offset by rank),
+and Gymnasium's SAME_STEP autoreset, the one :mod:`dmtf.rollout` implements."""
 
 
 @dataclass
@@ -218,6 +201,8 @@ class Config:
         for section in dataclasses.fields(self):
             values = dataclasses.asdict(getattr(self, section.name))
             out[section.name] = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
+        env = out["env"]
+        env.update(env.pop("kwargs"))  # the file layout: the env's keyword arguments sit in [env]
         return out
 
 
@@ -227,10 +212,31 @@ def _small_dmtf(cfg: Config) -> None:
     m.num_encoder_layers, m.num_decoder_layers = 1, 1
 
 
+def _task(preset: str, sounds: str, sample_rate: int, size: int) -> dict[str, Any]:
+    """The env settings every preset names itself (scene family, split, sounds, sensors, RIR rate,
+    image size), so that a preset trains on the same task whatever the env's defaults become."""
+    return {
+        "preset": preset,
+        "split": "train",
+        "sounds": sounds,
+        "sensors": ["depth", "spectrogram"],
+        "sample_rate": sample_rate,
+        "width": size,
+        "height": size,
+        "success_distance_m": 0.0,  # STOP on the goal node (named in every report)
+    }
+
+
 def _preset_cpu_default() -> Config:
     cfg = Config()
-    cfg.env.num_envs, cfg.env.width, cfg.env.height = 16, 64, 64
-    cfg.env.num_scenes, cfg.env.max_steps = 2, 150
+    cfg.env.num_envs = 16
+    # Traced acoustic fields kept on disk (cache_dir): a second run over the same homes skips them.
+    cfg.env.kwargs = {
+        **_task("replica", "heard", sample_rate=16000, size=64),
+        "num_scenes": 2,
+        "max_steps": 150,
+        "cache_dir": "~/.cache/avsim",
+    }
     _small_dmtf(cfg)
     # Short-run PPO settings (measured on AudioPointGoal: the SoundSpaces ones collapse onto STOP in the
     # first 50k frames): higher lr, small entropy bonus, normalised advantages. 16 envs × 64 steps
@@ -250,8 +256,6 @@ def _preset_cpu_default() -> Config:
     # Evaluated on new episodes in the two training scenes and in eight unseen val scenes, next to
     # the random, goal-follower and oracle agents on the same episodes.
     cfg.train.eval_episodes, cfg.train.eval_splits = 100, ("train", "val")
-    # Traced acoustic fields kept on disk: a second run over the same homes skips tracing them.
-    cfg.env.cache_dir = "~/.cache/avsim"
     return cfg
 
 
@@ -280,13 +284,16 @@ def _preset_paper(dataset: str, sounds: str, soundspaces_data: bool = False) -> 
     """
     cfg = Config()
     e, m, p, t = cfg.env, cfg.model, cfg.ppo, cfg.train
-    e.preset, e.sounds, e.max_steps = dataset, sounds, 500
-    if soundspaces_data:  # the authors' own data: SoundSpaces' scenes and RIRs (env.data_root)
-        e.preset = f"soundspaces-{dataset}"
-    # NUM_PROCESSES 5 (Replica) / 10 (MP3D); RIR_SAMPLING_RATE 44100 / 16000.
-    e.num_envs, e.sample_rate = (5, 44100) if dataset == "replica" else (10, 16000)
+    # The authors' own data (soundspaces-*): SoundSpaces' scenes and RIRs under env.data_root.
+    scenes = f"soundspaces-{dataset}" if soundspaces_data else dataset
+    # NUM_PROCESSES 5 (Replica) / 10 (MP3D); RIR_SAMPLING_RATE 44100 / 16000; 128×128 depth.
+    e.num_envs, rate = (5, 44100) if dataset == "replica" else (10, 16000)
     # SUCCESS_DISTANCE 0.2 m on a 0.5 m / 1.0 m grid: STOP on the goal node, our default rule.
-    e.success_distance_m = 0.0
+    e.kwargs = {
+        **_task(scenes, sounds, sample_rate=rate, size=128),
+        "max_steps": 500,
+        "success_distance_m": 0.0,
+    }
     # policy.py: Transformer(d_model=256, nhead=2, dim_feedforward=384, dropout=0.5,
     # num_encoder_layers=6, num_decoder_layers=6); GRU hidden_size 512 (the yaml).
     m.variant, m.hidden_size, m.feature_size = "dmtf", 512, 512
@@ -308,7 +315,7 @@ def _preset_paper(dataset: str, sounds: str, soundspaces_data: bool = False) -> 
     source = "soundspaces" if soundspaces_data else "paper"
     t.out, t.checkpoint_interval = f"runs/{source}-{dataset}{setting}", 50
     t.eval_episodes, t.eval_splits = 100, ("val", "test")
-    e.cache_dir = "~/.cache/avsim"  # as cpu-default: a second run over the same homes skips tracing
+    e.kwargs["cache_dir"] = "~/.cache/avsim"  # as cpu-default: a second run over the same homes skips tracing
     return cfg
 
 
@@ -388,6 +395,51 @@ def _section_hints(section: Any) -> dict[str, Any]:
     return typing.get_type_hints(type(section))
 
 
+FORMER_ENV_UNSET = {"max_steps": 0, "num_scenes": 0, "sources_per_scene": 0}
+"""Values with which config files and checkpoints written before ``[env]`` passed its keys through
+said "the env's default" (besides an empty string, which still does): such a key is left out."""
+
+
+@functools.cache
+def _env_defaults() -> dict[str, Any]:
+    """avsim's env settings at their defaults (each key's type for parsing ``--set`` text), or {}
+    where avsim is not installed."""
+    try:
+        import avsim
+    except ImportError:
+        return {}
+    return avsim.check_config({})
+
+
+def _parse_env_text(key: str, text: str) -> Any:
+    """A command-line value of an env keyword argument, typed as avsim's default of ``key`` is
+    (``a,b`` for lists, true/false for bools); for keys avsim does not have, as the text parses as
+    a TOML value, else a comma-separated list when it holds a comma, else the text itself. Empty
+    text is None: the env's default."""
+    if not text.strip():
+        return None
+    defaults = _env_defaults()
+    default = defaults.get(key)
+    if isinstance(default, bool | int | float):
+        return _parse_text(f"env.{key}", text, type(default))
+    if isinstance(default, list):
+        return [s.strip() for s in text.split(",") if s.strip()]
+    if isinstance(default, str) or (key in defaults and default is None):  # a name, or a path
+        return text
+    try:
+        return tomllib.loads(f"value = {text}")["value"]
+    except tomllib.TOMLDecodeError:
+        return [s.strip() for s in text.split(",") if s.strip()] if "," in text else text
+
+
+def _set_env_kwarg(env: EnvConfig, key: str, value: Any) -> None:
+    former_unset = type(value) is int and key in FORMER_ENV_UNSET and value == FORMER_ENV_UNSET[key]
+    if value is None or (isinstance(value, str) and not value) or former_unset:
+        env.kwargs.pop(key, None)  # the env's default
+    else:
+        env.kwargs[key] = list(value) if isinstance(value, tuple) else value
+
+
 def _set(cfg: Config, dotted: str, value: Any, from_text: bool) -> None:
     parts = dotted.split(".")
     sections = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg)}
@@ -397,6 +449,11 @@ def _set(cfg: Config, dotted: str, value: Any, from_text: bool) -> None:
         )
     section = sections[parts[0]]
     hints = _section_hints(section)
+    if isinstance(section, EnvConfig) and parts[1] not in ("id", "num_envs"):
+        # Every other [env] key is one of the env's keyword arguments (checked by validate).
+        parsed = _parse_env_text(parts[1], value) if from_text else value
+        _set_env_kwarg(section, parts[1], parsed)
+        return
     if parts[1] not in hints:
         raise ConfigError(f"unknown config key {dotted!r}; valid keys in [{parts[0]}]: {', '.join(hints)}")
     tp = hints[parts[1]]
@@ -446,16 +503,11 @@ def from_dict(data: dict[str, Any]) -> Config:
 
 
 SOUND_SETTINGS = ("heard", "multiple", "files")
-"""The env's sound settings (``env.sounds``); :data:`SOUND_ALIASES` gives other names for some."""
+"""The env's sound settings (``sounds``); :data:`SOUND_ALIASES` gives other names for some."""
 _CHOICES: dict[str, tuple[Any, ...]] = {
-    "env.preset": ("replica", "mp3d", "soundspaces-replica", "soundspaces-mp3d"),
-    "env.split": ("train", "val", "test"),
-    "env.sounds": SOUND_SETTINGS,
-    "env.sample_rate": (16000, 44100),
     "ppo.amp": ("off", "bf16", "fp16"),
     "train.device": ("auto", "cpu", "cuda"),
 }
-_SENSORS = ("depth", "rgb", "spectrogram", "pointgoal")
 SOUND_ALIASES = {"unheard": "multiple"}
 """Other names of the sound settings (the paper's tables say "unheard" for ``multiple``)."""
 
@@ -464,44 +516,61 @@ def sound_setting(name: str) -> str:
     """The sound setting ``name`` stands for (``unheard`` → ``multiple``); raises :class:`ConfigError`
     naming the valid names for anything else."""
     setting = SOUND_ALIASES.get(name, name)
-    if setting not in _CHOICES["env.sounds"]:
-        valid = ", ".join([*_CHOICES["env.sounds"], *SOUND_ALIASES])
+    if setting not in SOUND_SETTINGS:
+        valid = ", ".join([*SOUND_SETTINGS, *SOUND_ALIASES])
         raise ConfigError(f"unknown sound setting {name!r}; valid: {valid}")
     return setting
 
 
-def validate(cfg: Config) -> Config:
-    """Check value ranges and choices; returns ``cfg`` or raises :class:`ConfigError`."""
-    from dmtf.models import VARIANTS  # local: models import torch
+def check_env(env: EnvConfig) -> dict[str, Any]:
+    """The env's whole configuration as ``gymnasium.make_vec`` will build it (its registration's
+    keyword arguments, then ``env.kwargs``; for avsim's ids every setting, checked and with the
+    defaults filled in by ``avsim.check_config``); raises :class:`ConfigError` naming a bad key."""
+    import gymnasium
 
-    cfg.env.sounds = sound_setting(cfg.env.sounds)
-    if cfg.env.preset.startswith("soundspaces-") and not cfg.env.data_root:
+    learner_set = [k for k in LEARNER_ENV_KEYS if k in env.kwargs]
+    if learner_set:
         raise ConfigError(
-            f"config key 'env.preset' is {cfg.env.preset!r} but 'env.data_root' is empty: "
-            "set it to SoundSpaces' data/ folder (--set env.data_root=PATH)"
+            f"config key 'env.{learner_set[0]}' is set by the learner (the seed from train.seed, "
+            "SAME_STEP autoreset); leave it out"
         )
-    if cfg.env.sounds == "files" and not cfg.env.sound_dir:
-        raise ConfigError("config key 'env.sounds' is 'files' but 'env.sound_dir' is empty")
+    if not env.id.startswith("avsim/"):
+        # Another env (a test's fake, a user's own) checks its keyword arguments when it is built.
+        try:
+            registered = gymnasium.spec(env.id).kwargs
+        except (gymnasium.error.Error, ImportError):
+            registered = {}  # make_vec names what is wrong with the id when the env is built
+        return {**registered, **env.kwargs}
+    try:
+        import avsim
+    except ImportError as exc:
+        raise ImportError(
+            f"env.id {env.id!r} needs the avsim package with its native module "
+            f"(run `maturin develop --release`): {exc}"
+        ) from None
+    try:
+        return avsim.check_config({**gymnasium.spec(env.id).kwargs, **env.kwargs})
+    except gymnasium.error.Error as exc:
+        raise ConfigError(f"config key 'env.id': {exc}") from None
+    except ValueError as exc:
+        raise ConfigError(f"[env] ({env.id}, checked by avsim.check_config): {exc}") from None
+
+
+def validate(cfg: Config) -> Config:
+    """Check value ranges and choices (the env's through :func:`check_env`); returns ``cfg`` or
+    raises :class:`ConfigError`. The policy variant's name is checked where variants are
+    registered (:func:`dmtf.models.build_policy`; the CLIs check it first)."""
+    sounds = cfg.env.kwargs.get("sounds")
+    if isinstance(sounds, str) and sounds in SOUND_ALIASES:
+        cfg.env.kwargs["sounds"] = SOUND_ALIASES[sounds]
+    check_env(cfg.env)
     for dotted, choices in _CHOICES.items():
         sec, key = dotted.split(".")
         value = getattr(getattr(cfg, sec), key)
         if value not in choices:
             raise ConfigError(f"config key {dotted!r} must be one of {choices}, got {value!r}")
-    if cfg.model.variant not in VARIANTS:
-        raise ConfigError(
-            f"config key 'model.variant': unknown variant {cfg.model.variant!r}; "
-            f"valid variants: {', '.join(VARIANTS)}"
-        )
-    bad = [s for s in cfg.env.sensors if s not in _SENSORS]
-    if bad or not cfg.env.sensors:
-        raise ConfigError(
-            f"config key 'env.sensors' must be a non-empty subset of {_SENSORS}, got "
-            f"{list(cfg.env.sensors)!r}"
-        )
     positive = [
         "env.num_envs",
-        "env.width",
-        "env.height",
         "model.hidden_size",
         "model.feature_size",
         "model.d_model",
@@ -532,10 +601,6 @@ def validate(cfg: Config) -> Config:
             f"config key 'model.d_model' ({cfg.model.d_model}) must be divisible by "
             f"model.num_heads ({cfg.model.num_heads})"
         )
-    for dotted in ("env.max_steps", "env.num_scenes", "env.sources_per_scene", "env.success_distance_m"):
-        sec, key = dotted.split(".")
-        if getattr(getattr(cfg, sec), key) < 0:
-            raise ConfigError(f"config key {dotted!r} must be >= 0 (0: the env's default)")
     length = cfg.ppo.sequence_length
     if length < 0 or (length and cfg.ppo.num_steps % length):
         raise ConfigError(

@@ -1,14 +1,21 @@
-"""The one place that builds the vector environment (so tests can swap in a fake by ``env.id``)."""
+"""The one place that builds the vector environment (so tests can swap in a fake by ``env.id``).
+
+The config's ``[env]`` keyword arguments go to ``gymnasium.make_vec`` unchanged; the learner adds
+only what it decides itself (docs/ARCHITECTURE.md, "The learner"): the seed, SAME_STEP autoreset,
+and, for a run or an evaluation that needs them, the split, the sound setting and the infos its
+learning aids or agents read.
+"""
 
 from __future__ import annotations
 
 import os
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium
 import numpy as np
 
-from dmtf.config import Config
+if TYPE_CHECKING:
+    from dmtf.config import Config
 
 RANK_SEED_STRIDE = 10_000
 """Env seed offset between distributed ranks (rank r uses ``seed + r · RANK_SEED_STRIDE``)."""
@@ -23,32 +30,19 @@ def env_kwargs(
     oracle_actions: bool | None = None,
     goal_info: bool = False,
 ) -> dict[str, Any]:
-    """The keyword arguments passed to the env constructor (always SAME_STEP autoreset: the one
-    path :mod:`dmtf.rollout` and :mod:`dmtf.evaluate` implement)."""
-    e = cfg.env
-    optional = {
-        "max_steps": e.max_steps,
-        "num_scenes": e.num_scenes,
-        "sources_per_scene": e.sources_per_scene,
-        "success_distance_m": e.success_distance_m,
+    """The keyword arguments passed to the env constructor: ``cfg.env.kwargs`` (a leading ``~`` of
+    a string expanded to the home folder), the rank's seed, SAME_STEP autoreset (the one path
+    :mod:`dmtf.rollout` and :mod:`dmtf.evaluate` implement), and the arguments given here, which
+    replace the config's (``goal_info=True`` adds ``goal_info``)."""
+    kwargs = {
+        k: os.path.expanduser(v) if isinstance(v, str) and v.startswith("~") else v
+        for k, v in cfg.env.kwargs.items()
     }
-    return {
-        **{k: v for k, v in optional.items() if v > 0},
-        "preset": e.preset,
-        "split": split or e.split,
-        "sounds": sounds or e.sounds,
-        "sensors": tuple(e.sensors),
-        "sample_rate": e.sample_rate,
-        "width": e.width,
-        "height": e.height,
-        "seed": cfg.train.seed + rank * RANK_SEED_STRIDE,
-        "oracle_actions": e.oracle_actions if oracle_actions is None else oracle_actions,
-        "autoreset_mode": "same_step",
-        **({"goal_info": True} if goal_info else {}),
-        **({"sound_dir": e.sound_dir} if e.sound_dir else {}),
-        **({"data_root": e.data_root} if e.data_root else {}),
-        **({"cache_dir": os.path.expanduser(e.cache_dir)} if e.cache_dir else {}),
-    }
+    learner = {"split": split, "sounds": sounds, "oracle_actions": oracle_actions}
+    kwargs.update({k: v for k, v in learner.items() if v is not None})
+    if goal_info:
+        kwargs["goal_info"] = True
+    return {**kwargs, "seed": cfg.train.seed + rank * RANK_SEED_STRIDE, "autoreset_mode": "same_step"}
 
 
 def make_vector_env(
@@ -61,7 +55,7 @@ def make_vector_env(
     oracle_actions: bool | None = None,
     goal_info: bool = False,
 ) -> gymnasium.vector.VectorEnv:
-    """``gymnasium.make_vec(cfg.env.id, ...)`` with the config's env kwargs (SAME_STEP autoreset).
+    """``gymnasium.make_vec(cfg.env.id, ...)`` with :func:`env_kwargs` (SAME_STEP autoreset).
 
     ``avsim/...`` ids import :mod:`avsim` first (it registers them); ``module:Id-v0`` ids make
     gymnasium import ``module``, which is how the tests register their fake env.
@@ -93,14 +87,15 @@ def require_same_step(env: gymnasium.vector.VectorEnv) -> None:
 
 
 def finished_episodes(infos: dict[str, Any]) -> tuple[dict[str, np.ndarray], np.ndarray] | None:
-    """The statistics of the episodes that ended this step and their env mask, or None.
+    """The statistics of the episodes that ended this step (every key of ``infos["episode"]``
+    except Gymnasium's ``_key`` masks) and their env mask, or None.
 
     In SAME_STEP mode they arrive inside ``infos["final_info"]``, because the top-level infos
     already describe the new episode.
     """
     final = infos.get("final_info")
     if isinstance(final, dict) and "episode" in final:
-        episode = final["episode"]
+        episode = {k: v for k, v in final["episode"].items() if not k.startswith("_")}
         everyone = np.ones(len(next(iter(episode.values()))), bool)
         return episode, np.asarray(final.get("_episode", everyone))
     return None

@@ -82,7 +82,9 @@ def auxiliary_losses(
         loss = auxiliary.goal_loss(heads[GOAL_HEAD], states, targets["goal_vector"])
         out["goal_loss"] = (aids.goal_head_coef, loss)
     if SET_HEAD in heads:
-        set_targets = auxiliary.set_targets(targets["oracle_action"], targets["goal_vector"])
+        set_targets = auxiliary.set_targets(
+            targets["oracle_action"], targets["goal_vector"], policy.num_actions
+        )
         loss = auxiliary.set_matching_loss(heads[SET_HEAD], extras["queries"], set_targets)
         out["set_loss"] = (aids.set_matching_coef, loss)
     return out

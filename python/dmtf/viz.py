@@ -74,21 +74,24 @@ def episode(args: argparse.Namespace) -> int:
     cfg = config_mod.from_dict(ck["config"])
     config_mod.apply_overrides(cfg, args.set)
     if args.max_steps:
-        cfg.env.max_steps = args.max_steps
+        cfg.env.kwargs["max_steps"] = args.max_steps
     cfg.train.seed = args.seed
     config_mod.validate(cfg)
     if not cfg.env.id.startswith("avsim/"):
         raise ValueError(
             f"dmtf.viz draws avsim episodes; this config's env.id is {cfg.env.id!r} (--set env.id=...)"
         )
-    agent = checkpoint_agent_factory(ck, cfg, torch.device("cpu"), args.checkpoint, args.greedy, args.seed)()
+    agent = checkpoint_agent_factory(
+        ck, cfg, device=torch.device("cpu"), path=args.checkpoint, deterministic=args.greedy, seed=args.seed
+    )()
     kwargs = env_kwargs(cfg, split=args.split)
     kwargs.pop("autoreset_mode")  # a single env ends its episode itself
     # The frames show RGB and the spectrogram whatever the policy observes; it gets its own sensors.
-    kwargs["sensors"] = tuple(dict.fromkeys([*cfg.env.sensors, "rgb", "spectrogram"]))
+    sensors = agent.policy.sensors
+    kwargs["sensors"] = list(dict.fromkeys([*config_mod.check_env(cfg.env)["sensors"], "rgb", "spectrogram"]))
     env = gymnasium.make(cfg.env.id, disable_env_checker=True, **kwargs).unwrapped
     assert isinstance(env, avsim.AudioGoalEnv)
-    act = _policy_actions(agent, tuple(cfg.env.sensors))
+    act = _policy_actions(agent, sensors)
     args.out.mkdir(parents=True, exist_ok=True)
     try:
         if is_dmtf(agent):

@@ -1,6 +1,8 @@
 """Policies by name: the DMTF model, its ablations and the fusion baselines it is compared to.
 
-``build_policy(variant, spec, cfg)`` returns an :class:`ActorCritic`; ``VARIANTS`` lists the names.
+``build_policy(variant, spec, cfg, num_actions=...)`` returns an :class:`ActorCritic`; ``VARIANTS``
+registers the variants by name. The names are checked here and by the CLIs, never by
+:mod:`dmtf.config`, which knows no model code (models import the config's types, not the reverse).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from dmtf.models.dmtf import DMTFFusion
 from dmtf.models.encoders import AudioCNN, ObsSpec, VisualCNN
 from dmtf.models.fusion import ConcatFusion, MeanFusion, ProductFusion, SelfAttentionFusion
 from dmtf.models.heads import add_aux_heads
-from dmtf.models.policy import NUM_ACTIONS, ActorCritic
+from dmtf.models.policy import ActorCritic
 
 VARIANTS: dict[str, Callable[[ObsSpec, ModelConfig], nn.Module]] = {
     "av-nav": ConcatFusion,
@@ -29,19 +31,29 @@ VARIANTS: dict[str, Callable[[ObsSpec, ModelConfig], nn.Module]] = {
 """Fusion constructor per policy variant name."""
 
 
-def build_policy(
-    variant: str, spec: ObsSpec, cfg: ModelConfig, aids: AidsConfig | None = None
-) -> ActorCritic:
-    """The actor-critic for ``variant``, with the auxiliary heads that ``aids`` enables; unknown
-    names raise ValueError listing the valid ones, and so does a set-matching loss without queries."""
+def check_variant(variant: str) -> None:
+    """ValueError naming the valid variants unless ``variant`` is one."""
     if variant not in VARIANTS:
-        raise ValueError(f"unknown policy variant {variant!r}; valid variants: {', '.join(VARIANTS)}")
+        raise ValueError(
+            f"config key 'model.variant': unknown policy variant {variant!r}; "
+            f"valid variants: {', '.join(VARIANTS)}"
+        )
+
+
+def build_policy(
+    variant: str, spec: ObsSpec, cfg: ModelConfig, aids: AidsConfig | None = None, *, num_actions: int
+) -> ActorCritic:
+    """The actor-critic for ``variant`` choosing among ``num_actions`` actions (the env's
+    ``single_action_space.n``), with the auxiliary heads that ``aids`` enables; unknown names raise
+    ValueError listing the valid ones, and so does a set-matching loss without queries."""
+    check_variant(variant)
     set_matching = aids is not None and aids.set_matching_coef > 0
     if set_matching and not variant.startswith("dmtf"):
         raise ValueError(
             f"aids.set_matching_coef needs a DMTF variant (it supervises the target queries), not {variant!r}"
         )
-    policy = ActorCritic(VARIANTS[variant](spec, cfg), cfg.hidden_size)
+    policy = ActorCritic(VARIANTS[variant](spec, cfg), cfg.hidden_size, num_actions=num_actions)
+    policy.sensors = spec.sensors
     if aids is not None:
         add_aux_heads(policy, goal=aids.goal_head_coef > 0, set_matching=set_matching, d_model=cfg.d_model)
     return policy
@@ -53,12 +65,12 @@ def count_parameters(module: nn.Module) -> int:
 
 
 __all__ = [
-    "NUM_ACTIONS",
     "VARIANTS",
     "ActorCritic",
     "AudioCNN",
     "ObsSpec",
     "VisualCNN",
     "build_policy",
+    "check_variant",
     "count_parameters",
 ]

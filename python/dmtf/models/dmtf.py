@@ -108,7 +108,7 @@ class _Modality(nn.Module):
     """One modality's tokenizer (+ modality embedding) and optional ENSA encoder."""
 
     def __init__(
-        self, key: str, kind: int, tokenizer: nn.Module, num_tokens: int, cfg: ModelConfig, encode: bool
+        self, key: str, kind: int, tokenizer: nn.Module, num_tokens: int, cfg: ModelConfig, *, encode: bool
     ) -> None:
         super().__init__()
         self.key, self.kind, self.tokenizer, self.num_tokens = key, kind, tokenizer, num_tokens
@@ -193,13 +193,15 @@ class DMTFFusion(nn.Module):
         for key, channels in (("depth", 1), ("rgb", 3)):
             if key in spec.sensors:
                 emb = PatchEmbedding(channels, spec.height, spec.width, p, d)
-                mods.append(_Modality(key, VISUAL, emb, emb.num_tokens, cfg, use_encoders))
+                mods.append(_Modality(key, VISUAL, emb, emb.num_tokens, cfg, encode=use_encoders))
         if spec.has_audio:
             if patch_audio:
                 emb = PatchEmbedding(2, spec.spec_freq, spec.spec_time, p, d)
-                mods.append(_Modality("spectrogram", AUDIO, emb, emb.num_tokens, cfg, use_encoders))
+                mods.append(_Modality("spectrogram", AUDIO, emb, emb.num_tokens, cfg, encode=use_encoders))
             else:
-                mods.append(_Modality("spectrogram", AUDIO, _AudioToken(spec, cfg), 1, cfg, use_encoders))
+                mods.append(
+                    _Modality("spectrogram", AUDIO, _AudioToken(spec, cfg), 1, cfg, encode=use_encoders)
+                )
         if spec.has_goal:
             mods.append(_Modality("pointgoal", GOAL, nn.Linear(2, d), 1, cfg, encode=False))
         if not mods:

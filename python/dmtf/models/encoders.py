@@ -13,27 +13,33 @@ from torch import nn
 
 VISUAL_SENSORS = ("depth", "rgb")
 """Observation keys that are images."""
+SENSORS = (*VISUAL_SENSORS, "spectrogram", "pointgoal")
+"""Observation keys the policies consume, in the order they read them (others, like ``waveform``,
+are left to other learners)."""
+SPECTROGRAM_FRAMES_16K = 26
+"""Time frames of one second's spectrogram at 16 kHz; longer spectrograms (69 at 44.1 kHz) get the
+audio CNN's wider kernels."""
 
 
 @dataclass(frozen=True)
 class ObsSpec:
-    """What the policy sees: sensor keys and their sizes.
+    """What the policy sees: sensor keys and their sizes, read from the env's observation space
+    (:meth:`from_space`).
 
     Attributes:
-        sensors: observation keys used by the policy, a subset of depth/rgb/spectrogram/pointgoal.
+        sensors: observation keys used by the policy, a subset of :data:`SENSORS`.
         height: image height in pixels.
         width: image width in pixels.
         spec_freq: spectrogram frequency bins (65).
-        spec_time: spectrogram time frames (26 at 16 kHz, 69 at 44.1 kHz).
-        sample_rate: audio sample rate in Hz (selects the audio CNN kernels).
+        spec_time: spectrogram time frames (26 at 16 kHz, 69 at 44.1 kHz; selects the audio CNN's
+            kernels, as SoundSpaces selects them by the RIR rate).
     """
 
     sensors: tuple[str, ...]
     height: int = 128
     width: int = 128
     spec_freq: int = 65
-    spec_time: int = 26
-    sample_rate: int = 16000
+    spec_time: int = SPECTROGRAM_FRAMES_16K
 
     @property
     def visual(self) -> tuple[str, ...]:
@@ -56,17 +62,18 @@ class ObsSpec:
         return "pointgoal" in self.sensors
 
     @classmethod
-    def from_space(cls, space, sensors: tuple[str, ...], sample_rate: int) -> ObsSpec:
-        """Build from a (single-env) gymnasium ``Dict`` observation space."""
-        missing = [s for s in sensors if s not in space.spaces]
-        if missing:
-            raise ValueError(f"the env does not observe {missing}; it offers {list(space.spaces)}")
+    def from_space(cls, space) -> ObsSpec:
+        """Build from a (single-env) gymnasium ``Dict`` observation space: the keys of
+        :data:`SENSORS` it has, their image and spectrogram sizes."""
+        sensors = tuple(s for s in SENSORS if s in space.spaces)
+        if not sensors:
+            raise ValueError(f"the env observes none of {list(SENSORS)}; it offers {list(space.spaces)}")
         height = width = 0
         for s in VISUAL_SENSORS:
             if s in sensors:
                 height, width = space[s].shape[:2]
         freq, time = space["spectrogram"].shape[:2] if "spectrogram" in sensors else (65, 26)
-        return cls(tuple(sensors), int(height), int(width), int(freq), int(time), sample_rate)
+        return cls(sensors, int(height), int(width), int(freq), int(time))
 
 
 def visual_input(obs: dict[str, torch.Tensor], spec: ObsSpec) -> torch.Tensor:
@@ -147,10 +154,12 @@ class VisualCNN(_CNN):
 
 
 class AudioCNN(_CNN):
-    """AV-Nav audio encoder: conv 5/2, 3/2, 3/1 at 16 kHz; 8/4, 4/2, 3/1 at 44.1 kHz → ``out_features``."""
+    """AV-Nav audio encoder: conv 5/2, 3/2, 3/1 at 16 kHz (26 frames); 8/4, 4/2, 3/1 for longer
+    spectrograms (44.1 kHz: 69 frames) → ``out_features``."""
 
     def __init__(self, spec: ObsSpec, out_features: int = 512) -> None:
-        kernels = [(5, 2), (3, 2), (3, 1)] if spec.sample_rate <= 16000 else [(8, 4), (4, 2), (3, 1)]
+        short = spec.spec_time <= SPECTROGRAM_FRAMES_16K
+        kernels = [(5, 2), (3, 2), (3, 1)] if short else [(8, 4), (4, 2), (3, 1)]
         super().__init__(2, (spec.spec_freq, spec.spec_time), kernels, out_features, "spectrogram")
 
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:  # type: ignore[override]

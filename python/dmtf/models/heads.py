@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from torch import nn
 
-from dmtf.models.policy import NUM_ACTIONS, ActorCritic
+from dmtf.models.policy import ActorCritic
 
 GOAL_HEAD, SET_HEAD = "goal", "set"
 """Keys of the heads in ``ActorCritic.aux_heads``."""
@@ -16,14 +16,13 @@ GOAL_OUTPUTS = 3
 """The goal head predicts (log(1 + distance m), cos θ, sin θ)."""
 DIRECTION_SECTORS = 8
 """The set loss's direction target: the goal's angle θ in 8 sectors of 45°."""
-NO_TARGET = NUM_ACTIONS + DIRECTION_SECTORS
-"""Set-head class of "no target" (after the 4 action classes and the 8 direction sectors)."""
 
 
 def add_aux_heads(policy: ActorCritic, *, goal: bool, set_matching: bool, d_model: int) -> None:
     """Attach the heads of the enabled losses: a linear goal head on the GRU output, and a linear
-    classifier of each decoded target query (DMTF) into NO_TARGET + 1 classes."""
+    classifier of each decoded target query (DMTF) into the policy's action classes, the
+    :data:`DIRECTION_SECTORS` direction sectors and "no target" (:mod:`dmtf.auxiliary`)."""
     if goal:
         policy.aux_heads[GOAL_HEAD] = nn.Linear(policy.hidden_size, GOAL_OUTPUTS)
     if set_matching:
-        policy.aux_heads[SET_HEAD] = nn.Linear(d_model, NO_TARGET + 1)
+        policy.aux_heads[SET_HEAD] = nn.Linear(d_model, policy.num_actions + DIRECTION_SECTORS + 1)

@@ -1,12 +1,10 @@
-"""Recurrent actor-critic: fusion features → GRU → linear actor (4 actions) and critic heads."""
+"""Recurrent actor-critic: fusion features → GRU → linear actor (one logit per action of the env's
+``Discrete`` action space) and critic heads."""
 
 from __future__ import annotations
 
 import torch
 from torch import nn
-
-NUM_ACTIONS = 4
-"""Discrete actions: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT."""
 
 
 class ActorCritic(nn.Module):
@@ -21,17 +19,17 @@ class ActorCritic(nn.Module):
     extras (for DMTF the audio/visual attention shares, each (N,)).
     """
 
-    def __init__(self, fusion: nn.Module, hidden_size: int = 512) -> None:
+    def __init__(self, fusion: nn.Module, hidden_size: int, *, num_actions: int) -> None:
         super().__init__()
         self.fusion = fusion
-        self.hidden_size = hidden_size
+        self.hidden_size, self.num_actions = hidden_size, num_actions
         self.gru = nn.GRU(fusion.output_size, hidden_size)
         for name, param in self.gru.named_parameters():
             if "weight" in name:
                 nn.init.orthogonal_(param)
             else:
                 nn.init.zeros_(param)
-        self.actor = nn.Linear(hidden_size, NUM_ACTIONS)
+        self.actor = nn.Linear(hidden_size, num_actions)
         self.critic = nn.Linear(hidden_size, 1)
         nn.init.orthogonal_(self.actor.weight, gain=0.01)
         nn.init.zeros_(self.actor.bias)
@@ -39,6 +37,7 @@ class ActorCritic(nn.Module):
         nn.init.zeros_(self.critic.bias)
         self.aux_heads = nn.ModuleDict()
         self.last_extras: dict[str, torch.Tensor] = {}
+        self.sensors: tuple[str, ...] = ()  # the observation keys it reads (set by build_policy)
 
     def initial_hidden(self, num_envs: int, device: torch.device | str = "cpu") -> torch.Tensor:
         """Zero hidden state (1, num_envs, hidden_size)."""
