@@ -151,9 +151,16 @@ def test_cell(args, variant: str, sounds: str, seed: int, make_agent) -> dict:
     results: dict = {}
     for split, test_sounds in TESTS[sounds]:
         split_cfg = C.from_dict(cfg.to_dict())
-        if split != cfg.env.split:  # unseen scenes: more of them than the few trained on
-            split_cfg.env.num_scenes = cfg.train.eval_scenes
-        results |= evaluate(split_cfg, make_agent, [split], [test_sounds], args.episodes, seed=seed + 1000)
+        if split != C.check_env(cfg.env)["split"]:  # unseen scenes: more of them than the few trained on
+            split_cfg.env.kwargs["num_scenes"] = cfg.train.eval_scenes
+        results |= evaluate(
+            split_cfg,
+            make_agent,
+            splits=[split],
+            sounds=[test_sounds],
+            episodes=args.episodes,
+            seed=seed + 1000,
+        )
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(results, indent=2))
     return results
@@ -172,7 +179,7 @@ def run(args) -> None:
                 cfg = cell_config(args, variant, sounds, seed)
                 ck_path = Path(cfg.train.out) / CHECKPOINT_NAME
                 agent = checkpoint_agent_factory(
-                    load_checkpoint(ck_path), cfg, torch.device("cpu"), str(ck_path), False, seed
+                    load_checkpoint(ck_path), cfg, device=torch.device("cpu"), path=str(ck_path), seed=seed
                 )
                 res = test_cell(args, variant, sounds, seed, agent)
                 print(

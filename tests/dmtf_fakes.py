@@ -185,7 +185,7 @@ class FakeAudioGoalVectorEnv(VectorEnv):
     def _infos(self, episode_rows: dict[int, dict[str, float]]) -> dict:
         infos = self._state_infos()
         if episode_rows:
-            keys = ("r", "l", "success", "spl", "sna", "distance_to_goal", "num_actions", "collisions")
+            keys = next(iter(episode_rows.values())).keys()  # the statistics step() reports
             ep = {k: np.zeros(self.num_envs) for k in keys}
             mask = np.zeros(self.num_envs, bool)
             for i, row in episode_rows.items():
@@ -305,8 +305,7 @@ class ScriptedVectorEnv(VectorEnv):
         self.final_obs = {"pointgoal": last["pointgoal"].copy()}
         final_obs = np.array([{"pointgoal": last["pointgoal"][i]} for i in range(2)], dtype=object)
         done = np.ones(2, bool)
-        keys = ("r", "l", "success", "spl", "sna", "distance_to_goal", "num_actions", "collisions")
-        episode = {k: np.zeros(2) for k in keys}
+        episode = {"r": np.full(2, 2 * self.REWARD), "l": np.full(2, 2.0)}  # learners read what is given
         infos = {
             "final_obs": final_obs,
             "_final_obs": done,
@@ -349,7 +348,7 @@ def scripted_trainer(*, num_steps: int, gamma: float, gae_lambda: float, overrid
     env = trainer.env.unwrapped if hasattr(trainer.env, "unwrapped") else trainer.env
 
     def value_of(which: str, i: int = 0) -> float:
-        policy, ro = trainer.policy, trainer.rollouts[0]
+        policy, ro = trainer.policy, trainer.collector.rollouts[0]
         with torch.no_grad():
             h = policy.initial_hidden(2)
             for t in range(ro.num_steps):

@@ -65,14 +65,9 @@ def test_trainer_rollout_bootstraps_truncation_and_cuts_termination_as_by_hand()
 
     gamma, lam = 0.9, 0.8
     trainer, env, value_of = scripted_trainer(num_steps=3, gamma=gamma, gae_lambda=lam)
-    obs, infos = env.reset(seed=0)
-    hidden = trainer.policy.initial_hidden(2)
-    starts = torch.ones(2)
+    trainer.collector.reset(seed=0)
     trainer.policy.eval()
-    obs, infos, hidden, starts = trainer._collect(
-        trainer.policy, trainer.rollouts[0], (obs, infos, hidden, starts)
-    )[0]
-    ro = trainer.rollouts[0]
+    ro, _ = trainer.collector.collect(trainer.policy)
     v = ro.values
     v_final = value_of("final")  # V of env 0's last observation, computed by the trainer with its state
     assert ro.dones[:, 0].tolist() == [0.0, 1.0, 0.0] and ro.dones[:, 1].tolist() == [0.0, 1.0, 0.0]

@@ -26,22 +26,24 @@ import torch
 from dmtf import config as config_mod
 from dmtf.agents import BASELINES, PolicyAgent, make_baseline
 from dmtf.checkpoint import USER_ERRORS, load_checkpoint, load_policy_state
-from dmtf.config import SOUND_ALIASES, SOUND_SETTINGS, Config, sound_setting
+from dmtf.config import SOUND_ALIASES, SOUND_SETTINGS, Config, check_env, sound_setting
 from dmtf.envs import finished_episodes, make_vector_env, require_same_step
 from dmtf.figures import attention_figures, plot_trajectories
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
 from dmtf.rundir import unused_dir
 
-METRICS = ("success", "spl", "sna", "distance_to_goal", "num_actions", "collisions", "r", "l")
-"""Per-episode metrics reported (env names; ``r`` return, ``l`` length)."""
+TABLE_METRICS = {"success": "SR", "spl": "SPL", "sna": "SNA", "distance_to_goal": "distance to goal (m)"}
+"""The episode statistics the Markdown tables show (the JSON reports hold every one the env gives)."""
 SOUND_LABEL = {setting: setting for setting in SOUND_SETTINGS} | {v: k for k, v in SOUND_ALIASES.items()}
 """Each sound setting's name in report keys and file names (the paper's "unheard" for ``multiple``)."""
 
 
 def success_rule(cfg: Config) -> str:
     """What counts as a success under ``cfg`` (named in every report: papers differ)."""
-    radius = cfg.env.success_distance_m
+    radius = check_env(cfg.env).get("success_distance_m")
+    if radius is None:
+        return f"as {cfg.env.id} defines it"
     if radius == 0:
         return "STOP on the goal node"
     return f"STOP within {radius:g} m (geodesic) of the goal"
@@ -56,12 +58,13 @@ def sound_label(sound: str, trained: str | None = None) -> str:
 
 
 def run_episodes(
-    env, agent, episodes: int, seed: int = 0, record: int = 0, max_env_steps: int = 100_000
+    env, agent, episodes: int, *, seed: int = 0, record: int = 0, max_env_steps: int = 100_000
 ) -> tuple[list[dict[str, float]], list[dict[str, Any]]]:
     """Run ``agent`` until each env has finished ``ceil(episodes / N)`` episodes (no short-episode bias).
 
     Returns:
-        (the first ``episodes`` episode rows, traces of the first episode of up to ``record`` envs: each
+        (the first ``episodes`` episode rows, each every statistic of ``infos["episode"]``, traces of
+        the first episode of up to ``record`` envs: each
         ``{"positions": (L,3), "goal": (3,) or None, "scene": name or None, "success": bool or None}``).
     """
     require_same_step(env)
@@ -98,7 +101,7 @@ def run_episodes(
                         (
                             int(counts[i]),
                             int(i),
-                            {k: float(episode[k][i]) for k in METRICS if k in episode},
+                            {k: float(v[i]) for k, v in episode.items()},
                         )
                     )
                 counts[i] += 1
@@ -108,76 +111,52 @@ def run_episodes(
 
 
 def summarize(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
-    """Per metric: mean, 95 % CI half-width (1.96·s/√n, 0 for n < 2) and n."""
+    """Per episode statistic (every key of the rows, in their order): mean, 95 % CI half-width
+    (1.96·s/√n, 0 for n < 2) and n."""
     out = {}
-    for key in METRICS:
+    for key in dict.fromkeys(k for r in rows for k in r):
         values = np.array([r[key] for r in rows if key in r], np.float64)
-        if values.size == 0:
-            continue
         half = 1.96 * values.std(ddof=1) / math.sqrt(values.size) if values.size > 1 else 0.0
         out[key] = {"mean": float(values.mean()), "ci95": float(half), "n": int(values.size)}
     return out
 
 
-def markdown_table(name: str, results: dict[str, dict[str, dict[str, float]]], rule: str = "") -> str:
-    """A Markdown table: one row per setting, SR / SPL / SNA / distance to goal as mean ± CI; ``rule``
-    (see :func:`success_rule`) is stated under the title."""
-    lines = [
-        f"### {name}",
-        "",
-        *([f"Success: {rule}.", ""] if rule else []),
-        "| setting | episodes | SR | SPL | SNA | distance to goal (m) |",
-        "|---|---|---|---|---|---|",
-    ]
-    for setting, summary in results.items():
-
-        def cell(key: str, summary: dict = summary) -> str:
-            s = summary.get(key)
-            return "n/a" if s is None else f"{s['mean']:.3f} ± {s['ci95']:.3f}"
-
-        n = summary.get("success", {}).get("n", 0)
-        lines.append(
-            f"| {setting} | {n} | {cell('success')} | {cell('spl')} | {cell('sna')} | "
-            f"{cell('distance_to_goal')} |"
-        )
-    return "\n".join(lines) + "\n"
-
-
-def comparison_table(
+def markdown_table(
     title: str, results: dict[str, dict[str, dict[str, dict[str, float]]]], rule: str = ""
 ) -> str:
-    """A Markdown table of several agents on the same settings: setting × agent rows, SR / SPL / SNA /
-    distance to goal as mean ± 95 % half-width, agents in the order given; ``rule`` as in
-    :func:`markdown_table`."""
+    """A Markdown table of agents on settings: ``results`` is agent → setting → :func:`summarize`
+    output; one row per setting (and agent, in a column of its own when there are several, agents
+    in the order given), :data:`TABLE_METRICS` as mean ± 95 % half-width; ``rule`` (see
+    :func:`success_rule`) is stated under the title."""
+    several = len(results) > 1
+    head = ["setting", *(["agent"] if several else []), "episodes", *TABLE_METRICS.values()]
     lines = [
         f"### {title}",
         "",
         *([f"Success: {rule}.", ""] if rule else []),
-        "| setting | agent | episodes | SR | SPL | SNA | distance to goal (m) |",
-        "|---|---|---|---|---|---|---|",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
     ]
     settings = list(dict.fromkeys(s for per_agent in results.values() for s in per_agent))
     for setting in settings:
         for agent, per_agent in results.items():
             summary = per_agent.get(setting, {})
-
-            def cell(key: str, summary: dict = summary) -> str:
-                s = summary.get(key)
-                return "n/a" if s is None else f"{s['mean']:.3f} ± {s['ci95']:.3f}"
-
+            cells = [
+                "n/a" if key not in summary else f"{summary[key]['mean']:.3f} ± {summary[key]['ci95']:.3f}"
+                for key in TABLE_METRICS
+            ]
             n = summary.get("success", {}).get("n", 0)
-            lines.append(
-                f"| {setting} | {agent} | {n} | {cell('success')} | {cell('spl')} | {cell('sna')} | "
-                f"{cell('distance_to_goal')} |"
-            )
+            row = [setting, *([agent] if several else []), str(n), *cells]
+            lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"
 
 
 def evaluate(
     cfg: Config,
     make_agent,
+    *,
     splits: list[str],
-    sounds: list[str],
+    sounds: list[str | None],
     episodes: int,
     out_dir: Path | None = None,
     record: int = 0,
@@ -190,40 +169,58 @@ def evaluate(
     """Evaluate on every split × sound setting; writes the reports and plots into ``out_dir`` if
     given, with ``figures`` also the attention figures of DMTF policies (one more episode each).
 
-    ``trained_sounds``: the sound setting a trained policy learned with; settings other than it are
-    labelled as such in the report (``test/unheard (trained: heard)``)."""
+    ``sounds``: sound settings (None: the config's own). ``trained_sounds``: the sound setting a
+    trained policy learned with; settings other than it are labelled as such in the report
+    (``test/unheard (trained: heard)``)."""
+    own_sounds = check_env(cfg.env).get("sounds")
     results: dict[str, dict[str, dict[str, float]]] = {}
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
     for split in splits:
         for sound in sounds:
-            setting = f"{split}/{sound_label(sound, trained_sounds)}"
+            heard = sound or own_sounds or "default"  # the sound setting this env plays
+            setting = f"{split}/{sound_label(heard, trained_sounds)}"
             env = make_vector_env(cfg, split=split, sounds=sound, oracle_actions=needs_oracle or None)
             try:
                 rows, traces = run_episodes(env, make_agent(), episodes, seed=seed, record=record)
             finally:
                 env.close()
             results[setting] = summarize(rows)
-            stem = out_dir / f"{split}_{SOUND_LABEL.get(sound, sound)}" if out_dir is not None else None
+            stem = out_dir / f"{split}_{SOUND_LABEL.get(heard, heard)}" if out_dir is not None else None
             if stem is not None and record:
                 plot_trajectories(traces, stem, f"{name} {setting}")
             if stem is not None and figures:
-                attention_figures(cfg, make_agent, split, sound, stem, f"{name} {setting}", seed)
+                attention_figures(
+                    cfg,
+                    make_agent,
+                    split=split,
+                    sounds=sound,
+                    stem=stem,
+                    title=f"{name} {setting}",
+                    seed=seed,
+                )
     if out_dir is not None:
         report = {"agent": name, "success": success_rule(cfg), "results": results}
         (out_dir / "report.json").write_text(json.dumps(report, indent=2))
-        (out_dir / "report.md").write_text(markdown_table(name, results, success_rule(cfg)))
+        (out_dir / "report.md").write_text(markdown_table(name, {name: results}, success_rule(cfg)))
     return results
 
 
 def checkpoint_agent_factory(
-    ck: dict[str, Any], cfg: Config, device: torch.device, path: str, deterministic: bool, seed: int
+    ck: dict[str, Any],
+    cfg: Config,
+    *,
+    device: torch.device,
+    path: str,
+    deterministic: bool = False,
+    seed: int = 0,
 ):
-    """A factory of :class:`PolicyAgent` for the policy in checkpoint ``ck`` (loaded from ``path``)."""
+    """A factory of :class:`PolicyAgent` for the policy in checkpoint ``ck`` (loaded from ``path``),
+    built for the spaces of ``cfg``'s env."""
     env = make_vector_env(cfg, num_envs=1)
-    spec = ObsSpec.from_space(env.single_observation_space, tuple(cfg.env.sensors), cfg.env.sample_rate)
+    spec, num_actions = ObsSpec.from_space(env.single_observation_space), int(env.single_action_space.n)
     env.close()
-    policy = build_policy(cfg.model.variant, spec, cfg.model, cfg.aids).to(device)
+    policy = build_policy(cfg.model.variant, spec, cfg.model, cfg.aids, num_actions=num_actions).to(device)
     load_policy_state(policy, ck, path)
     return lambda: PolicyAgent(policy, device, deterministic, seed)
 
@@ -323,7 +320,9 @@ def main(argv: list[str] | None = None) -> int:
         cfg.train.seed = args.seed
         config_mod.validate(cfg)
         if args.checkpoint:
-            factory = checkpoint_agent_factory(ck, cfg, device, args.checkpoint, args.greedy, args.seed)
+            factory = checkpoint_agent_factory(
+                ck, cfg, device=device, path=args.checkpoint, deterministic=args.greedy, seed=args.seed
+            )
             name, needs_oracle = f"{cfg.model.variant} ({Path(args.checkpoint).name})", False
             # next to the run's own final report (eval/), never over it
             out = Path(args.out) if args.out else unused_dir(Path(args.checkpoint).parent / "eval")
@@ -333,26 +332,28 @@ def main(argv: list[str] | None = None) -> int:
             name, needs_oracle = agent_name, BASELINES[agent_name].needs_oracle
             out = Path(args.out) if args.out else Path("runs") / f"eval-{agent_name}"
         splits = [s for s in args.splits.split(",") if s]
-        trained = sound_setting(ck["config"]["env"]["sounds"]) if args.checkpoint else None
+        trained = None
+        if args.checkpoint:  # the checkpoint's own sound setting, before --config and --set
+            trained = check_env(config_mod.from_dict(ck["config"]).env).get("sounds")
         sounds = _sounds_to_evaluate(args.sounds, trained, args.cross_sounds)
         results = evaluate(
             cfg,
             factory,
-            splits,
-            sounds,
-            args.episodes,
-            out,
-            args.plots,
-            args.seed,
-            needs_oracle,
-            name,
-            trained,
+            splits=splits,
+            sounds=sounds,
+            episodes=args.episodes,
+            out_dir=out,
+            record=args.plots,
+            seed=args.seed,
+            needs_oracle=needs_oracle,
+            name=name,
+            trained_sounds=trained,
             figures=args.figures,
         )
     except USER_ERRORS as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(markdown_table(name, results, success_rule(cfg)))
+    print(markdown_table(name, {name: results}, success_rule(cfg)))
     print(f"reports written to {out}/report.json and report.md")
     return 0
 

@@ -220,7 +220,7 @@ def encoder_attention_figure(episode: AttentionEpisode, title: str, step: int | 
 
 
 def attention_figures(
-    cfg: Config, make_agent, split: str, sounds: str, stem: Path, title: str, seed: int = 0
+    cfg: Config, make_agent, *, split: str, sounds: str | None, stem: Path, title: str, seed: int = 0
 ) -> list[Path]:
     """Fig. 5 (``STEM_attention.png``) and, with encoders, Fig. 6 (``STEM_encoder_attention.png``)
     from one recorded episode of ``make_agent()``'s policy; [] (with a note) for non-DMTF policies

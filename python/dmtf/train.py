@@ -70,6 +70,9 @@ def build_config(args: argparse.Namespace) -> Config:
     config_mod.apply_mapping(cfg, _nest({k: v for k, v in shortcuts.items() if v is not None}))
     config_mod.validate(cfg)
     from dmtf.agents import BASELINES
+    from dmtf.models import check_variant
+
+    check_variant(cfg.model.variant)
 
     unknown = [b for b in cfg.train.eval_baselines if b not in BASELINES]
     if unknown:
@@ -150,7 +153,14 @@ def _banner(preset: str, trainer) -> None:
     from dmtf.models import count_parameters
 
     cfg = trainer.cfg
-    e, a = cfg.env, cfg.aids
+    a, spec = cfg.aids, trainer.spec
+    env = config_mod.check_env(cfg.env)
+    task = "/".join(str(env[k]) for k in ("preset", "split") if k in env)
+    task += "".join(
+        f", {name} {env[k]}" for k, name in (("num_scenes", "scenes"), ("sounds", "sounds")) if k in env
+    )
+    images = f" {spec.width}×{spec.height}" if spec.visual else ""
+    rate = f" @ {env['sample_rate']} Hz" if "sample_rate" in env and spec.has_audio else ""
     aids = [
         name
         for name, on in (
@@ -162,8 +172,7 @@ def _banner(preset: str, trainer) -> None:
     ]
     print(
         f"dmtf.train: preset {preset}, {cfg.model.variant} ({count_parameters(trainer.policy):,} parameters) "
-        f"on {e.id} {e.preset}/{e.split}, {e.num_scenes or 'default'} scenes, sounds {e.sounds}, "
-        f"{'+'.join(e.sensors)} {e.width}×{e.height} @ {e.sample_rate} Hz; "
+        f"on {cfg.env.id} {task}, {'+'.join(spec.sensors)}{images}{rate}; "
         f"{cfg.train.total_steps:,} frames from step {trainer.step:,} on {trainer.device}; "
         f"aids: {', '.join(aids) or 'none'}; writing to {trainer.out}",
         flush=True,
@@ -180,7 +189,7 @@ def _banner(preset: str, trainer) -> None:
 def _final_evaluation(trainer) -> None:
     """The trained policy next to the baseline agents on the same episodes of every setting."""
     from dmtf.agents import BASELINES, PolicyAgent, make_baseline
-    from dmtf.evaluate import comparison_table, evaluate, success_rule
+    from dmtf.evaluate import evaluate, markdown_table, success_rule
 
     cfg = trainer.cfg
     seed = cfg.train.seed + 1
@@ -188,19 +197,20 @@ def _final_evaluation(trainer) -> None:
     for name in cfg.train.eval_baselines:
         agents[name] = ((lambda name=name: make_baseline(name, seed)), BASELINES[name].needs_oracle)
     results: dict = {}
+    trained = config_mod.check_env(cfg.env)
     for split in cfg.train.eval_splits:
         split_cfg = config_mod.from_dict(cfg.to_dict())
-        if split != cfg.env.split:  # held-out scenes: more of them than the few trained on
-            split_cfg.env.num_scenes = cfg.train.eval_scenes
+        if split != trained.get("split"):  # held-out scenes: more of them than the few trained on
+            split_cfg.env.kwargs["num_scenes"] = cfg.train.eval_scenes
         for name, (factory, needs_oracle) in agents.items():
             results.setdefault(name, {}).update(
                 evaluate(
                     split_cfg,
                     factory,
-                    [split],
-                    [cfg.env.sounds],
-                    cfg.train.eval_episodes,
-                    Path(cfg.train.out) / "eval" / name / split,
+                    splits=[split],
+                    sounds=[None],  # the sound setting it trained with
+                    episodes=cfg.train.eval_episodes,
+                    out_dir=Path(cfg.train.out) / "eval" / name / split,
                     record=2 if name == cfg.model.variant else 0,
                     figures=name == cfg.model.variant,
                     seed=seed,
@@ -208,7 +218,7 @@ def _final_evaluation(trainer) -> None:
                     name=name,
                 )
             )
-    table = comparison_table(f"{cfg.model.variant} after {trainer.step:,} frames", results, success_rule(cfg))
+    table = markdown_table(f"{cfg.model.variant} after {trainer.step:,} frames", results, success_rule(cfg))
     (Path(cfg.train.out) / "eval" / "comparison.md").write_text(table)
     print(table)
 
