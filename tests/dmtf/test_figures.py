@@ -23,7 +23,7 @@ from dmtf.figures import (
 from dmtf.models import ObsSpec, build_policy
 from dmtf.models.dmtf import AUDIO, GOAL, VISUAL, self_attention_weights
 
-SPEC = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26, 16000)
+SPEC = ObsSpec(("depth", "spectrogram"), 64, 64, 65, 26)
 
 
 def _obs(n: int, seed: int) -> dict[str, torch.Tensor]:
@@ -42,7 +42,7 @@ def model(small_model: ModelConfig) -> ModelConfig:
 
 def _policy(model: ModelConfig, variant: str = "dmtf"):
     torch.manual_seed(0)
-    return build_policy(variant, SPEC, model).eval()
+    return build_policy(variant, SPEC, model, num_actions=4).eval()
 
 
 def test_recorded_shares_are_per_query_fractions_of_audio_and_visual(model: ModelConfig) -> None:
@@ -176,8 +176,8 @@ def test_dmtf_viz_episode_writes_a_gif_of_each_step(tmp_path: Path, capsys) -> N
             "model.num_encoder_layers=2",
         ],
     )
-    spec = ObsSpec(("depth", "spectrogram"), 32, 32, 65, 26, 16000)
-    policy = build_policy("dmtf", spec, cfg.model, cfg.aids)
+    spec = ObsSpec(("depth", "spectrogram"), 32, 32, 65, 26)
+    policy = build_policy("dmtf", spec, cfg.model, cfg.aids, num_actions=4)
     ck = save_checkpoint(
         tmp_path / "ck.pt",
         state_dict=policy.state_dict(),
