@@ -182,7 +182,7 @@ def env_steps_per_second(steps: int) -> float:
     from dmtf.envs import make_vector_env
 
     cfg = C.preset("cpu-default")
-    env = make_vector_env(cfg, rank=0, goal_info=True)
+    env = make_vector_env(cfg, rank=0, extra={"goal_info": True})
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     for _ in range(200):

@@ -171,6 +171,29 @@ def check_config(config: dict[str, object]) -> dict[str, object]:
     whole configuration (every key, missing ones at their defaults); ValueError names a bad key."""
     ...
 
+BENCHMARKS: list[str]
+"""The benchmark scene sets: ``replica`` (18 homes, 9 / 4 / 5) and ``mp3d`` (85 homes, 59 / 11 / 15)."""
+
+TEST_EPISODE_COUNT: int
+"""Fixed episodes in each val and test split of a benchmark (SoundSpaces' ``TEST_EPISODE_COUNT``)."""
+
+def benchmark_homes(benchmark: str) -> dict[str, list[dict[str, object]]]:
+    """The homes of each split of benchmark ``"replica"`` or ``"mp3d"``: ``{split: [{name,
+    nav_nodes, floor_area_m2, mean_geodesic_m}, ...]}``, in a fixed order."""
+    ...
+
+def benchmark_statistics(benchmark: str) -> list[dict[str, object]]:
+    """Per split of benchmark ``"replica"`` or ``"mp3d"``: homes, nav nodes, mean floor area (m²),
+    and the mean and quartiles of the start–goal geodesic distance (m) and of the
+    geodesic/Euclidean ratio over 1,000 episodes (the fixed ones of val and test)."""
+    ...
+
+def replayed_episodes(config: dict[str, object]) -> list[dict[str, object]] | None:
+    """The episodes an env made with ``config`` (the keyword arguments of ``avsim/AudioGoal-v0``)
+    replays, as dicts: a benchmark's fixed val/test episodes, a ``dataset`` file's, SoundSpaces'
+    split; None when it generates its episodes."""
+    ...
+
 class BatchEnv:
     """N AudioGoal environments stepped in parallel in Rust, writing into preallocated numpy buffers.
 

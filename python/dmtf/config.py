@@ -163,8 +163,12 @@ class TrainConfig:
     eval_splits: tuple[str, ...] = ("val",)
     """Splits for the final evaluation."""
     eval_scenes: int = 8
-    """Scenes of each held-out split (val, test) in the final evaluation; the training split is
-    evaluated on the ``env.num_scenes`` scenes it trained on."""
+    """Scenes of each held-out split (val, test) in the final evaluation when the env has no
+    ``benchmark`` (a benchmark's splits bring their own homes and fixed episodes); the training
+    split is evaluated on the ``env.num_scenes`` scenes it trained on."""
+    eval_max_steps: int = 500
+    """Episode step limit of the final evaluation (SoundSpaces' 500, whatever the training limit);
+    0 keeps the env's."""
     eval_baselines: tuple[str, ...] = ("random", "goal-follower", "oracle")
     """Baseline agents evaluated on the same episodes next to the trained policy at the end."""
     torch_threads: int = 0
@@ -231,9 +235,12 @@ def _preset_cpu_default() -> Config:
     cfg = Config()
     cfg.env.num_envs = 16
     # Traced acoustic fields kept on disk (cache_dir): a second run over the same homes skips them.
+    # The Replica-shaped benchmark: its nine train homes, tested on the fixed episodes of its
+    # unseen val and test homes (docs/ARCHITECTURE.md, "Benchmarks"). Training episodes stop at 150
+    # steps; the evaluation allows SoundSpaces' 500 (train.eval_max_steps).
     cfg.env.kwargs = {
         **_task("replica", "heard", sample_rate=16000, size=64),
-        "num_scenes": 2,
+        "benchmark": "replica",
         "max_steps": 150,
         "cache_dir": "~/.cache/avsim",
     }
@@ -253,9 +260,9 @@ def _preset_cpu_default() -> Config:
     # One torch thread: idle OpenMP threads spin and take the second core from the env's workers
     # (measured 3× slower with two).
     cfg.train.total_steps, cfg.train.out, cfg.train.torch_threads = 1_000_000, "runs/cpu-default", 1
-    # Evaluated on new episodes in the two training scenes and in eight unseen val scenes, next to
-    # the random, goal-follower and oracle agents on the same episodes.
-    cfg.train.eval_episodes, cfg.train.eval_splits = 100, ("train", "val")
+    # Evaluated on the 1,000 fixed episodes of the unseen val and test homes, next to the random,
+    # goal-follower and oracle agents on the same episodes.
+    cfg.train.eval_episodes, cfg.train.eval_splits = 1000, ("val", "test")
     return cfg
 
 
@@ -265,11 +272,17 @@ def _preset_cpu_bench() -> Config:
     # apply to every variant alike) on half its budget, so that one cell takes ~9 minutes on an idle
     # 2-core machine and the 8 variants × 2 sound settings × 3 seeds can be filled over several runs.
     cfg.train.total_steps, cfg.train.out = 500_000, "runs/cpu-bench"
+    # Cells train as the paper trains: plain PPO, no learning aids (the goal head would hand every
+    # fusion the same privileged direction signal).
+    cfg.aids = AidsConfig()
     return cfg
 
 
 PAPER_UPDATES = {"replica": 80_000, "mp3d": 40_000}
-"""PPO updates of the DMTF authors' runs (``NUM_UPDATES`` in their ``train_*/audiogoal_depth.yaml``)."""
+"""PPO updates of the DMTF authors' runs (``NUM_UPDATES`` in their ``train_*/audiogoal_depth.yaml``).
+The paper's text says 100,000 updates for MP3D; its released yaml says 40,000. The presets follow
+the yaml, the configuration the authors' code runs (``--set train.total_steps=150000000`` gives the
+text's 100,000 × 10 envs × 150 steps)."""
 
 
 def _preset_paper(dataset: str, sounds: str, soundspaces_data: bool = False) -> Config:
@@ -291,6 +304,7 @@ def _preset_paper(dataset: str, sounds: str, soundspaces_data: bool = False) -> 
     # SUCCESS_DISTANCE 0.2 m on a 0.5 m / 1.0 m grid: STOP on the goal node, our default rule.
     e.kwargs = {
         **_task(scenes, sounds, sample_rate=rate, size=128),
+        **({} if soundspaces_data else {"benchmark": dataset}),
         "max_steps": 500,
         "success_distance_m": 0.0,
     }

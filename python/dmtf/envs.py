@@ -9,6 +9,7 @@ learning aids or agents read.
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import gymnasium
@@ -27,21 +28,21 @@ def env_kwargs(
     rank: int = 0,
     split: str | None = None,
     sounds: str | None = None,
-    oracle_actions: bool | None = None,
-    goal_info: bool = False,
+    extra: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The keyword arguments passed to the env constructor: ``cfg.env.kwargs`` (a leading ``~`` of
     a string expanded to the home folder), the rank's seed, SAME_STEP autoreset (the one path
     :mod:`dmtf.rollout` and :mod:`dmtf.evaluate` implement), and the arguments given here, which
-    replace the config's (``goal_info=True`` adds ``goal_info``)."""
+    replace the config's: ``split``, ``sounds`` (None keeps the config's) and ``extra``, the settings
+    a run or an evaluation adds (the privileged infos of learning aids or agents, e.g.
+    ``{"oracle_actions": True}``)."""
     kwargs = {
         k: os.path.expanduser(v) if isinstance(v, str) and v.startswith("~") else v
         for k, v in cfg.env.kwargs.items()
     }
-    learner = {"split": split, "sounds": sounds, "oracle_actions": oracle_actions}
+    learner = {"split": split, "sounds": sounds}
     kwargs.update({k: v for k, v in learner.items() if v is not None})
-    if goal_info:
-        kwargs["goal_info"] = True
+    kwargs.update(extra or {})
     return {**kwargs, "seed": cfg.train.seed + rank * RANK_SEED_STRIDE, "autoreset_mode": "same_step"}
 
 
@@ -52,8 +53,7 @@ def make_vector_env(
     num_envs: int | None = None,
     split: str | None = None,
     sounds: str | None = None,
-    oracle_actions: bool | None = None,
-    goal_info: bool = False,
+    extra: Mapping[str, Any] | None = None,
 ) -> gymnasium.vector.VectorEnv:
     """``gymnasium.make_vec(cfg.env.id, ...)`` with :func:`env_kwargs` (SAME_STEP autoreset).
 
@@ -68,9 +68,7 @@ def make_vector_env(
                 f"env.id {cfg.env.id!r} needs the avsim package with its native module "
                 f"(run `maturin develop --release`): {exc}"
             ) from None
-    kwargs = env_kwargs(
-        cfg, rank=rank, split=split, sounds=sounds, oracle_actions=oracle_actions, goal_info=goal_info
-    )
+    kwargs = env_kwargs(cfg, rank=rank, split=split, sounds=sounds, extra=extra)
     env = gymnasium.make_vec(
         cfg.env.id, num_envs=num_envs or cfg.env.num_envs, vectorization_mode="vector_entry_point", **kwargs
     )

@@ -1,14 +1,14 @@
 """python -m dmtf.evaluate: SR / SPL / SNA of a checkpoint or a baseline agent (val/test × heard/unheard).
 
-Writes report.json and report.md (mean ± 95 % confidence half-width, normal approximation
-1.96·s/√n), trajectory maps on the floor plan when the env exposes positions (and goal positions),
+Writes report.json and report.md (SR with its 95 % Wilson interval, the other metrics as mean ± the
+95 % Student-t half-width), trajectory maps on the floor plan when the env exposes positions (and goal positions),
 and, for DMTF policies, the attention figures (dmtf.figures). The success rule (env.success_distance_m)
 is named in every report.
 
 Examples:
 
     python -m dmtf.evaluate --checkpoint runs/cpu-default/checkpoint.pt --splits val,test
-    python -m dmtf.evaluate --agent oracle --preset cpu-default --episodes 50
+    python -m dmtf.evaluate --agent random --preset cpu-default --splits test
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -32,11 +33,17 @@ from dmtf.figures import attention_figures, plot_trajectories
 from dmtf.models import build_policy
 from dmtf.models.encoders import ObsSpec
 from dmtf.rundir import unused_dir
+from dmtf.stats import t_half_width, wilson_interval
 
 TABLE_METRICS = {"success": "SR", "spl": "SPL", "sna": "SNA", "distance_to_goal": "distance to goal (m)"}
 """The episode statistics the Markdown tables show (the JSON reports hold every one the env gives)."""
 SOUND_LABEL = {setting: setting for setting in SOUND_SETTINGS} | {v: k for k, v in SOUND_ALIASES.items()}
 """Each sound setting's name in report keys and file names (the paper's "unheard" for ``multiple``)."""
+
+
+TEST_EPISODE_COUNT = 1000
+"""Episodes per evaluation setting by default: SoundSpaces' ``TEST_EPISODE_COUNT``, and the number of
+fixed episodes in each val or test split of avsim's benchmarks (``avsim.TEST_EPISODE_COUNT``)."""
 
 
 def success_rule(cfg: Config) -> str:
@@ -111,14 +118,23 @@ def run_episodes(
 
 
 def summarize(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
-    """Per episode statistic (every key of the rows, in their order): mean, 95 % CI half-width
-    (1.96·s/√n, 0 for n < 2) and n."""
+    """Per episode statistic (every key of the rows, in their order): mean, 95 % half-width of the
+    Student-t interval (0 for n < 2) and n; the success rate also gets its Wilson interval
+    (``low``, ``high``), which stays inside [0, 1] and does not collapse at SR 0 or 1."""
     out = {}
     for key in dict.fromkeys(k for r in rows for k in r):
         values = np.array([r[key] for r in rows if key in r], np.float64)
-        half = 1.96 * values.std(ddof=1) / math.sqrt(values.size) if values.size > 1 else 0.0
-        out[key] = {"mean": float(values.mean()), "ci95": float(half), "n": int(values.size)}
+        out[key] = {"mean": float(values.mean()), "ci95": t_half_width(values), "n": int(values.size)}
+        if key == "success":
+            out[key]["low"], out[key]["high"] = wilson_interval(int(values.sum()), values.size)
     return out
+
+
+def _interval(summary: dict[str, float]) -> str:
+    """``mean [low, high]`` where a Wilson interval is known, else ``mean ± half-width``."""
+    if "low" in summary:
+        return f"{summary['mean']:.3f} [{summary['low']:.3f}, {summary['high']:.3f}]"
+    return f"{summary['mean']:.3f} ± {summary['ci95']:.3f}"
 
 
 def markdown_table(
@@ -126,7 +142,7 @@ def markdown_table(
 ) -> str:
     """A Markdown table of agents on settings: ``results`` is agent → setting → :func:`summarize`
     output; one row per setting (and agent, in a column of its own when there are several, agents
-    in the order given), :data:`TABLE_METRICS` as mean ± 95 % half-width; ``rule`` (see
+    in the order given), :data:`TABLE_METRICS` as SR [Wilson interval] and mean ± 95 % half-width; ``rule`` (see
     :func:`success_rule`) is stated under the title."""
     several = len(results) > 1
     head = ["setting", *(["agent"] if several else []), "episodes", *TABLE_METRICS.values()]
@@ -142,7 +158,7 @@ def markdown_table(
         for agent, per_agent in results.items():
             summary = per_agent.get(setting, {})
             cells = [
-                "n/a" if key not in summary else f"{summary[key]['mean']:.3f} ± {summary[key]['ci95']:.3f}"
+                "n/a" if key not in summary else _interval(summary[key])
                 for key in TABLE_METRICS
             ]
             n = summary.get("success", {}).get("n", 0)
@@ -161,7 +177,7 @@ def evaluate(
     out_dir: Path | None = None,
     record: int = 0,
     seed: int = 0,
-    needs_oracle: bool = False,
+    agent_env: Mapping[str, Any] | None = None,
     name: str = "agent",
     trained_sounds: str | None = None,
     figures: bool = False,
@@ -180,7 +196,7 @@ def evaluate(
         for sound in sounds:
             heard = sound or own_sounds or "default"  # the sound setting this env plays
             setting = f"{split}/{sound_label(heard, trained_sounds)}"
-            env = make_vector_env(cfg, split=split, sounds=sound, oracle_actions=needs_oracle or None)
+            env = make_vector_env(cfg, split=split, sounds=sound, extra=agent_env)
             try:
                 rows, traces = run_episodes(env, make_agent(), episodes, seed=seed, record=record)
             finally:
@@ -279,7 +295,11 @@ def main(argv: list[str] | None = None) -> int:
         "unheard sounds); the report labels those rows '(trained: ...)'",
     )
     parser.add_argument(
-        "--episodes", type=int, default=20, help="episodes per setting (default: %(default)s)"
+        "--episodes",
+        type=int,
+        default=TEST_EPISODE_COUNT,
+        help="episodes per setting (default: %(default)s, SoundSpaces' TEST_EPISODE_COUNT: every fixed "
+        "episode of a benchmark's val or test split)",
     )
     parser.add_argument(
         "--out", default=None, help="report folder (default: next to the checkpoint or runs/eval-AGENT)"
@@ -323,13 +343,13 @@ def main(argv: list[str] | None = None) -> int:
             factory = checkpoint_agent_factory(
                 ck, cfg, device=device, path=args.checkpoint, deterministic=args.greedy, seed=args.seed
             )
-            name, needs_oracle = f"{cfg.model.variant} ({Path(args.checkpoint).name})", False
+            name, agent_env = f"{cfg.model.variant} ({Path(args.checkpoint).name})", {}
             # next to the run's own final report (eval/), never over it
             out = Path(args.out) if args.out else unused_dir(Path(args.checkpoint).parent / "eval")
         else:
             agent_name = args.agent
             factory = lambda: make_baseline(agent_name, args.seed)  # noqa: E731
-            name, needs_oracle = agent_name, BASELINES[agent_name].needs_oracle
+            name, agent_env = agent_name, BASELINES[agent_name].env_kwargs
             out = Path(args.out) if args.out else Path("runs") / f"eval-{agent_name}"
         splits = [s for s in args.splits.split(",") if s]
         trained = None
@@ -345,7 +365,7 @@ def main(argv: list[str] | None = None) -> int:
             out_dir=out,
             record=args.plots,
             seed=args.seed,
-            needs_oracle=needs_oracle,
+            agent_env=agent_env,
             name=name,
             trained_sounds=trained,
             figures=args.figures,

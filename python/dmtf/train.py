@@ -193,16 +193,20 @@ def _final_evaluation(trainer) -> None:
 
     cfg = trainer.cfg
     seed = cfg.train.seed + 1
-    agents = {cfg.model.variant: (lambda: PolicyAgent(trainer.policy, trainer.device, seed=seed), False)}
+    agents = {cfg.model.variant: (lambda: PolicyAgent(trainer.policy, trainer.device, seed=seed), {})}
     for name in cfg.train.eval_baselines:
-        agents[name] = ((lambda name=name: make_baseline(name, seed)), BASELINES[name].needs_oracle)
+        agents[name] = ((lambda name=name: make_baseline(name, seed)), BASELINES[name].env_kwargs)
     results: dict = {}
     trained = config_mod.check_env(cfg.env)
     for split in cfg.train.eval_splits:
         split_cfg = config_mod.from_dict(cfg.to_dict())
-        if split != trained.get("split"):  # held-out scenes: more of them than the few trained on
+        # Held-out scenes: a benchmark's split brings its homes and fixed episodes; otherwise more
+        # scenes than the few trained on.
+        if split != trained.get("split") and trained.get("benchmark") is None:
             split_cfg.env.kwargs["num_scenes"] = cfg.train.eval_scenes
-        for name, (factory, needs_oracle) in agents.items():
+        if cfg.train.eval_max_steps > 0:
+            split_cfg.env.kwargs["max_steps"] = cfg.train.eval_max_steps
+        for name, (factory, agent_env) in agents.items():
             results.setdefault(name, {}).update(
                 evaluate(
                     split_cfg,
@@ -214,7 +218,7 @@ def _final_evaluation(trainer) -> None:
                     record=2 if name == cfg.model.variant else 0,
                     figures=name == cfg.model.variant,
                     seed=seed,
-                    needs_oracle=needs_oracle,
+                    agent_env=agent_env,
                     name=name,
                 )
             )

@@ -328,9 +328,9 @@ class Trainer:
         aids = cfg.aids
         self.goal_info = aids.goal_head_coef > 0 or aids.set_matching_coef > 0
         self.oracle_info = aids.set_matching_coef > 0
-        self.env = make_vector_env(
-            cfg, rank=self.ctx.rank, oracle_actions=self.oracle_info or None, goal_info=self.goal_info
-        )
+        infos = {"oracle_actions": True} if self.oracle_info else {}
+        infos |= {"goal_info": True} if self.goal_info else {}
+        self.env = make_vector_env(cfg, rank=self.ctx.rank, extra=infos)
         self.num_envs = self.env.num_envs
         space = self.env.single_observation_space
         # --- policy, optimizer: what the model sees and does comes from the env's spaces

@@ -126,12 +126,13 @@ FORMER_BASE = {
     "max_steps": 500,
 }
 FORMER_PRESETS = {
-    "cpu-default": (16, {"max_steps": 150, "num_scenes": 2, "width": 64, "height": 64}),
-    "cpu-bench": (16, {"max_steps": 150, "num_scenes": 2, "width": 64, "height": 64}),
-    "paper-replica": (5, {"sample_rate": 44100}),
-    "paper-replica-unheard": (5, {"sample_rate": 44100, "sounds": "multiple"}),
-    "paper-mp3d": (10, {"preset": "mp3d"}),
-    "paper-mp3d-unheard": (10, {"preset": "mp3d", "sounds": "multiple"}),
+    # The procedural presets run on the benchmarks (docs/ARCHITECTURE.md, "Benchmarks").
+    "cpu-default": (16, {"max_steps": 150, "benchmark": "replica", "width": 64, "height": 64}),
+    "cpu-bench": (16, {"max_steps": 150, "benchmark": "replica", "width": 64, "height": 64}),
+    "paper-replica": (5, {"sample_rate": 44100, "benchmark": "replica"}),
+    "paper-replica-unheard": (5, {"sample_rate": 44100, "sounds": "multiple", "benchmark": "replica"}),
+    "paper-mp3d": (10, {"preset": "mp3d", "benchmark": "mp3d"}),
+    "paper-mp3d-unheard": (10, {"preset": "mp3d", "sounds": "multiple", "benchmark": "mp3d"}),
     "soundspaces-replica": (
         5,
         {"preset": "soundspaces-replica", "sample_rate": 44100, "data_root": "/data/ss"},

@@ -19,7 +19,7 @@ def _cfg(*extra: str) -> C.Config:
 
 def test_env_kwargs_follow_the_contract() -> None:
     cfg = _cfg("env.sensors=depth,rgb,spectrogram,pointgoal", "env.sample_rate=44100", "train.seed=5")
-    kw = env_kwargs(cfg, rank=2, split="test", sounds="multiple", oracle_actions=True)
+    kw = env_kwargs(cfg, rank=2, split="test", sounds="multiple", extra={"oracle_actions": True})
     assert kw == {
         "preset": "replica",
         "split": "test",
@@ -38,7 +38,7 @@ def test_env_kwargs_follow_the_contract() -> None:
     }
     assert "max_steps" not in env_kwargs(C.apply_overrides(cfg, ["env.max_steps=0"]))
     assert "cache_dir" not in env_kwargs(C.apply_overrides(cfg, ["env.cache_dir="]))
-    assert env_kwargs(cfg, goal_info=True)["goal_info"] is True
+    assert env_kwargs(cfg, extra={"goal_info": True})["goal_info"] is True
 
 
 def test_make_vector_env_builds_the_requested_spaces() -> None:
@@ -61,7 +61,7 @@ def test_evaluation_counts_oracle_episodes_in_same_step_envs() -> None:
     from dmtf.agents import OracleAgent
     from dmtf.evaluate import run_episodes, summarize
 
-    env = make_vector_env(_cfg("env.num_envs=2"), oracle_actions=True)
+    env = make_vector_env(_cfg("env.num_envs=2"), extra={"oracle_actions": True})
     rows, _ = run_episodes(env, OracleAgent(), 10, seed=3)
     summary = summarize(rows)
     assert (

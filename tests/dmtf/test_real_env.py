@@ -72,7 +72,7 @@ def test_every_variant_runs_on_real_observations(sample_rate: int, frames: int) 
 
 def test_oracle_is_perfect_and_random_is_poor_on_the_real_env() -> None:
     cfg = _cfg("env.num_envs=4", "env.max_steps=500")
-    env = make_vector_env(cfg, split="val", oracle_actions=True)
+    env = make_vector_env(cfg, split="val", extra={"oracle_actions": True})
     oracle = summarize(run_episodes(env, OracleAgent(), 8, seed=1)[0])
     random_ = summarize(run_episodes(env, RandomAgent(seed=2), 16, seed=1)[0])
     env.close()

@@ -19,6 +19,10 @@ pub const EXPORT: u64 = 0xA54F_F53A_5F1D_36F1;
 /// [`EPISODES`]) ever draws one of their episodes.
 pub const BENCHMARK: u64 = 0x510E_527F_ADE6_82D1;
 
+/// Domain of the sounds of the benchmarks' fixed episodes, apart from their geometry, so that the
+/// episodes of every sound setting share starts, goals and headings.
+pub const BENCHMARK_SOUNDS: u64 = 0x9B05_688C_2B3E_6C1F;
+
 /// SplitMix64's finaliser over `seed ^ (index · 0x9E37_79B9_7F4A_7C15 + domain)`: well-mixed
 /// RNG seeds that differ for every (seed, index) of a domain, and that never depend on the
 /// platform or the process.

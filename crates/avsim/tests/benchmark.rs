@@ -74,10 +74,12 @@ fn fixed_episodes_follow_the_rule_and_are_deterministic() {
     assert_rule_holds(&test);
     let scenes: HashSet<&str> = test.iter().map(|e| e.scene.as_str()).collect();
     assert_eq!(scenes.len(), 5, "every test home hosts episodes");
-    // The sound list draws each episode's sound; the rest of the stream is the same.
+    // The sound list draws each episode's sound and nothing else: settings pair episode by episode.
     let bank = vec!["a".to_string(), "b".to_string()];
     let multiple = fixed_episodes(Benchmark::Replica, Split::Test, &bank).unwrap();
     assert!(multiple.iter().any(|e| e.sound == "a") && multiple.iter().any(|e| e.sound == "b"));
+    let geometry = |e: &Episode| (e.scene.clone(), e.start_node, e.start_heading, e.goal_node);
+    assert!(test.iter().zip(&multiple).all(|(h, m)| geometry(h) == geometry(m)));
 }
 
 fn benchmark_world(split: Split) -> World {

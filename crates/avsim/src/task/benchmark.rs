@@ -327,8 +327,11 @@ fn episodes_of(benchmark: Benchmark, split: Split, sounds: &[String], count: usi
     (0..count)
         .map(|k| {
             let home = k % assets.len();
+            // The sound has a stream of its own, so that every sound setting's episode k has the
+            // same start, goal and heading: settings compare episode by episode.
+            let mut sound_rng = ChaCha8Rng::seed_from_u64(seed::mix(stream, k as u64, seed::BENCHMARK_SOUNDS));
+            let sound = &sounds[sound_rng.random_range(0..sounds.len())];
             let mut rng = ChaCha8Rng::seed_from_u64(seed::mix(stream, k as u64, seed::BENCHMARK));
-            let sound = &sounds[rng.random_range(0..sounds.len())];
             draw_fixed(&assets[home], &mut goals[home], k as u64, sound, &mut rng)
         })
         .collect()
