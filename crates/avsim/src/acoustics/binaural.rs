@@ -105,6 +105,15 @@ pub fn diffuse_head_power() -> [f32; NUM_BANDS] {
     })
 }
 
+impl AcousticField {
+    /// Binaural RIR of receiver `receiver` for a listener facing `yaw_deg` (0 = −z, 90 = −x) at
+    /// `sample_rate_hz` (8 kHz … 192 kHz). Deterministic in (seed, receiver, yaw, sample rate).
+    /// Cost ≈ 0.1–0.3 ms at 16 kHz single-threaded (docs/BENCHMARKS.md "Acoustics").
+    pub fn binaural_rir(&self, receiver: usize, yaw_deg: f32, sample_rate_hz: u32) -> Result<BinauralRir> {
+        synthesize(self, receiver, yaw_deg, sample_rate_hz)
+    }
+}
+
 /// Synthesises the binaural RIR of `field`'s receiver `receiver` for heading `yaw_deg`.
 pub fn synthesize(field: &AcousticField, receiver: usize, yaw_deg: f32, sample_rate_hz: u32) -> Result<BinauralRir> {
     crate::audio::check_sample_rate_named("sample_rate_hz", sample_rate_hz)?;

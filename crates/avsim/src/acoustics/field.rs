@@ -5,8 +5,10 @@
 //! with [`AcousticConfig::accurate`] (50 × 8 early, 195 late bins) 16.7 KB, with
 //! [`AcousticConfig::fast`] (50 × 8, 95 late bins) 13.9 KB; an mp3d-size field of 1 500 receivers
 //! stays under 26 MB. See [`AcousticField::bytes_per_receiver`].
+//!
+//! The field knows nothing of heads: [`super::binaural`] turns a receiver into two ears
+//! ([`AcousticField::binaural_rir`] is defined there).
 
-use super::binaural::{synthesize, BinauralRir};
 use super::config::{AcousticConfig, AIR_ABSORPTION_PER_M, SPEED_OF_SOUND_M_S};
 use super::direct::DirectPath;
 use super::tracer;
@@ -269,12 +271,5 @@ impl AcousticField {
             + self.direct.len() * std::mem::size_of::<DirectPath>()
             + self.receivers.len() * std::mem::size_of::<Vec3>()
             + std::mem::size_of::<Self>()
-    }
-
-    /// Binaural RIR of receiver `receiver` for a listener facing `yaw_deg` (0 = −z, 90 = −x) at
-    /// `sample_rate_hz` (8 kHz … 192 kHz). Deterministic in (seed, receiver, yaw, sample rate).
-    /// Cost ≈ 0.1–0.3 ms at 16 kHz single-threaded (docs/BENCHMARKS.md "Acoustics").
-    pub fn binaural_rir(&self, receiver: usize, yaw_deg: f32, sample_rate_hz: u32) -> Result<BinauralRir> {
-        synthesize(self, receiver, yaw_deg, sample_rate_hz)
     }
 }
