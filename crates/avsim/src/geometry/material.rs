@@ -11,6 +11,12 @@ pub const NUM_BANDS: usize = 7;
 /// Centre frequencies of the octave bands, in Hz.
 pub const BAND_CENTERS_HZ: [f32; NUM_BANDS] = [125.0, 250.0, 500.0, 1000.0, 2000.0, 4000.0, 8000.0];
 
+/// Index of the 1 kHz band in [`BAND_CENTERS_HZ`], where room-acoustics figures (RT60, DRR) are
+/// usually quoted.
+pub const BAND_1KHZ: usize = 3;
+
+const _: () = assert!(BAND_CENTERS_HZ[BAND_1KHZ] == 1000.0);
+
 /// A procedural texture that modulates albedo on procedural scenes so surfaces are distinct.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum SurfacePattern {

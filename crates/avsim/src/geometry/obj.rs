@@ -5,7 +5,7 @@
 //! `mtllib` (the `Kd` of each `newmtl`; a missing MTL file gives the default grey). Texture
 //! coordinates, normals, groups, lines and free-form geometry are ignored.
 
-use super::io::{self, MaterialTable, DEFAULT_ALBEDO, DEFAULT_MATERIAL_NAME};
+use super::formats::{self, MaterialTable, DEFAULT_ALBEDO, DEFAULT_MATERIAL_NAME};
 use super::mesh::TriangleMesh;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
@@ -71,7 +71,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
                 let [x, y, z, r, g, b] = values;
                 positions.push(Vec3::new(x, y, z));
                 if count >= 6 {
-                    colors.push([r, g, b].map(io::color_component));
+                    colors.push([r, g, b].map(formats::color_component));
                     any_color = true;
                 } else {
                     colors.push([1.0; 3]);
@@ -94,7 +94,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
                         m
                     }
                 };
-                io::push_fan(&mut triangles, &mut triangle_materials, &polygon, material);
+                formats::push_fan(&mut triangles, &mut triangle_materials, &polygon, material);
             }
             "usemtl" => {
                 let name = rest_of_line(line, keyword);
@@ -174,7 +174,7 @@ pub fn write_obj(mesh: &TriangleMesh, path: &Path) -> Result<()> {
     // `mtllib` takes whitespace-separated names, so the MTL's name has none.
     let mtl_stem: String = stem.chars().map(|c| if c.is_whitespace() { '_' } else { c }).collect();
     let mtl_name = format!("{mtl_stem}.mtl");
-    let names = io::file_material_names(&mesh.materials);
+    let names = formats::file_material_names(&mesh.materials);
 
     let mut mtl = String::from("# avsim materials: diffuse albedo (linear RGB)\n");
     for (name, m) in names.iter().zip(&mesh.materials) {
@@ -206,6 +206,6 @@ pub fn write_obj(mesh: &TriangleMesh, path: &Path) -> Result<()> {
         let _ = writeln!(obj, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
     }
 
-    io::write_file(&path.with_file_name(&mtl_name), mtl.as_bytes())?;
-    io::write_file(path, obj.as_bytes())
+    formats::write_file(&path.with_file_name(&mtl_name), mtl.as_bytes())?;
+    formats::write_file(path, obj.as_bytes())
 }

@@ -10,7 +10,7 @@
 
 mod uri;
 
-use super::io::{self, MaterialTable, DEFAULT_ALBEDO, DEFAULT_MATERIAL_NAME};
+use super::formats::{self, MaterialTable, DEFAULT_ALBEDO, DEFAULT_MATERIAL_NAME};
 use super::mesh::TriangleMesh;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
@@ -254,10 +254,10 @@ impl Builder {
                 Some((c, dims)) => {
                     self.any_color = true;
                     self.colors.extend(c.chunks_exact(*dims).map(|c| {
-                        [0, 1, 2].map(|k| io::color_component(c.get(k).copied().unwrap_or(1.0) as f32 * base[k]))
+                        [0, 1, 2].map(|k| formats::color_component(c.get(k).copied().unwrap_or(1.0) as f32 * base[k]))
                     }));
                 }
-                None => self.colors.extend(std::iter::repeat_n(albedo.map(io::color_component), n)),
+                None => self.colors.extend(std::iter::repeat_n(albedo.map(formats::color_component), n)),
             }
 
             let flip = determinant3(world) < 0.0;

@@ -1,4 +1,10 @@
-//! The PLY header: format, elements with their properties, comments.
+//! The PLY header: format, elements with their properties, comments (among them the two that
+//! avsim writes and reads back).
+
+/// Header comment carrying one material: `avsim_material <index> <r> <g> <b> <name>`.
+pub(super) const MATERIAL_COMMENT: &str = "avsim_material";
+/// Header comment saying the vertex colours were derived from the materials (drop them on load).
+pub(super) const DERIVED_COLORS_COMMENT: &str = "avsim_colors_from_materials";
 
 /// A PLY scalar type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -15,19 +15,17 @@ mod write;
 
 pub use write::write_ply;
 
-use super::io::{self, MaterialTable, DEFAULT_ALBEDO, DEFAULT_MATERIAL_NAME};
+use super::formats::{self, MaterialTable, DEFAULT_ALBEDO, DEFAULT_MATERIAL_NAME};
 use super::mesh::TriangleMesh;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
-use header::{parse_header, Element, Encoding, Header, Property, PropertyKind};
+use header::{
+    parse_header, Element, Encoding, Header, Property, PropertyKind, DERIVED_COLORS_COMMENT, MATERIAL_COMMENT,
+};
 use std::path::Path;
 use values::{AsciiValues, BinaryValues, Values};
 
 const FORMAT: &str = "PLY";
-/// Header comment carrying one material: `avsim_material <index> <r> <g> <b> <name>`.
-const MATERIAL_COMMENT: &str = "avsim_material";
-/// Header comment saying the vertex colours were derived from the materials (drop them on load).
-const DERIVED_COLORS_COMMENT: &str = "avsim_colors_from_materials";
 
 /// Parses the PLY file `bytes` read from `path`.
 pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<TriangleMesh> {
@@ -172,7 +170,7 @@ fn read_vertices<V: Values>(
         for (prop, &role) in element.properties.iter().zip(&roles) {
             read_property(values, prop.kind, |v| match role {
                 VertexRole::Coord(axis) => p[axis] = v as f32,
-                VertexRole::Color(channel, scale) => c[channel] = io::color_component(v as f32 * scale),
+                VertexRole::Color(channel, scale) => c[channel] = formats::color_component(v as f32 * scale),
                 VertexRole::Skip => {}
             })
             .map_err(|m| format!("row {row}: {m}"))?;
@@ -232,7 +230,7 @@ fn read_faces<V: Values>(
             Some(m) => m,
             None => face_material(material_value, file_materials, table).map_err(|m| format!("face {row}: {m}"))?,
         };
-        io::push_fan(triangles, triangle_materials, &polygon, material);
+        formats::push_fan(triangles, triangle_materials, &polygon, material);
     }
     Ok(())
 }

@@ -1,14 +1,14 @@
 //! The binary little-endian PLY writer.
 
-use super::super::io;
+use super::super::formats;
 use super::super::mesh::TriangleMesh;
-use super::{DERIVED_COLORS_COMMENT, MATERIAL_COMMENT};
+use super::header::{DERIVED_COLORS_COMMENT, MATERIAL_COMMENT};
 use crate::error::Result;
 use std::path::Path;
 
 /// Writes `mesh` (already validated) as binary little-endian PLY.
 pub fn write_ply(mesh: &TriangleMesh, path: &Path) -> Result<()> {
-    let names = io::file_material_names(&mesh.materials);
+    let names = formats::file_material_names(&mesh.materials);
     let mut header = String::from("ply\nformat binary_little_endian 1.0\ncomment avsim mesh: metres, y up\n");
     for (i, (name, m)) in names.iter().zip(&mesh.materials).enumerate() {
         let [r, g, b] = m.albedo;
@@ -24,7 +24,7 @@ pub fn write_ply(mesh: &TriangleMesh, path: &Path) -> Result<()> {
         mesh.positions.len(),
         mesh.triangles.len()
     ));
-    let colors = io::colors_for_export(mesh);
+    let colors = formats::colors_for_export(mesh);
     let mut out = Vec::with_capacity(header.len() + 15 * mesh.positions.len() + 15 * mesh.triangles.len());
     out.extend_from_slice(header.as_bytes());
     for (p, c) in mesh.positions.iter().zip(&colors) {
@@ -40,5 +40,5 @@ pub fn write_ply(mesh: &TriangleMesh, path: &Path) -> Result<()> {
         }
         out.extend_from_slice(&m.to_le_bytes());
     }
-    io::write_file(path, &out)
+    formats::write_file(path, &out)
 }
