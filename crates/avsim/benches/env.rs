@@ -2,8 +2,9 @@
 //!
 //! `cargo bench -p avsim --bench env` prints two tables: per-component costs (render miss, field
 //! trace, binaural synthesis, RIR FFT, convolution, spectrogram) on one `replica` scene, and
-//! steps/s of a 16-env batch (depth + 16 kHz spectrogram) for the two agent regimes of issue 4
-//! (~50-step mostly-oracle episodes, 500-step random episodes) over 2 scenes × 8 sources, first
+//! steps/s of a 16-env batch (depth + 16 kHz spectrogram) for the two agent regimes of
+//! `docs/BENCHMARKS.md`, "Environment throughput" (~50-step mostly-oracle episodes, 500-step
+//! random episodes) over 2 scenes × 8 sources, first
 //! visits included (the first reset precomputes the scenes: its time is the "reset" column).
 //! Plain `std::time` timing (a few seconds in all), not criterion: the point is the breakdown.
 
@@ -88,7 +89,7 @@ fn throughput(label: &str, num_envs: usize, oracle: bool, extra: &str, steps: us
     let config = EnvConfig::from_json(&json)?;
     let t0 = Instant::now();
     let mut batch = BatchEnv::new(num_envs, config)?;
-    let mut buffers = OwnedBuffers::new(&batch);
+    let mut buffers = OwnedBuffers::new(batch.buffer_specs(), batch.num_envs());
     batch.reset(None, None, buffers.buffers()?)?;
     let reset_s = t0.elapsed().as_secs_f64();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);

@@ -8,7 +8,7 @@ use rand::{RngExt, SeedableRng};
 fn batch(num_envs: usize, json: &str) -> (BatchEnv, OwnedBuffers) {
     let config = EnvConfig::from_json(json).expect("valid config");
     let env = BatchEnv::new(num_envs, config).expect("batch builds");
-    let buffers = OwnedBuffers::new(&env);
+    let buffers = OwnedBuffers::new(env.buffer_specs(), env.num_envs());
     (env, buffers)
 }
 
@@ -196,7 +196,7 @@ fn datasets_round_trip_and_bad_datasets_are_named() {
     let (env, _) = batch(3, r#"{"task": "audiopointgoal", "sensors": []}"#);
     let mut episodes = Vec::new();
     let mut env = env;
-    let mut buffers = OwnedBuffers::new(&env);
+    let mut buffers = OwnedBuffers::new(env.buffer_specs(), env.num_envs());
     env.reset(None, None, buffers.buffers().unwrap()).unwrap();
     for i in 0..3 {
         episodes.push(env.env(i).unwrap().episode().unwrap().clone());

@@ -136,13 +136,13 @@ pub struct OwnedBuffers {
 }
 
 impl OwnedBuffers {
-    /// Allocates every buffer of `batch`.
-    pub fn new(batch: &super::BatchEnv) -> OwnedBuffers {
-        let n = batch.num_envs();
+    /// Allocates every buffer of `specs` (a batch's [`super::BatchEnv::buffer_specs`]) for
+    /// `num_envs` envs.
+    pub fn new(specs: &[BufferSpec], num_envs: usize) -> OwnedBuffers {
         let mut owned =
             OwnedBuffers { f32s: HashMap::new(), u8s: HashMap::new(), bools: HashMap::new(), i64s: HashMap::new() };
-        for spec in batch.buffer_specs() {
-            let len = spec.len_per_env() * n;
+        for spec in specs {
+            let len = spec.len_per_env() * num_envs;
             match spec.dtype {
                 DType::F32 => drop(owned.f32s.insert(spec.name.clone(), vec![0.0; len])),
                 DType::U8 => drop(owned.u8s.insert(spec.name.clone(), vec![0; len])),

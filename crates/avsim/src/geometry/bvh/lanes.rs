@@ -1,8 +1,10 @@
 //! The wide data of the hierarchy: nodes with SoA child bounds, the slab test over all of a
 //! node's boxes at once, and blocks of four precomputed triangles with their four-lane test.
 
-use super::BARY_EPS;
 use crate::math::Vec3;
+
+/// Tolerance on barycentric coordinates (watertight enough for shared edges).
+const BARY_EPS: f32 = 1e-6;
 
 /// One flattened node: bounds, and either the first child (inner, `count == 0`) or the first
 /// triangle of a leaf (`count > 0`).

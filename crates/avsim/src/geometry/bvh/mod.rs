@@ -44,8 +44,6 @@ const SMALL_STACK_SIZE: usize = 32;
 const MEDIUM_STACK_SIZE: usize = 64;
 /// Cost of one node traversal relative to one triangle test (SAH).
 const TRAVERSAL_COST: f32 = 1.0;
-/// Tolerance on barycentric coordinates (watertight enough for shared edges).
-const BARY_EPS: f32 = 1e-6;
 /// Slab-test widening (Ize 2013: 1 + 2γ₃) so that float error never culls a box the ray touches.
 const SLAB_WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
 
@@ -62,7 +60,10 @@ mod lanes;
 mod packet;
 
 use lanes::{beats, lane_bits, slab, vmax, vmin, Tri4, WideNode, ARITY};
-pub use packet::PACKET_RAYS;
+
+/// Rays per packet of [`Bvh`]'s packet traversal (`packet.rs`; a 4 × 4 tile of pixels). A lane
+/// mask is a `u32`, so at most 32.
+pub const PACKET_RAYS: usize = 16;
 
 /// A ray's intersection with the hierarchy.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -10,11 +10,11 @@
 //! in which nodes are visited.
 
 use super::lanes::{beats, fmax, fmin, is_inside, lane_bits, ARITY};
-use super::{inverse_direction, Bvh, BvhHit, Stack, MEDIUM_STACK_SIZE, SLAB_WIDEN, SMALL_STACK_SIZE, WIDE_STACK_SIZE};
+use super::{
+    inverse_direction, Bvh, BvhHit, Stack, MEDIUM_STACK_SIZE, PACKET_RAYS, SLAB_WIDEN, SMALL_STACK_SIZE,
+    WIDE_STACK_SIZE,
+};
 use crate::math::Vec3;
-
-/// Rays per packet (a 4 × 4 tile of pixels). A lane mask is a `u32`, so at most 32.
-pub const PACKET_RAYS: usize = 16;
 
 /// One value per ray of a packet.
 type Lanes = [f32; PACKET_RAYS];
