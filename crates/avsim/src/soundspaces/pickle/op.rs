@@ -1,4 +1,7 @@
-//! Pickle opcodes (CPython's `Lib/pickle.py` names).
+//! Pickle opcodes (CPython's `Lib/pickle.py` names) and the protocols that use them.
+
+/// The highest pickle protocol this reader knows (Python 3.8+ writes up to 5).
+pub const HIGHEST_PROTOCOL: u8 = 5;
 
 pub const MARK: u8 = b'(';
 pub const STOP: u8 = b'.';

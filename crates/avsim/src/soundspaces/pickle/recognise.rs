@@ -1,7 +1,7 @@
 //! Recognising networkx's `Graph` state and numpy's scalars and arrays in unpickled values.
 
+use super::literals::show;
 use super::value::{Heap, Obj, Value};
-use super::vm::show;
 use super::PickledGraph;
 use std::borrow::Cow;
 use std::collections::HashMap;

@@ -1,6 +1,6 @@
 //! The unpickler's values: plain data and opaque calls, containers in a [`Heap`].
 
-use super::vm::cut;
+use std::borrow::Cow;
 use std::rc::Rc;
 
 /// A value on the unpickler's stack. Containers live in the [`Heap`] and are referred to by index,
@@ -154,5 +154,14 @@ impl Heap {
                 None => "an object made by a computed callable".into(),
             },
         }
+    }
+}
+
+/// A name from the pickle for an error message, cut short.
+pub(super) fn cut(text: &str) -> Cow<'_, str> {
+    const MAX: usize = 60;
+    match text.char_indices().nth(MAX) {
+        Some((end, _)) => format!("{}…", &text[..end]).into(),
+        None => text.into(),
     }
 }
