@@ -14,7 +14,7 @@
 //! non-negative time, so a sound has at most `len` distinct steady segments (usually a handful)
 //! plus the first `⌈(L − 1) / sr⌉` warm-up seconds that reach into silence.
 
-use crate::audio::spectrogram::check_sample_rate;
+use crate::audio::sample_rate::check_sample_rate;
 use crate::{Error, Result};
 use realfft::num_complex::Complex;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};

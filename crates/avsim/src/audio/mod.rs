@@ -1,6 +1,7 @@
 //! Sounds, FFT convolution and spectrograms: the audio observation of the AudioGoal task
-//! (`docs/ARCHITECTURE.md`, "Layers"). It depends on nothing else in avsim; its sample-rate range
-//! ([`check_sample_rate`]) is the one every module uses.
+//! (`docs/ARCHITECTURE.md`, "Layers"). It depends on no other layer (only on the shared `cache`,
+//! `hash`, `split` and `error`); its sample-rate range ([`check_sample_rate`], in [`sample_rate`])
+//! is the one every module uses.
 //!
 //! - [`spectrogram`]: the SoundSpaces log-magnitude spectrogram, `(65, T, 2)`, matching
 //!   librosa + skimage;
@@ -12,12 +13,14 @@
 
 pub mod convolve;
 pub mod resample;
+pub mod sample_rate;
 pub mod sound_bank;
 pub mod spectrogram;
 pub mod wav;
 
 pub use convolve::{planned_rir_len, RirSpectrum, SegmentKey, SourceSpectrum, StepConvolver, RIR_LEN_STEPS};
 pub use resample::resample;
+pub use sample_rate::{check_sample_rate, check_sample_rate_named, MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ};
 pub use sound_bank::{Sound, SoundBank, SoundInfo, Split};
-pub use spectrogram::{check_sample_rate, check_sample_rate_named, spectrogram, Spectrogram};
+pub use spectrogram::{spectrogram, Spectrogram};
 pub use wav::{load_wav, load_wav_channels, parse_wav, save_wav_f32};
