@@ -13,7 +13,8 @@
 //!
 //! Data flows one way (`docs/ARCHITECTURE.md`, "Layers"): `geometry → scene → nav / render /
 //! acoustics`, and `audio` beside them (it depends on nothing else); `task` uses all of them, and
-//! `batch` runs the task. `cache`, `seed`, `split`, `math` and `error` are shared by every layer.
+//! `batch` runs the task. `cache`, `seed`, `hash`, `split`, `math` and `error` are shared by every
+//! layer.
 #![warn(missing_docs)]
 
 pub mod acoustics;
@@ -22,6 +23,7 @@ pub mod batch;
 pub mod cache;
 pub mod error;
 pub mod geometry;
+pub mod hash;
 pub mod math;
 pub mod nav;
 pub mod render;

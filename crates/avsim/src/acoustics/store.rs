@@ -14,6 +14,7 @@ use super::direct::DirectPath;
 use super::{AcousticConfig, AcousticField};
 use crate::error::{Error, Result};
 use crate::geometry::NUM_BANDS;
+use crate::hash::{fnv1a, fnv1a_extend, FNV1A_OFFSET};
 use crate::math::Vec3;
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -22,8 +23,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 const MAGIC: &[u8; 8] = b"AVSIMFLD";
 /// Layout version of the file; bump it when the encoding below changes.
 const FORMAT: u32 = 1;
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
 
 /// Fingerprint of the sources a traced field depends on (tracer, field, direct path, receivers,
 /// configuration, meshes, ray casting, materials, bands, seeding, vector maths): any edit of them retires
@@ -46,24 +45,14 @@ const CODE: u64 = {
         include_bytes!("../geometry/bvh/lanes.rs"),
         include_bytes!("../geometry/bvh/packet.rs"),
     ];
-    let mut hash = FNV_OFFSET;
+    let mut hash = FNV1A_OFFSET;
     let mut i = 0;
     while i < sources.len() {
-        hash = fnv1a(hash, sources[i]);
+        hash = fnv1a_extend(hash, sources[i]);
         i += 1;
     }
     hash
 };
-
-/// FNV-1a over `bytes`, continuing from `hash`.
-const fn fnv1a(mut hash: u64, bytes: &[u8]) -> u64 {
-    let mut i = 0;
-    while i < bytes.len() {
-        hash = (hash ^ bytes[i] as u64).wrapping_mul(FNV_PRIME);
-        i += 1;
-    }
-    hash
-}
 
 /// What [`FieldStore::trace`] did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,7 +86,7 @@ impl FieldStore {
 
     /// The file of the field with key `key`.
     fn path(&self, key: &[u8]) -> PathBuf {
-        self.dir.join(format!("{:016x}.field", fnv1a(FNV_OFFSET, key)))
+        self.dir.join(format!("{:016x}.field", fnv1a(key)))
     }
 
     /// The field of `source` heard at `receivers` in `scene`: read from its file when one holds it,
@@ -150,19 +139,19 @@ fn key_bytes(scene: &Scene, source: Vec3, receivers: &[Vec3], config: &AcousticC
     put_len(&mut key, config.len());
     key.extend_from_slice(config.as_bytes());
     let mesh = &scene.mesh;
-    let mut geometry = FNV_OFFSET;
+    let mut geometry = FNV1A_OFFSET;
     for p in &mesh.positions {
-        geometry = fnv1a(geometry, &vec3_bytes(*p));
+        geometry = fnv1a_extend(geometry, &vec3_bytes(*p));
     }
     for (t, m) in mesh.triangles.iter().zip(&mesh.triangle_materials) {
         for i in t {
-            geometry = fnv1a(geometry, &i.to_le_bytes());
+            geometry = fnv1a_extend(geometry, &i.to_le_bytes());
         }
-        geometry = fnv1a(geometry, &m.to_le_bytes());
+        geometry = fnv1a_extend(geometry, &m.to_le_bytes());
     }
     for material in &mesh.materials {
         for x in material.absorption.iter().chain([&material.scattering]) {
-            geometry = fnv1a(geometry, &x.to_le_bytes());
+            geometry = fnv1a_extend(geometry, &x.to_le_bytes());
         }
     }
     key.extend_from_slice(&geometry.to_le_bytes());
@@ -212,7 +201,7 @@ fn encode(key: &[u8], field: &AcousticField) -> Vec<u8> {
     put_f32s(&mut out, &field.late);
     put_f32s(&mut out, &field.length_s);
     out.extend_from_slice(&field.reflections.to_le_bytes());
-    let checksum = fnv1a(FNV_OFFSET, &out);
+    let checksum = fnv1a(&out);
     out.extend_from_slice(&checksum.to_le_bytes());
     out
 }
@@ -260,7 +249,7 @@ fn decode(
     receivers: &[Vec3],
 ) -> Option<AcousticField> {
     let (body, checksum) = bytes.split_at_checked(bytes.len().checked_sub(8)?)?;
-    if u64::from_le_bytes(checksum.try_into().ok()?) != fnv1a(FNV_OFFSET, body) {
+    if u64::from_le_bytes(checksum.try_into().ok()?) != fnv1a(body) {
         return None;
     }
     let mut r = Reader { bytes: body };
