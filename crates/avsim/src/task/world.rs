@@ -54,7 +54,6 @@ pub struct World {
     /// Planned convolvers by RIR length (one per step of [`planned_rir_len`]); envs take clones
     /// (the FFT plans are shared).
     convolvers: SharedCache<usize, StepConvolver>,
-    sounds: SharedCache<u32, Arc<[f32]>>,
     /// Traced fields on disk ([`EnvConfig::cache_dir`]).
     field_store: Option<FieldStore>,
 }
@@ -110,7 +109,6 @@ impl World {
                 RirSpectrum::size_bytes,
             )?,
             sources: SharedCache::weighted(4096, mib(config.source_cache_mb), SourceSpectrum::size_bytes)?,
-            sounds: SharedCache::new(256),
             convolvers: SharedCache::new(RIR_LEN_STEPS),
             field_store: config.cache_dir.as_deref().map(FieldStore::new),
             config,
@@ -216,15 +214,12 @@ impl World {
         }
     }
 
-    /// Samples of sound `sound` (index into [`World::sound_names`]) at the configured rate.
-    pub fn sound(&self, sound: u32) -> Result<Arc<Arc<[f32]>>> {
-        self.sounds.get_or_try_insert(&sound, || {
-            let name = self
-                .sound_names
-                .get(sound as usize)
-                .ok_or_else(|| Error::invalid("sound index", sound, "out of range"))?;
-            self.sound_bank.samples(name, self.config.sample_rate)
-        })
+    /// Samples of sound `sound` (index into [`World::sound_names`]) at the configured rate, from
+    /// the sound bank's cache (the one cache of sound samples).
+    pub fn sound(&self, sound: u32) -> Result<Arc<[f32]>> {
+        let name =
+            self.sound_names.get(sound as usize).ok_or_else(|| Error::invalid("sound index", sound, "out of range"))?;
+        self.sound_bank.samples(name, self.config.sample_rate)
     }
 
     /// Index of a sound name among [`World::sound_names`].

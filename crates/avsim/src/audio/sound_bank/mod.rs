@@ -12,7 +12,9 @@
 //!
 //! Built-in sounds are synthesised lazily at 44.1 kHz (deterministically, from a ChaCha8 seed
 //! derived from the sound's name), made loop-seamless and normalised (RMS 0.1, peak ≤ 0.95), then
-//! resampled to whatever rate is requested; every (sound, rate) is cached.
+//! resampled to whatever rate is requested; the bank caches the samples of the last
+//! [`SAMPLE_CACHE_ENTRIES`] (sound, rate) pairs it was asked for (the one cache of sound samples:
+//! the task's world asks its bank, `docs/ARCHITECTURE.md`, "Caches").
 
 mod alerts;
 mod impacts;
@@ -26,8 +28,9 @@ mod voices;
 use crate::audio::check_sample_rate;
 use crate::audio::resample::resample;
 use crate::audio::wav::load_wav;
+use crate::cache::SharedCache;
+use crate::hash::fnv1a;
 use crate::{Error, Result};
-use parking_lot::Mutex;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
@@ -107,28 +110,27 @@ pub struct Sound {
     pub samples: Arc<[f32]>,
 }
 
+/// How many (sound, sample rate) sample buffers a bank keeps: the 102 built-in sounds at their
+/// synthesis rate and at one env rate fit.
+pub const SAMPLE_CACHE_ENTRIES: usize = 256;
+
 struct Entry {
     info: SoundInfo,
     source: Source,
-    /// Samples per sample rate (Hz), filled on first request.
-    cache: Mutex<HashMap<u32, Arc<[f32]>>>,
 }
 
 /// A named collection of sounds with a train/val/test split; synthesises and resamples lazily.
 pub struct SoundBank {
     entries: Vec<Entry>,
     index: HashMap<String, usize>,
+    /// Samples by (entry, sample rate in Hz), filled on first request.
+    samples: SharedCache<(usize, u32), Arc<[f32]>>,
 }
 
 impl std::fmt::Debug for SoundBank {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SoundBank").field("num_sounds", &self.entries.len()).finish()
     }
-}
-
-/// FNV-1a hash of a name (stable seed source, independent of the catalogue order).
-fn fnv1a(name: &str) -> u64 {
-    name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
 fn sound_name(category: &str, variant: usize) -> String {
@@ -177,13 +179,14 @@ impl Default for SoundBank {
 impl SoundBank {
     /// The built-in bank (nothing is synthesised until requested).
     pub fn new() -> SoundBank {
-        let mut bank = SoundBank { entries: Vec::new(), index: HashMap::new() };
+        let mut bank = SoundBank::without_builtins();
         for (c, &(category, variants, synth)) in CATEGORIES.iter().enumerate() {
             for variant in 0..variants {
                 let name = sound_name(category, variant);
                 let info =
                     SoundInfo { name: name.clone(), category: category.to_string(), split: split_of(c, variant) };
-                let seed = fnv1a(&name);
+                // Seeded by the name, so a sound does not change when the catalogue is reordered.
+                let seed = fnv1a(name.as_bytes());
                 bank.push(info, Source::Builtin { synth, variant, seed });
             }
         }
@@ -193,7 +196,7 @@ impl SoundBank {
     /// A bank without the built-in sounds, for sounds that must keep their own names (a
     /// SoundSpaces `telephone` is not ours).
     pub fn without_builtins() -> SoundBank {
-        SoundBank { entries: Vec::new(), index: HashMap::new() }
+        SoundBank { entries: Vec::new(), index: HashMap::new(), samples: SharedCache::new(SAMPLE_CACHE_ENTRIES) }
     }
 
     /// A process-wide shared built-in bank (its caches are shared too).
@@ -204,13 +207,19 @@ impl SoundBank {
 
     fn push(&mut self, info: SoundInfo, source: Source) {
         self.index.insert(info.name.clone(), self.entries.len());
-        self.entries.push(Entry { info, source, cache: Mutex::new(HashMap::new()) });
+        self.entries.push(Entry { info, source });
     }
 
     fn entry(&self, name: &str) -> Result<&Entry> {
+        self.entry_index(name).map(|i| &self.entries[i])
+    }
+
+    /// The index into `entries` of the sound `name`.
+    fn entry_index(&self, name: &str) -> Result<usize> {
         self.index
             .get(name)
-            .and_then(|&i| self.entries.get(i))
+            .copied()
+            .filter(|&i| i < self.entries.len())
             .ok_or_else(|| Error::invalid("sound", format!("'{name}'"), "no sound of that name (see sound_names())"))
     }
 
@@ -252,36 +261,31 @@ impl SoundBank {
     }
 
     /// Mono samples of `name` at `sample_rate_hz` (8 kHz – 192 kHz), synthesised and resampled on
-    /// first use and cached.
+    /// first use and cached (the last [`SAMPLE_CACHE_ENTRIES`] pairs of sound and rate).
     pub fn samples(&self, name: &str, sample_rate_hz: u32) -> Result<Arc<[f32]>> {
         check_sample_rate(sample_rate_hz)?;
-        let entry = self.entry(name)?;
-        let mut cache = entry.cache.lock();
-        if let Some(s) = cache.get(&sample_rate_hz) {
-            return Ok(s.clone());
-        }
-        let (native_rate, native): (u32, Arc<[f32]>) = match &entry.source {
-            Source::Samples { sample_rate_hz, samples } => (*sample_rate_hz, samples.clone()),
-            Source::Builtin { synth, variant, seed } => {
-                let rate = synth::SYNTH_RATE_HZ;
-                let native = match cache.get(&rate) {
-                    Some(s) => s.clone(),
-                    None => {
+        let index = self.entry_index(name)?;
+        let samples = self.samples.get_or_try_insert(&(index, sample_rate_hz), || {
+            let (native_rate, native): (u32, Arc<[f32]>) = match &self.entries[index].source {
+                Source::Samples { sample_rate_hz, samples } => (*sample_rate_hz, samples.clone()),
+                Source::Builtin { synth, variant, seed } => {
+                    let rate = synth::SYNTH_RATE_HZ;
+                    let native = self.samples.get_or_try_insert(&(index, rate), || {
                         let mut rng = ChaCha8Rng::seed_from_u64(*seed);
                         let raw = synth(*variant, &mut rng);
                         let looped = synth::loop_crossfade(raw, synth::samples(LOOP_FADE_S));
-                        let s: Arc<[f32]> = synth::normalise(looped).into();
-                        cache.insert(rate, s.clone());
-                        s
-                    }
-                };
-                (rate, native)
-            }
-        };
-        let out: Arc<[f32]> =
-            if native_rate == sample_rate_hz { native } else { resample(&native, native_rate, sample_rate_hz).into() };
-        cache.insert(sample_rate_hz, out.clone());
-        Ok(out)
+                        Ok::<_, Error>(synth::normalise(looped).into())
+                    })?;
+                    (rate, Arc::clone(&native))
+                }
+            };
+            Ok::<_, Error>(if native_rate == sample_rate_hz {
+                native
+            } else {
+                resample(&native, native_rate, sample_rate_hz).into()
+            })
+        })?;
+        Ok(Arc::clone(&samples))
     }
 
     /// Adds the WAV file at `path` (any rate, mixed to mono) as sound `name` in `split`, category
