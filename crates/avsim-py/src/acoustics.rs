@@ -4,11 +4,9 @@
 use crate::errors::{rate_hz, IntoPyResult};
 use crate::scene::PyScene;
 use avsim::acoustics::{AcousticConfig, AcousticField};
+use avsim::geometry::BAND_1KHZ;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
-
-/// Index of the 1 kHz octave band (125 Hz … 8 kHz).
-pub(crate) const BAND_1KHZ: usize = 3;
 
 /// The quality preset, with the ray count and seed overridden where given.
 pub(crate) fn config(quality: &str, num_rays: Option<u32>, seed: Option<u64>) -> PyResult<AcousticConfig> {

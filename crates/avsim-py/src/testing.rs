@@ -2,21 +2,18 @@
 //! not in `__all__` (so neither `from avsim._native import *` nor `avsim` exposes it). Nothing
 //! user-facing calls these; they may change without notice.
 
-use crate::acoustics::{config, stereo, BAND_1KHZ};
+use crate::acoustics::{config, stereo};
 use crate::args;
 use crate::env::PyBatchEnv;
 use crate::errors::{rate_hz, IntoPyResult};
 use crate::scene::PyScene;
 use avsim::acoustics::AcousticField;
-use avsim::audio::convolve::{SegmentKey, SourceSpectrum, StepConvolver};
-use avsim::audio::Spectrogram;
 use avsim::scene::{Scene, SceneSource};
+use avsim::testing::{acoustics, audio};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::collections::hash_map::Entry;
-use std::collections::HashMap;
 use std::sync::Arc;
 
 // --- rays and meshes -------------------------------------------------------------------------
@@ -91,7 +88,8 @@ fn box_apartment_arrays<'py>(
 
 // --- per-step audio --------------------------------------------------------------------------
 
-/// Test hook: second `t` heard through `rir` (2, L) of the looped `sound_samples` → (2, sample_rate).
+/// Test hook: second `t` heard through `rir` (2, L) of the looped `sound_samples` → (2, sample_rate)
+/// (`avsim::testing::audio::step_audio`).
 #[pyfunction]
 fn step_audio<'py>(
     py: Python<'py>,
@@ -103,20 +101,12 @@ fn step_audio<'py>(
     let rate = rate_hz("sample_rate", sample_rate)?;
     let sound = args::mono(sound_samples, "sound_samples")?;
     let (left, right) = args::two_channels(rir, "rir")?;
-    let out = crate::pool::detach(py, || -> avsim::Result<Vec<f32>> {
-        let mut conv = StepConvolver::new(rate, left.len())?;
-        let n = rate as usize;
-        let mut out = vec![0.0; 2 * n];
-        let (l, r) = out.split_at_mut(n);
-        conv.step(&sound, &left, &right, t, l, r)?;
-        Ok(out)
-    })
-    .py()?;
+    let out = crate::pool::detach(py, || audio::step_audio(&sound, &left, &right, t, rate)).py()?;
     PyArray1::from_vec(py, out).reshape([2, rate as usize])
 }
 
-/// Benchmark hook: runs `num_steps` steps t = 0 … num_steps−1 as an env does (RIR spectrum once,
-/// source spectra cached by segment, convolution + spectrogram per step) → the last spectrogram.
+/// Benchmark hook: runs `num_steps` steps t = 0 … num_steps−1 as an env does → the last
+/// spectrogram (`avsim::testing::audio::step_audio_loop`).
 #[pyfunction]
 fn step_audio_loop<'py>(
     py: Python<'py>,
@@ -128,26 +118,8 @@ fn step_audio_loop<'py>(
     let rate = rate_hz("sample_rate", sample_rate)?;
     let sound = args::mono(sound_samples, "sound_samples")?;
     let (left, right) = args::two_channels(rir, "rir")?;
-    let (out, shape) = crate::pool::detach(py, || -> avsim::Result<(Vec<f32>, (usize, usize, usize))> {
-        let n = rate as usize;
-        let mut conv = StepConvolver::new(rate, left.len())?;
-        let mut spec = Spectrogram::new(rate, n)?;
-        let rir = conv.rir_spectrum(&left, &right)?;
-        let mut cache: HashMap<SegmentKey, SourceSpectrum> = HashMap::new();
-        let (mut l, mut r) = (vec![0.0; n], vec![0.0; n]);
-        let mut out = vec![0.0; spec.len()];
-        for t in 0..num_steps {
-            let key = conv.segment_key(sound.len(), t);
-            let src = match cache.entry(key) {
-                Entry::Occupied(e) => e.into_mut(),
-                Entry::Vacant(e) => e.insert(conv.source_spectrum(&sound, t)?),
-            };
-            conv.render(src, &rir, &mut l, &mut r)?;
-            spec.compute(&l, &r, &mut out)?;
-        }
-        Ok((out, spec.shape()))
-    })
-    .py()?;
+    let (out, shape) =
+        crate::pool::detach(py, || audio::step_audio_loop(&sound, &left, &right, num_steps, rate)).py()?;
     PyArray1::from_vec(py, out).reshape([shape.0, shape.1, shape.2])
 }
 
@@ -176,42 +148,21 @@ fn acoustic_field_stats<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let rate = rate_hz("sample_rate", sample_rate)?;
     let config = config(quality, num_rays, seed)?;
-    if yaws.is_empty() {
-        return Err(PyValueError::new_err("invalid yaws = []: need at least one heading"));
-    }
     let scene = scene.inner.clone();
     let (source, receivers) = (args::point(source, "source")?, args::points(receivers, "receivers")?);
-    let (field, trace_s, synth_s, rir0, rt60) = crate::pool::detach(py, || -> avsim::Result<_> {
-        let t0 = std::time::Instant::now();
-        let field = AcousticField::trace(&scene, source, &receivers, &config)?;
-        let trace_s = t0.elapsed().as_secs_f64();
-        let rir0 = field.binaural_rir(0, yaws[0], rate)?;
-        let t1 = std::time::Instant::now();
-        for i in 0..field.num_receivers() {
-            for &yaw in &yaws {
-                std::hint::black_box(field.binaural_rir(i, yaw, rate)?);
-            }
-        }
-        let synth_s = t1.elapsed().as_secs_f64() / (field.num_receivers() * yaws.len()) as f64;
-        let mut rt60 = Vec::new();
-        for i in 0..rt60_receivers.min(field.num_receivers()) {
-            let left = field.binaural_rir(i, yaws[0], rate)?.left;
-            let band = avsim::acoustics::bands::band_filter(&left, rate, BAND_1KHZ);
-            rt60.push(avsim::acoustics::metrics::schroeder_rt60(&band, rate, 30.0).unwrap_or(f32::NAN));
-        }
-        Ok((field, trace_s, synth_s, rir0, rt60))
+    let stats = crate::pool::detach(py, || {
+        acoustics::field_stats(&scene, source, &receivers, &config, &yaws, rate, rt60_receivers)
     })
     .py()?;
     let d = PyDict::new(py);
-    d.set_item("trace_s", trace_s)?;
-    d.set_item("synth_s", synth_s)?;
-    d.set_item("bytes", field.bytes())?;
+    d.set_item("trace_s", stats.trace_s)?;
+    d.set_item("synth_s", stats.synth_s)?;
+    d.set_item("bytes", stats.field.bytes())?;
     d.set_item("bytes_per_receiver", AcousticField::bytes_per_receiver(&config))?;
-    d.set_item("reflections", field.reflections())?;
-    let drr: Vec<f32> = (0..field.num_receivers()).map(|i| field.direct_to_reverberant_db(i, BAND_1KHZ)).collect();
-    d.set_item("drr_db", PyArray1::from_vec(py, drr))?;
-    d.set_item("rir0", stereo(py, rir0.left, rir0.right)?)?;
-    d.set_item("rt60_1khz", PyArray1::from_vec(py, rt60))?;
+    d.set_item("reflections", stats.field.reflections())?;
+    d.set_item("drr_db", PyArray1::from_vec(py, stats.drr_db))?;
+    d.set_item("rir0", stereo(py, stats.rir0.left, stats.rir0.right)?)?;
+    d.set_item("rt60_1khz", PyArray1::from_vec(py, stats.rt60_1khz_s))?;
     Ok(d)
 }
 

@@ -1,13 +1,17 @@
 //! Test and benchmark support (feature `test-support`, not part of the simulator): a box-built
 //! apartment, 12 m × 12 m, 2.7 m high, six rooms behind interior walls with 0.9 m door gaps, and
 //! seeded furniture boxes (~40), all from [`TriangleMesh::push_box`]; the random-ray workload
-//! of the ray benchmarks; and the bodies of the fuzz targets ([`fuzz`]).
+//! of the ray benchmarks; the bodies of the fuzz targets ([`fuzz`]); the per-step audio of an
+//! env from a given sound and RIR ([`audio`]); the acoustic benchmark's measurements
+//! ([`acoustics`]). The binding's hidden `_native._testing` hooks call these.
 
 use crate::geometry::{MaterialKind, TriangleMesh};
 use crate::math::Vec3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+pub mod acoustics;
+pub mod audio;
 pub mod fuzz;
 
 /// Apartment edge length in metres.
