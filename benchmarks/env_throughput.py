@@ -1,4 +1,5 @@
-"""Steps/s of ``avsim.AudioGoalVectorEnv`` (issue 4's throughput figures), first visits included.
+"""Steps/s of ``avsim.AudioGoalVectorEnv`` (the figures of `docs/BENCHMARKS.md`, "Environment
+throughput"), first visits included.
 
 For each configuration (batch size × sensors × sample rate × agent) the script builds a fresh
 vector env, times its first ``reset`` separately (the warm-up: with ``precompute`` on, the first

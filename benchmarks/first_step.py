@@ -1,5 +1,6 @@
-"""How long a new env takes to its first observation and first steps (issue 11: no first-step
-stall for batch size 1).
+"""How long a new env takes to its first observation and first steps (no first-step stall for
+batch size 1: `docs/ARCHITECTURE.md`, "Threading"; figures in `docs/BENCHMARKS.md`, "Environment
+throughput").
 
 For each batch size: build the env, ``reset`` (the first scene is prepared here), then 300 steps of
 the 90 %-oracle agent (~50-step episodes, so later resets enter new scenes of the 8); prints the

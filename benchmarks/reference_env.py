@@ -1,4 +1,5 @@
-"""avsim against an AudioGoal env built from peers, side by side in one script (issue 4).
+"""avsim against an AudioGoal env built from peers, side by side in one script (`docs/BENCHMARKS.md`,
+"Environment throughput").
 
 The reference is what a user would otherwise write: a ``gymnasium.Env`` per process under
 Gymnasium's ``AsyncVectorEnv``, with

@@ -1,5 +1,5 @@
-"""How much sooner a second ``scripts/train.sh`` start reaches its first update (issue 11: the
-persistent cache of traced fields).
+"""How much sooner a second ``scripts/train.sh`` start reaches its first update (the persistent
+cache of traced fields: `docs/ARCHITECTURE.md`, "Caches").
 
 Each pair of runs gets a fresh, empty ``env.cache_dir``: the first start traces every acoustic
 field its first rollout needs and writes it there, the second reads them back. Both train one
