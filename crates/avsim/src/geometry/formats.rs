@@ -1,8 +1,8 @@
 //! What the mesh formats (OBJ, PLY, glTF) share: the default material, the table of materials
 //! met while parsing, colour clamping, polygon fans, and the names and colours written out.
 //!
-//! [`super::io`] dispatches to the formats by extension; the formats take their shared pieces from
-//! here, so that neither imports the other's dispatcher.
+//! [`super::io`] dispatches to the formats by extension; the formats take what they share from
+//! here, so that none of them imports the dispatcher that calls it.
 
 use super::material::{Material, MaterialKind};
 use super::mesh::TriangleMesh;

@@ -2,8 +2,8 @@
 //! [`save_mesh`] writes OBJ (+MTL) and binary PLY, choosing the format from the file extension.
 //!
 //! Every loader returns a mesh in metres, y up, that passed [`TriangleMesh::validate`]. Material
-//! names survive a round trip; a name that matches a [`MaterialKind`] (`"carpet"`, or Blender's
-//! `"carpet.001"`) gets that kind's acoustic data with the file's colour.
+//! names survive a round trip; a name that matches a [`MaterialKind`](super::MaterialKind)
+//! (`"carpet"`, or Blender's `"carpet.001"`) gets that kind's acoustic data with the file's colour.
 //!
 //! This file only dispatches by extension; what the format readers and writers share lives in
 //! [`super::formats`], which they import instead of this file.
