@@ -32,7 +32,7 @@ fn benchmark_homes<'py>(py: Python<'py>, benchmark: &str) -> PyResult<Bound<'py,
 #[pyfunction]
 fn benchmark_statistics<'py>(py: Python<'py>, benchmark: &str) -> PyResult<Bound<'py, PyAny>> {
     let benchmark = Benchmark::parse(benchmark).py()?;
-    let stats = crate::pool::detach(py, || avsim::task::benchmark::statistics(benchmark)).py()?;
+    let stats = crate::pool::detach(py, || avsim::task::benchmark::statistics::statistics(benchmark)).py()?;
     json(py, &stats)
 }
 

@@ -11,6 +11,7 @@ pub mod export;
 pub mod metrics;
 pub mod percept;
 pub mod precompute;
+mod sources;
 pub mod view;
 pub mod world;
 
