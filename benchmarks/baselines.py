@@ -129,7 +129,9 @@ def table(cells: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--benchmarks", default="replica,mp3d")
     parser.add_argument("--agents", default="random,goal-follower")
     parser.add_argument("--rules", default="1m,goal-node", help=f"success rules: {', '.join(RULES)}")

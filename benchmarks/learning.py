@@ -1,49 +1,55 @@
-"""The learning benchmark: the DMTF paper's Tables 1–4 at CPU scale, with seeds and intervals.
+"""The learning benchmark: the DMTF paper's Tables 1–4 on avsim's benchmarks, with seeds and paired tests.
 
-Every cell is one (variant, sound setting, seed): a policy trained ``--frames`` frames from the
-``--preset`` (default ``cpu-bench``) and tested on new episodes, following SoundSpaces' protocol:
+Every cell is one (benchmark, variant, sound setting, seed): a policy trained ``--frames`` frames
+from the ``--preset`` (default ``cpu-bench``: plain PPO, no learning aids) on the benchmark's train
+homes and tested on its 1,000 fixed test episodes (``docs/ARCHITECTURE.md``, "Benchmarks"), as
+SoundSpaces tests:
 
 - *heard* models train with ``sounds="heard"`` (the telephone) and are tested on it in the unseen
-  test scenes (``test/heard``) and in new episodes of their training scenes (``train/heard``,
-  "seen scenes": what a CPU budget can show first);
+  test homes (``test/heard``);
 - *unheard* models train with ``sounds="multiple"`` (the train split's sounds) and are tested in the
-  unseen test scenes on the test split's sounds, never heard in training (``test/unheard``).
+  unseen test homes on the test split's sounds, never heard in training (``test/unheard``).
 
-Unheard cells use ``PRESET-unheard`` where it exists (``paper-replica-unheard``: the authors' lr
-for that setting). The random agent is the untrained baseline. Each cell writes
-``<out>/<variant>-<sounds>-s<seed>/`` (checkpoint, ``summary.json``, ``test.json``); ``--reuse`` keeps
-finished cells and resumes interrupted ones, so the grid can be filled over several runs. Tables
-(mean ± 95 % interval over seeds, Student's t):
+The fixed episodes of both settings share their starts, goals and headings, and every variant and
+seed is tested on them, so comparisons are paired episode by episode. Unheard cells use
+``PRESET-unheard`` where it exists (``paper-replica-unheard``: the authors' lr for that setting).
 
-- Table 1: Random, AV-Nav, DMTF
-- Table 2 (fusion): EM (mean), EMul (product), Concat (AV-Nav), SA (self-attention), DMTF
-- Tables 3–4 (ablations): DMTF, w/o MTI, w/o PE, w/o ENSA
+Each cell trains into ``<out>/<benchmark>/<cell>/`` (checkpoint, TensorBoard) and writes its small
+results to ``<results>/<benchmark>/<cell>/``: ``summary.json`` (the run) and ``test.json``
+(per-episode success, SPL, SNA in fixed-episode order, and their summary). ``--reuse`` keeps
+finished cells and resumes interrupted ones, so the grid is filled over several runs and each
+finished cell can be committed as it lands. The Random and Goal Follower rows are
+``benchmarks/baselines.py``'s cells in the same folder (success on the goal node, as the cells).
+
+``--tables`` rebuilds ``<results>/<benchmark>/tables.md`` from the committed results alone:
+
+- Table 1: Random, Goal Follower, AV-Nav, DMTF; Table 2 (fusion): EM, EMul, Concat, SA, DMTF;
+  Tables 3–4 (ablations): DMTF, w/o MTI, w/o PE, w/o ENSA — SR / SPL / SNA in %, mean ± 95 %
+  Student-t interval over seeds;
+- SR by start–goal geodesic distance;
 - the paper's orderings (DMTF > AV-Nav, DMTF > SA > Concat > EM/EMul, each ablation below DMTF):
-  the SR gap and Welch's t-test over seeds, Holm-adjusted over all of them
+  the SR gap and a paired two-level bootstrap over seeds and episodes (``dmtf.stats``), Holm-adjusted
+  over all of them, with a verdict.
 
-    python benchmarks/learning.py --seeds 0,1,2 --reuse                       # the CPU grid
-    python benchmarks/learning.py --variants av-nav,dmtf --sounds heard --seeds 0 --reuse
-    python benchmarks/learning.py --preset paper-replica --seeds 0,1,2 --reuse  # GPU scale (60M frames)
+    python benchmarks/learning.py --seeds 0,1,2 --reuse                    # the Replica-shaped grid
+    python benchmarks/learning.py --benchmark mp3d --seeds 0,1,2 --reuse   # the Matterport3D-shaped one
+    python benchmarks/learning.py --tables                                 # tables from docs/results
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
-import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 from dmtf import config as C
-from dmtf.agents import RandomAgent
-from dmtf.checkpoint import load_checkpoint
-from dmtf.evaluate import checkpoint_agent_factory, evaluate
-from dmtf.trainer import CHECKPOINT_NAME, Trainer
+from dmtf.stats import holm, paired_bootstrap, t_half_width
 
 VARIANTS = [
     "av-nav",
@@ -55,8 +61,11 @@ VARIANTS = [
     "dmtf-wo-pe",
     "dmtf-wo-ensa",
 ]
+BASELINE_ROWS = {"random": "random-goal-node", "goal-follower": "goal-follower-goal-node"}
+"""Table rows that are ``benchmarks/baselines.py`` cells (success on the goal node, as the cells)."""
 LABELS = {
     "random": "Random",
+    "goal-follower": "Goal Follower",
     "av-nav": "AV-Nav (Concat)",
     "mean": "EM (mean)",
     "product": "EMul (product)",
@@ -67,16 +76,12 @@ LABELS = {
     "dmtf-wo-ensa": "DMTF w/o ENSA",
 }
 TABLES = [
-    ("Table 1: baselines", ["random", "av-nav", "dmtf"]),
+    ("Table 1: baselines", ["random", "goal-follower", "av-nav", "dmtf"]),
     ("Table 2: fusion strategies", ["mean", "product", "av-nav", "self-attention", "dmtf"]),
     ("Tables 3-4: ablations", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"]),
 ]
 TRAINING_SOUNDS = {"heard": "heard", "unheard": "multiple"}
-"""Each table column's training sound setting (``env.sounds``)."""
-TESTS = {"heard": [("train", "heard"), ("test", "heard")], "unheard": [("test", "multiple")]}
-"""Each column's test settings (split, sounds): SoundSpaces' protocol."""
-COLUMNS = [("train/heard", "seen scenes"), ("test/heard", "heard"), ("test/unheard", "unheard")]
-"""Result keys and their column names in the tables."""
+"""Each table column's training sound setting (``env.sounds``); it is also the test setting."""
 COMPARISONS = [
     ("dmtf", "av-nav"),
     ("dmtf", "self-attention"),
@@ -89,12 +94,16 @@ COMPARISONS = [
 ]
 """The paper's orderings as (better, worse) pairs: Table 1, Table 2's DMTF > SA > Concat > EM/EMul,
 and each ablation of Tables 3–4 below full DMTF."""
-T_975 = {2: 12.706, 3: 4.303, 4: 3.182, 5: 2.776, 6: 2.571, 8: 2.365, 10: 2.262}
-"""Student's t quantile 0.975 by number of seeds (n − 1 degrees of freedom)."""
+DISTANCE_BINS_M = (1.0, 5.0, 10.0, 15.0, 30.0)
+"""Edges of the geodesic-distance bins of the SR-by-distance table, metres."""
+EPISODE_COLUMNS = ("success", "spl", "sna")
+"""Per-episode values a cell keeps (in fixed-episode order)."""
+TEST_MAX_STEPS = 500
+"""SoundSpaces' episode limit, whatever the training limit."""
 
 
-def cell_dir(args, variant: str, sounds: str, seed: int) -> Path:
-    return Path(args.out) / f"{variant}-{sounds}-s{seed}"
+def cell_name(variant: str, sounds: str, seed: int) -> str:
+    return f"{variant}-{sounds}-s{seed}"
 
 
 def cell_preset(preset: str, sounds: str) -> str:
@@ -105,14 +114,14 @@ def cell_preset(preset: str, sounds: str) -> str:
 
 def cell_config(args, variant: str, sounds: str, seed: int) -> C.Config:
     cfg = C.preset(cell_preset(args.preset, sounds))
-    C.apply_overrides(cfg, args.set)
+    C.apply_overrides(cfg, [f"env.benchmark={args.benchmark}", *args.set])
     C.apply_overrides(
         cfg,
         [
-            *([f"model.variant={variant}"] if variant != "random" else []),
+            f"model.variant={variant}",
             f"env.sounds={TRAINING_SOUNDS[sounds]}",
             f"train.seed={seed}",
-            f"train.out={cell_dir(args, variant, sounds, seed)}",
+            f"train.out={Path(args.out) / args.benchmark / cell_name(variant, sounds, seed)}",
             "train.eval_episodes=0",
             "train.progress=false",
             *([f"train.total_steps={args.frames}"] if args.frames else []),
@@ -121,169 +130,185 @@ def cell_config(args, variant: str, sounds: str, seed: int) -> C.Config:
     return C.validate(cfg)
 
 
-def _trained_steps(cfg: C.Config) -> int:
-    ck = Path(cfg.train.out) / CHECKPOINT_NAME
-    return load_checkpoint(ck)["step"] if ck.is_file() else 0
+def results_dir(args, variant: str, sounds: str, seed: int) -> Path:
+    return Path(args.results) / args.benchmark / cell_name(variant, sounds, seed)
 
 
 def train_cell(args, variant: str, sounds: str, seed: int) -> dict:
     """Train one cell to its checkpoint; with ``--reuse`` a finished cell is kept and an interrupted
     one resumes from its checkpoint."""
+    from dmtf.checkpoint import load_checkpoint
+    from dmtf.trainer import CHECKPOINT_NAME, Trainer
+
     cfg = cell_config(args, variant, sounds, seed)
-    summary_path = Path(cfg.train.out) / "summary.json"
-    done = _trained_steps(cfg)
+    summary_path = results_dir(args, variant, sounds, seed) / "summary.json"
+    ck = Path(cfg.train.out) / CHECKPOINT_NAME
+    done = load_checkpoint(ck)["step"] if ck.is_file() else 0
     if args.reuse and done >= cfg.train.total_steps and summary_path.is_file():
         return json.loads(summary_path.read_text())
     tic = time.perf_counter()
     summary = Trainer(cfg, resume=args.reuse and done > 0).run()
     summary["seconds"] = time.perf_counter() - tic
-    summary_path.write_text(json.dumps(summary, indent=2))
+    summary_path.parent.mkdir(parents=True, exist_ok=True)
+    summary_path.write_text(json.dumps(summary, indent=1) + "\n")
     print(f"trained {variant} {sounds} seed {seed}: {summary['fps']:.0f} frames/s", flush=True)
     return summary
 
 
-def test_cell(args, variant: str, sounds: str, seed: int, make_agent) -> dict:
-    """The cell's test results (``test.json``; kept with ``--reuse``)."""
-    cfg = cell_config(args, variant, sounds, seed)
-    path = Path(cfg.train.out) / "test.json"
+def test_cell(args, variant: str, sounds: str, seed: int) -> dict:
+    """The cell's ``test.json``: its checkpoint on the fixed test episodes (kept with ``--reuse``)."""
+    import torch
+
+    from dmtf.checkpoint import load_checkpoint
+    from dmtf.envs import make_vector_env
+    from dmtf.evaluate import TEST_EPISODE_COUNT, checkpoint_agent_factory, run_episodes, summarize
+    from dmtf.trainer import CHECKPOINT_NAME
+
+    path = results_dir(args, variant, sounds, seed) / "test.json"
     if args.reuse and path.is_file():
         return json.loads(path.read_text())
-    results: dict = {}
-    for split, test_sounds in TESTS[sounds]:
-        split_cfg = C.from_dict(cfg.to_dict())
-        if split != C.check_env(cfg.env)["split"]:  # unseen scenes: more of them than the few trained on
-            split_cfg.env.kwargs["num_scenes"] = cfg.train.eval_scenes
-        results |= evaluate(
-            split_cfg,
-            make_agent,
-            splits=[split],
-            sounds=[test_sounds],
-            episodes=args.episodes,
-            seed=seed + 1000,
-        )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(results, indent=2))
-    return results
+    cfg = cell_config(args, variant, sounds, seed)
+    ck = Path(cfg.train.out) / CHECKPOINT_NAME
+    factory = checkpoint_agent_factory(
+        load_checkpoint(ck), cfg, device=torch.device("cpu"), path=str(ck), seed=seed + 1000
+    )
+    env = make_vector_env(cfg, split="test", extra={"max_steps": TEST_MAX_STEPS})
+    try:
+        rows, _ = run_episodes(env, factory(), args.episodes or TEST_EPISODE_COUNT, seed=seed + 1000)
+    finally:
+        env.close()
+    result = {
+        "benchmark": args.benchmark,
+        "variant": variant,
+        "sounds": sounds,
+        "seed": seed,
+        "setting": f"test/{sounds}",
+        "summary": {k: v for k, v in summarize(rows).items() if k in (*EPISODE_COLUMNS, "num_actions")},
+        "episodes": {k: [round(float(r[k]), 4) for r in rows] for k in EPISODE_COLUMNS},
+    }
+    path.write_text(json.dumps(result, separators=(",", ":")) + "\n")
+    return result
 
 
 def run(args) -> None:
-    """Fill every requested cell (random agent first: it needs no training)."""
+    """Train and test every requested cell."""
+    import torch
+
     torch.set_num_threads(1)
-    for seed in args.seeds:
-        for sounds in args.sounds:
-            test_cell(args, "random", sounds, seed, lambda s=seed: RandomAgent(s))
     for seed in args.seeds:
         for sounds in args.sounds:
             for variant in args.variants:
                 summary = train_cell(args, variant, sounds, seed)
-                cfg = cell_config(args, variant, sounds, seed)
-                ck_path = Path(cfg.train.out) / CHECKPOINT_NAME
-                agent = checkpoint_agent_factory(
-                    load_checkpoint(ck_path), cfg, device=torch.device("cpu"), path=str(ck_path), seed=seed
-                )
-                res = test_cell(args, variant, sounds, seed, agent)
+                res = test_cell(args, variant, sounds, seed)
                 print(
-                    f"{variant} {sounds} seed {seed} ({summary['seconds']:.0f} s):", _brief(res), flush=True
+                    f"{variant} {sounds} seed {seed} ({summary.get('seconds', 0):.0f} s): "
+                    f"SR {res['summary']['success']['mean']:.3f}",
+                    flush=True,
                 )
 
 
-def collect(out: Path) -> dict[str, list[dict]]:
-    """Every tested cell under ``out`` (this run's and earlier ones'), as per variant a list of one
-    result dict per seed (its heard and unheard cells merged)."""
-    per_seed: dict[str, dict[int, dict]] = {}
-    for path in sorted(out.glob("*-s*/test.json")):
-        variant, _sounds, seed = path.parent.name.rsplit("-", 2)
-        per_seed.setdefault(variant, {}).setdefault(int(seed[1:]), {}).update(json.loads(path.read_text()))
-    return {name: list(seeds.values()) for name, seeds in per_seed.items()}
+def collect(root: Path) -> dict[tuple[str, str], dict[int, dict[str, np.ndarray]]]:
+    """Per (row, sound column), per seed, the per-episode columns of every tested cell under
+    ``root`` (one benchmark's results folder); a baseline cell fills both sound columns (the two
+    settings' fixed episodes share their geometry, and the baselines do not hear)."""
+    cells: dict[tuple[str, str], dict[int, dict[str, np.ndarray]]] = {}
+    for path in sorted(root.glob("*-s*/test.json")):
+        name, seed = path.parent.name.rsplit("-s", 1)
+        data = json.loads(path.read_text())
+        episodes = {k: np.asarray(v, np.float64) for k, v in data["episodes"].items() if k in EPISODE_COLUMNS}
+        baseline = next((row for row, prefix in BASELINE_ROWS.items() if name == prefix), None)
+        if baseline is not None:
+            for sounds in TRAINING_SOUNDS:
+                cells.setdefault((baseline, sounds), {})[int(seed)] = episodes
+            continue
+        variant, sounds = name.rsplit("-", 1)
+        cells.setdefault((variant, sounds), {})[int(seed)] = episodes
+    return cells
 
 
-def _brief(res: dict) -> str:
-    return ", ".join(f"{k} SR {v['success']['mean']:.2f}" for k, v in res.items() if "success" in v)
-
-
-def interval(values: list[float]) -> tuple[float, float]:
-    """Mean and 95 % half-width over seeds (Student's t; 0 for one seed)."""
-    n = len(values)
-    mean = float(np.mean(values))
-    if n < 2:
-        return mean, 0.0
-    t = T_975.get(n, 1.96)
-    return mean, t * float(np.std(values, ddof=1)) / math.sqrt(n)
-
-
-def _percent(runs: list[dict], setting: str, metric: str) -> list[float]:
-    """One value per seed that has ``setting``: the metric's mean over the test episodes, in %."""
-    return [100.0 * r[setting][metric]["mean"] for r in runs if setting in r and metric in r[setting]]
-
-
-def _cell(runs: list[dict], setting: str, metric: str) -> str:
-    values = _percent(runs, setting, metric)
+def _cell(per_seed: dict[int, dict[str, np.ndarray]], metric: str) -> str:
+    values = [100 * float(e[metric].mean()) for e in per_seed.values()]
     if not values:
         return "–"
-    mean, half = interval(values)
-    return f"{mean:.1f}" if len(values) == 1 else f"{mean:.1f} ± {half:.1f}"
+    return (
+        f"{np.mean(values):.1f}"
+        if len(values) == 1
+        else f"{np.mean(values):.1f} ± {t_half_width(values):.1f}"
+    )
 
 
-def holm(p_values: list[float]) -> list[float]:
-    """Holm–Bonferroni adjusted p-values (same order as given): the k-th smallest of m is
-    multiplied by m − k + 1, and the adjusted values are made non-decreasing in that order."""
-    order = sorted(range(len(p_values)), key=lambda i: p_values[i])
-    adjusted = [1.0] * len(p_values)
-    running = 0.0
-    for rank, i in enumerate(order):
-        running = max(running, min(1.0, (len(p_values) - rank) * p_values[i]))
-        adjusted[i] = running
-    return adjusted
-
-
-def comparisons(results: dict[str, list[dict]]) -> list[str]:
-    """Each ordering of :data:`COMPARISONS` per column: the SR gap in points and Welch's t-test over
-    the per-seed SRs (two-sided p, and Holm-adjusted over every test in the table)."""
-    from scipy import stats
-
+def comparisons(cells: dict) -> list[str]:
+    """Each ordering of :data:`COMPARISONS` per sound column: the SR gap in points and the paired
+    bootstrap's p over the seeds both rows have, Holm-adjusted over every test made, and a verdict
+    (holds, reversed, or cannot tell at the 5 % level)."""
     tests = {}
     for better, worse in COMPARISONS:
-        for key, _ in COLUMNS:
-            a, b = (_percent(results.get(name, []), key, "success") for name in (better, worse))
-            if len(a) >= 2 and len(b) >= 2:
-                welch = stats.ttest_ind(a, b, equal_var=False)
-                tests[(better, worse, key)] = (np.mean(a) - np.mean(b), float(welch.pvalue))
-    adjusted = dict(zip(tests, holm([p for _, p in tests.values()]), strict=True))
-    header = [label for _, label in COLUMNS]
+        for sounds in TRAINING_SOUNDS:
+            a, b = cells.get((better, sounds), {}), cells.get((worse, sounds), {})
+            seeds = sorted(set(a) & set(b))
+            if seeds:
+                sa = np.stack([a[s]["success"] for s in seeds])
+                sb = np.stack([b[s]["success"] for s in seeds])
+                tests[(better, worse, sounds)] = paired_bootstrap(sa, sb, resamples=2000, seed=0)
+    adjusted = dict(zip(tests, holm([t["p"] for t in tests.values()]), strict=True))
     lines = [
-        "#### The paper's orderings: SR gap (points), Welch's p over seeds, Holm-adjusted p",
+        "#### The paper's orderings: SR gap (points), paired bootstrap p, Holm-adjusted p, verdict",
         "",
-        "| ordering | " + " | ".join(header) + " |",
-        "|---" * (len(header) + 1) + "|",
+        "| ordering | " + " | ".join(TRAINING_SOUNDS) + " |",
+        "|---" * (len(TRAINING_SOUNDS) + 1) + "|",
     ]
     for better, worse in COMPARISONS:
-        cells = []
-        for key, _ in COLUMNS:
-            if (better, worse, key) in tests:
-                gap, p = tests[(better, worse, key)]
-                cells.append(f"{gap:+.1f} (p {p:.3f}, {adjusted[(better, worse, key)]:.2f})")
-            else:
-                cells.append("–")
-        lines.append(f"| {LABELS[better]} > {LABELS[worse]} | " + " | ".join(cells) + " |")
-    lines.append("")
-    return lines
+        row = []
+        for sounds in TRAINING_SOUNDS:
+            test = tests.get((better, worse, sounds))
+            if test is None:
+                row.append("–")
+                continue
+            p = adjusted[(better, worse, sounds)]
+            verdict = "cannot tell" if p >= 0.05 else ("holds" if test["difference"] > 0 else "reversed")
+            row.append(f"{100 * test['difference']:+.1f} (p {test['p']:.3f}, {p:.3f}): {verdict}")
+        lines.append(f"| {LABELS[better]} > {LABELS[worse]} | " + " | ".join(row) + " |")
+    return [*lines, ""]
 
 
-def markdown(results: dict[str, list[dict]], args) -> str:
-    """The tables in the paper's layout (SR / SPL / SNA in %, per column)."""
-    cfg = cell_config(args, "dmtf", args.sounds[0], args.seeds[0])
+def distance_table(cells: dict, geodesic_m: np.ndarray) -> list[str]:
+    """Heard test SR (%) per start–goal geodesic-distance bin, mean over seeds."""
+    bins = list(itertools.pairwise(DISTANCE_BINS_M))
+    masks = [
+        (geodesic_m >= lo) & (geodesic_m < hi if hi < DISTANCE_BINS_M[-1] else geodesic_m <= hi)
+        for lo, hi in bins
+    ]
     lines = [
-        f"Budget: {cfg.train.total_steps:,} training frames per cell, preset `{args.preset}` "
-        f"({', '.join(args.set) or 'no overrides'}), {args.episodes} test episodes per setting and seed; "
-        "*seeds*: how many seeds each row's heard / unheard cells have; "
-        "mean ± 95 % interval over seeds (Student's t), in %. *seen scenes*: new "
-        "episodes in the training scenes (heard models); *heard*: unseen test scenes, heard models on "
-        "the heard sound; *unheard*: unseen test scenes, models trained with the train split's sounds "
-        "tested on the test split's sounds. –: cell not run.",
+        "#### Heard SR (%) by start–goal geodesic distance",
+        "",
+        "| method | "
+        + " | ".join(f"{lo:g}–{hi:g} m ({int(m.sum())})" for (lo, hi), m in zip(bins, masks, strict=True))
+        + " |",
+        "|---" * (len(bins) + 1) + "|",
+    ]
+    for name in dict.fromkeys(n for _, rows in TABLES for n in rows):
+        per_seed = cells.get((name, "heard"), {})
+        if not per_seed:
+            continue
+        sr = [
+            np.mean([100 * e["success"][m].mean() for e in per_seed.values()]) if m.any() else np.nan
+            for m in masks
+        ]
+        lines.append(f"| {LABELS[name]} | " + " | ".join(f"{v:.1f}" for v in sr) + " |")
+    return [*lines, ""]
+
+
+def markdown(cells: dict, benchmark: str, geodesic_m: np.ndarray | None) -> str:
+    """The tables in the paper's layout (SR / SPL / SNA in %, per sound column)."""
+    lines = [
+        f"Benchmark `{benchmark}`: 1,000 fixed test episodes per setting, success = STOP on the goal node, "
+        "500 steps; *seeds*: heard / unheard cells; mean ± 95 % Student-t interval over seeds, in %. "
+        "*heard*: unseen test homes, heard models on the heard sound; *unheard*: unseen test homes, "
+        "models trained with the train split's sounds tested on the test split's sounds. –: cell not run.",
         "",
     ]
     for title, rows in TABLES:
-        header = ["seeds"] + [f"{label} {m}" for _, label in COLUMNS for m in ("SR", "SPL", "SNA")]
+        header = ["seeds"] + [f"{col} {m}" for col in TRAINING_SOUNDS for m in ("SR", "SPL", "SNA")]
         lines += [
             f"#### {title}",
             "",
@@ -291,17 +316,30 @@ def markdown(results: dict[str, list[dict]], args) -> str:
             "|---" * (len(header) + 1) + "|",
         ]
         for name in rows:
-            runs = results.get(name, [])
-            seeds = [sum(key in r for r in runs) for key in ("test/heard", "test/unheard")]
-            cells = [" / ".join(map(str, seeds))]
-            cells += [_cell(runs, key, m) for key, _ in COLUMNS for m in ("success", "spl", "sna")]
-            lines.append(f"| {LABELS[name]} | " + " | ".join(cells) + " |")
+            seeds = " / ".join(str(len(cells.get((name, s), {}))) for s in TRAINING_SOUNDS)
+            row = [seeds] + [
+                _cell(cells.get((name, s), {}), m) for s in TRAINING_SOUNDS for m in EPISODE_COLUMNS
+            ]
+            lines.append(f"| {LABELS[name]} | " + " | ".join(row) + " |")
         lines.append("")
-    return "\n".join(lines + comparisons(results))
+    if geodesic_m is not None:
+        lines += distance_table(cells, geodesic_m)
+    return "\n".join(lines + comparisons(cells))
 
 
-def main() -> None:
+def fixed_geodesics(benchmark: str) -> np.ndarray | None:
+    """The geodesic distances of the benchmark's fixed test episodes (None without avsim)."""
+    try:
+        import avsim
+    except ImportError:
+        return None
+    episodes = avsim.replayed_episodes({"benchmark": benchmark, "split": "test"})
+    return np.asarray([e["geodesic_distance_m"] for e in episodes], np.float64)
+
+
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--benchmark", default="replica", choices=("replica", "mp3d"))
     ap.add_argument(
         "--preset",
         default="cpu-bench",
@@ -314,30 +352,29 @@ def main() -> None:
         "--sounds", type=lambda s: s.split(","), default=list(TRAINING_SOUNDS), help="heard,unheard"
     )
     ap.add_argument(
-        "--episodes", type=int, default=100, help="test episodes per setting (default: %(default)s)"
+        "--episodes", type=int, default=0, help="test episodes per cell (0: all 1,000 fixed ones)"
     )
     ap.add_argument("--variants", type=lambda s: s.split(","), default=VARIANTS)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
-    ap.add_argument("--out", default="runs/learning")
-    ap.add_argument("--tables", action="store_true", help="only rewrite tables.md from the cells in --out")
-    ap.add_argument(
-        "--reuse", action="store_true", help="keep finished cells in --out, resume interrupted ones"
-    )
-    args = ap.parse_args()
+    ap.add_argument("--out", default="runs/learning", help="checkpoints and logs")
+    ap.add_argument("--results", default="docs/results", help="the small JSON the tables are built from")
+    ap.add_argument("--tables", action="store_true", help="only rebuild tables.md from --results")
+    ap.add_argument("--reuse", action="store_true", help="keep finished cells, resume interrupted ones")
+    args = ap.parse_args(argv)
     bad = [s for s in args.sounds if s not in TRAINING_SOUNDS] + [
         v for v in args.variants if v not in VARIANTS
     ]
     if bad:
         ap.error(f"unknown sounds or variants {bad}; sounds: heard, unheard; variants: {', '.join(VARIANTS)}")
-    Path(args.out).mkdir(parents=True, exist_ok=True)
     if not args.tables:
         run(args)
-    results = collect(Path(args.out))
-    table = markdown(results, args)
-    (Path(args.out) / "results.json").write_text(json.dumps(results, indent=2))
-    (Path(args.out) / "tables.md").write_text(table)
+    root = Path(args.results) / args.benchmark
+    root.mkdir(parents=True, exist_ok=True)
+    table = markdown(collect(root), args.benchmark, fixed_geodesics(args.benchmark))
+    (root / "tables.md").write_text(table + "\n")
     print(table)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -89,7 +89,9 @@ def _benchmark_parser() -> argparse.ArgumentParser:
         formatter_class=_HelpWithDefaults,
     )
     parser.add_argument("--benchmarks", default=",".join(_native.BENCHMARKS), help="comma-separated names")
-    parser.add_argument("--out", type=Path, required=True, help="folder to write one subfolder per benchmark to")
+    parser.add_argument(
+        "--out", type=Path, required=True, help="folder to write one subfolder per benchmark to"
+    )
     return parser
 
 

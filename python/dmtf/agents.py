@@ -7,6 +7,7 @@ where ``starts[i]`` is True when ``obs[i]`` is the first observation of an episo
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 import torch
@@ -42,7 +43,7 @@ class RandomAgent:
     success rule, ``success_distance_m``; ss_baselines reads the distance off a goal sensor, which
     on SoundSpaces' grid graph is the rule the env then applies). Seeded."""
 
-    env_kwargs = PRIVILEGED_INFO
+    env_kwargs: ClassVar[dict[str, bool]] = PRIVILEGED_INFO
 
     def __init__(self, seed: int = 0) -> None:
         self.rng = np.random.default_rng(seed)
@@ -57,7 +58,7 @@ class UniformRandomAgent:
     """Uniformly random among all four actions, STOP included (ends in about four steps): a floor,
     not the paper's Random row. Seeded."""
 
-    env_kwargs: dict = {}
+    env_kwargs: ClassVar[dict[str, bool]] = {}
 
     def __init__(self, seed: int = 0) -> None:
         self.rng = np.random.default_rng(seed)
@@ -69,7 +70,7 @@ class UniformRandomAgent:
 class ForwardAgent:
     """Always MOVE_FORWARD (never calls STOP; episodes end by truncation)."""
 
-    env_kwargs: dict = {}
+    env_kwargs: ClassVar[dict[str, bool]] = {}
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
         return np.full(len(starts), FORWARD)
@@ -81,13 +82,15 @@ class GoalFollowerAgent:
     it; STOP as :class:`RandomAgent` does. With 90° turns a goal off the grid's axes leaves it turning
     back and forth, as ss_baselines' agent does on SoundSpaces' grid."""
 
-    env_kwargs = PRIVILEGED_INFO
+    env_kwargs: ClassVar[dict[str, bool]] = PRIVILEGED_INFO
     angle_threshold_rad = math.radians(15.0)
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
         n = len(starts)
         if "goal_vector" not in infos:
-            raise RuntimeError("the goal follower needs infos['goal_vector']: make the env with goal_info=True")
+            raise RuntimeError(
+                "the goal follower needs infos['goal_vector']: make the env with goal_info=True"
+            )
         angle = np.asarray(infos["goal_vector"], np.float64).reshape(n, 2)[:, 1]
         angle = (angle + math.pi) % (2 * math.pi) - math.pi
         actions = np.where(angle > 0, LEFT, RIGHT)
@@ -110,7 +113,7 @@ class IldFollowerAgent:
     walls are not avoided: this is a weak, sensor-honest baseline, not a planner.
     """
 
-    env_kwargs: dict = {}
+    env_kwargs: ClassVar[dict[str, bool]] = {}
 
     def __init__(
         self, stop_radius_m: float = 0.25, ild_threshold: float = 0.05, stop_level: float = 0.75
@@ -141,7 +144,7 @@ class IldFollowerAgent:
 class OracleAgent:
     """The env's shortest-path action ``infos["oracle_action"]`` (make the env with oracle_actions=True)."""
 
-    env_kwargs = {"oracle_actions": True}
+    env_kwargs: ClassVar[dict[str, bool]] = {"oracle_actions": True}
 
     def act(self, obs: dict[str, np.ndarray], infos: dict, starts: np.ndarray) -> np.ndarray:
         if "oracle_action" not in infos:
@@ -159,7 +162,7 @@ class PolicyAgent:
     training often repeats one action (STOP on the first step, or a wall) forever.
     """
 
-    env_kwargs: dict = {}
+    env_kwargs: ClassVar[dict[str, bool]] = {}
 
     def __init__(
         self, policy: ActorCritic, device: torch.device, deterministic: bool = False, seed: int = 0

@@ -1,9 +1,9 @@
 """python -m dmtf.evaluate: SR / SPL / SNA of a checkpoint or a baseline agent (val/test × heard/unheard).
 
 Writes report.json and report.md (SR with its 95 % Wilson interval, the other metrics as mean ± the
-95 % Student-t half-width), trajectory maps on the floor plan when the env exposes positions (and goal positions),
-and, for DMTF policies, the attention figures (dmtf.figures). The success rule (env.success_distance_m)
-is named in every report.
+95 % Student-t half-width), trajectory maps on the floor plan when the env exposes positions (and
+goal positions), and, for DMTF policies, the attention figures (dmtf.figures). The success rule
+(env.success_distance_m) is named in every report.
 
 Examples:
 
@@ -142,8 +142,8 @@ def markdown_table(
 ) -> str:
     """A Markdown table of agents on settings: ``results`` is agent → setting → :func:`summarize`
     output; one row per setting (and agent, in a column of its own when there are several, agents
-    in the order given), :data:`TABLE_METRICS` as SR [Wilson interval] and mean ± 95 % half-width; ``rule`` (see
-    :func:`success_rule`) is stated under the title."""
+    in the order given), :data:`TABLE_METRICS` as SR [Wilson interval] and mean ± 95 % half-width;
+    ``rule`` (see :func:`success_rule`) is stated under the title."""
     several = len(results) > 1
     head = ["setting", *(["agent"] if several else []), "episodes", *TABLE_METRICS.values()]
     lines = [
@@ -157,10 +157,7 @@ def markdown_table(
     for setting in settings:
         for agent, per_agent in results.items():
             summary = per_agent.get(setting, {})
-            cells = [
-                "n/a" if key not in summary else _interval(summary[key])
-                for key in TABLE_METRICS
-            ]
+            cells = ["n/a" if key not in summary else _interval(summary[key]) for key in TABLE_METRICS]
             n = summary.get("success", {}).get("n", 0)
             row = [setting, *([agent] if several else []), str(n), *cells]
             lines.append("| " + " | ".join(row) + " |")

@@ -56,7 +56,9 @@ def paired_bootstrap(
     of resampled means on the far side of 0, at most 1; never below 1 / (resamples + 1))."""
     a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
     if a.shape != b.shape or a.ndim != 2 or a.size == 0:
-        raise ValueError(f"a and b must be (seeds, episodes) arrays of one shape; got {a.shape} and {b.shape}")
+        raise ValueError(
+            f"a and b must be (seeds, episodes) arrays of one shape; got {a.shape} and {b.shape}"
+        )
     diff = a - b
     seeds, episodes = diff.shape
     rng = np.random.default_rng(seed)

@@ -10,7 +10,6 @@ import gymnasium
 import numpy as np
 import pytest
 
-import avsim
 from avsim import _native
 from avsim.export import main as export_main
 

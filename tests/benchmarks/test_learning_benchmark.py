@@ -9,8 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-import scipy.stats
+import numpy as np
 import torch
 
 import dmtf_fakes
@@ -34,33 +33,45 @@ SETS = [
 
 
 def _run(out: Path, *extra: str) -> subprocess.CompletedProcess:
-    argv = [sys.executable, str(ROOT / "benchmarks" / "learning.py"), "--frames", "32", "--episodes", "2"]
-    argv += ["--seeds", "0,1", "--variants", "av-nav", "--out", str(out), *extra]
-    argv += [a for s in SETS for a in ("--set", s)]
+    argv = [sys.executable, str(ROOT / "benchmarks" / "learning.py"), "--frames", "32", "--episodes", "4"]
+    argv += [
+        "--seeds",
+        "0,1",
+        "--variants",
+        "av-nav",
+        "--out",
+        str(out / "runs"),
+        "--results",
+        str(out / "results"),
+    ]
+    argv += [*extra, *(a for s in SETS for a in ("--set", s))]
     helpers = Path(dmtf_fakes.__file__).resolve().parent  # where the fake env's module is
     env = {"PYTHONPATH": str(helpers), "PATH": "/usr/bin:/bin"}
     return subprocess.run(argv, capture_output=True, text=True, timeout=600, cwd=helpers, env=env)
 
 
 def test_cells_follow_the_protocol_and_reuse_keeps_finished_ones(tmp_path: Path) -> None:
-    out = tmp_path / "grid"
-    first = _run(out, "--reuse")
+    first = _run(tmp_path, "--reuse")
     assert first.returncode == 0, first.stderr[-2000:]
-    heard = json.loads((out / "av-nav-heard-s0" / "test.json").read_text())
-    unheard = json.loads((out / "av-nav-unheard-s0" / "test.json").read_text())
-    assert sorted(heard) == ["test/heard", "train/heard"], "heard models: the heard sound only"
-    assert sorted(unheard) == ["test/unheard"], "unheard models: unseen sounds in unseen scenes"
+    results = tmp_path / "results" / "replica"
+    heard = json.loads((results / "av-nav-heard-s0" / "test.json").read_text())
+    unheard = json.loads((results / "av-nav-unheard-s0" / "test.json").read_text())
+    assert heard["setting"] == "test/heard" and unheard["setting"] == "test/unheard"
+    assert len(heard["episodes"]["success"]) == 4, "per-episode results, in fixed-episode order"
     for sounds, trained_with in (("heard", "heard"), ("unheard", "multiple")):
-        ck = torch.load(out / f"av-nav-{sounds}-s1" / "checkpoint.pt", weights_only=True)
+        ck = torch.load(
+            tmp_path / "runs" / "replica" / f"av-nav-{sounds}-s1" / "checkpoint.pt", weights_only=True
+        )
         assert ck["config"]["env"]["sounds"] == trained_with and ck["step"] >= 32
-    tables = (out / "tables.md").read_text()
+        assert ck["config"]["env"]["benchmark"] == "replica"
+    tables = (results / "tables.md").read_text()
     assert "| AV-Nav (Concat) | 2 / 2 |" in tables and "| DMTF | 0 / 0 | – |" in tables, "cells not run"
-    stamps = {p: p.stat().st_mtime_ns for p in out.glob("*/test.json")}
-    assert len(stamps) == 8, "random and av-nav × heard, unheard × 2 seeds"
-    again = _run(out, "--reuse")
+    stamps = {p: p.stat().st_mtime_ns for p in results.glob("*/test.json")}
+    assert len(stamps) == 4, "av-nav × heard, unheard × 2 seeds"
+    again = _run(tmp_path, "--reuse")
     assert again.returncode == 0, again.stderr[-2000:]
     assert "trained av-nav" not in again.stdout, "finished cells are not trained again"
-    assert {p: p.stat().st_mtime_ns for p in out.glob("*/test.json")} == stamps, "nor tested again"
+    assert {p: p.stat().st_mtime_ns for p in results.glob("*/test.json")} == stamps, "nor tested again"
 
 
 def _learning_module():
@@ -70,18 +81,33 @@ def _learning_module():
     return module
 
 
-def test_orderings_are_tested_with_welch_and_holm_adjusted() -> None:
+def test_orderings_are_tested_paired_over_episodes_and_holm_adjusted(tmp_path: Path) -> None:
     learning = _learning_module()
-    # Holm by hand: sorted 0.01, 0.03, 0.04 → 3·0.01, 2·0.03, max(0.06, 1·0.04).
-    assert learning.holm([0.04, 0.01, 0.03]) == pytest.approx([0.06, 0.03, 0.06])
-    assert learning.holm([0.5, 0.9]) == pytest.approx([1.0, 1.0])
+    rng = np.random.default_rng(0)
+    draws = rng.random((3, 1000))
 
-    def cell(sr: float) -> dict:
-        return {"test/heard": {"success": {"mean": sr}}}
+    def write(name: str, seed: int, success: np.ndarray) -> None:
+        cell = tmp_path / f"{name}-s{seed}"
+        cell.mkdir()
+        episodes = {
+            "success": success.tolist(),
+            "spl": (0.5 * success).tolist(),
+            "sna": (0.4 * success).tolist(),
+        }
+        (cell / "test.json").write_text(json.dumps({"episodes": episodes}))
 
-    results = {"dmtf": [cell(0.70), cell(0.72), cell(0.71)], "av-nav": [cell(0.50), cell(0.55), cell(0.52)]}
-    lines = learning.comparisons(results)
+    for seed in range(3):
+        write("dmtf-heard", seed, (draws[seed] < 0.70).astype(float))
+        write("av-nav-heard", seed, (draws[seed] < 0.50).astype(float))
+        write("self-attention-heard", seed, (draws[seed] < 0.69).astype(float))
+        write("random-goal-node", seed, (draws[seed] < 0.02).astype(float))
+    cells = learning.collect(tmp_path)
+    assert set(cells[("random", "unheard")]) == {0, 1, 2}, "a baseline fills both sound columns"
+    lines = learning.comparisons(cells)
     row = next(line for line in lines if line.startswith("| DMTF > AV-Nav (Concat) |"))
-    welch = scipy.stats.ttest_ind([70, 72, 71], [50, 55, 52], equal_var=False).pvalue
-    assert f"+18.7 (p {welch:.3f}," in row, row
-    assert row.count("–") == 2, "seen scenes and unheard have no cells"
+    gap = 100 * ((draws < 0.70).mean() - (draws < 0.50).mean())
+    assert f"{gap:+.1f} (p 0.001," in row and "holds" in row, row
+    close = next(line for line in lines if line.startswith("| DMTF > SA (self-attention) |"))
+    assert "cannot tell" in close or "holds" in close, close
+    table = learning.markdown(cells, "replica", rng.uniform(1, 30, 1000))
+    assert "| Random | 3 / 3 |" in table and "by start–goal geodesic distance" in table
