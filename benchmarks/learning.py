@@ -290,12 +290,19 @@ def distance_table(cells: dict, geodesic_m: np.ndarray) -> list[str]:
         per_seed = cells.get((name, "heard"), {})
         if not per_seed:
             continue
+        # A cell tested on the first n fixed episodes (``--episodes``) is binned on those n.
         sr = [
-            np.mean([100 * e["success"][m].mean() for e in per_seed.values()]) if m.any() else np.nan
+            np.nanmean([_bin_sr(e["success"], m) for e in per_seed.values()]) if m.any() else np.nan
             for m in masks
         ]
         lines.append(f"| {LABELS[name]} | " + " | ".join(f"{v:.1f}" for v in sr) + " |")
     return [*lines, ""]
+
+
+def _bin_sr(success: np.ndarray, mask: np.ndarray) -> float:
+    """SR (%) over the episodes of ``mask`` among the first ``len(success)`` (NaN if none)."""
+    inside = mask[: len(success)]
+    return 100 * float(success[inside].mean()) if inside.any() else np.nan
 
 
 def markdown(cells: dict, benchmark: str, geodesic_m: np.ndarray | None) -> str:
