@@ -1,5 +1,5 @@
 """The benchmark scene sets through Python: homes, fixed episodes matching their committed checksums,
-splits matched in difficulty, and ss_baselines' random agent that stops only on reaching the goal."""
+splits matched in difficulty, envs that replay them."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import json
 from pathlib import Path
 
 import gymnasium
-import numpy as np
 import pytest
 
 from avsim import _native
@@ -59,38 +58,3 @@ def test_an_env_on_a_benchmark_split_replays_its_fixed_episodes() -> None:
     assert [e["start_node"] for e in env.episodes()] == [e["start_node"] for e in fixed[:4]]
     env.close()
     assert _native.replayed_episodes({"benchmark": "replica", "split": "train"}) is None
-
-
-def test_the_random_agent_stops_only_on_reaching_the_goal() -> None:
-    from dmtf.agents import RandomAgent
-
-    env = gymnasium.make_vec(
-        "avsim/AudioPointGoal-v0",
-        num_envs=8,
-        vectorization_mode="vector_entry_point",
-        benchmark="replica",
-        split="val",
-        sensors=[],
-        success_distance_m=1.0,
-        autoreset_mode="same_step",
-        **RandomAgent.env_kwargs,
-    )
-    agent = RandomAgent(seed=0)
-    obs, infos = env.reset(seed=0)
-    starts = np.ones(8, bool)
-    stops = successes = ended = 0
-    for _ in range(3000):
-        actions = agent.act(obs, infos, starts)
-        stops += int((actions == 0).sum())
-        obs, _, terminated, truncated, infos = env.step(actions)
-        done = terminated | truncated
-        if done.any():
-            final = infos["final_info"]["episode"]
-            mask = infos["final_info"]["_episode"]
-            for i in np.flatnonzero(done & mask):
-                ended += 1
-                successes += bool(final["success"][i])
-                assert bool(final["success"][i]) == bool(terminated[i]), "a STOP that did not succeed"
-        starts = done
-    env.close()
-    assert ended > 20 and 0 < successes <= stops

@@ -59,7 +59,9 @@ def test_soundspaces_presets_are_the_paper_runs_on_soundspaces_data(run: str) ->
     dataset = run.split("-")[0]
     assert ours.env.kwargs["preset"] == f"soundspaces-{dataset}" and paper.env.kwargs["preset"] == dataset
     assert ours.train.out == f"runs/soundspaces-{run}"
+    assert paper.env.kwargs["benchmark"] == dataset and "benchmark" not in ours.env.kwargs
     ours.env.kwargs["preset"], ours.train.out = paper.env.kwargs["preset"], paper.train.out
+    ours.env.kwargs["benchmark"] = dataset  # the procedural run's homes; SoundSpaces' data brings its own
     assert ours.to_dict() == paper.to_dict()
     cfg = C.validate(C.apply_overrides(C.preset(f"soundspaces-{run}"), ["env.data_root=/data/ss"]))
     assert (

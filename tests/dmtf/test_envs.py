@@ -32,7 +32,7 @@ def test_env_kwargs_follow_the_contract() -> None:
         "oracle_actions": True,
         "autoreset_mode": "same_step",
         "max_steps": 150,  # cpu-default's; 0 (the env's default) is not passed
-        "num_scenes": 2,
+        "benchmark": "replica",
         "success_distance_m": 0.0,  # cpu-default's: STOP on the goal node
         "cache_dir": os.path.expanduser("~/.cache/avsim"),  # cpu-default's, "~" expanded
     }

@@ -79,9 +79,9 @@ def test_oracle_is_perfect_and_random_is_poor_on_the_real_env() -> None:
     assert oracle["success"]["mean"] == 1.0 and oracle["success"]["n"] == 8
     assert oracle["spl"]["mean"] == pytest.approx(1.0) and oracle["sna"]["mean"] == pytest.approx(1.0)
     assert oracle["distance_to_goal"]["mean"] < 1.0
-    # a random agent stops (action 0) a quarter of the time, mostly far from the goal
-    assert random_["success"]["mean"] <= 0.25 and random_["spl"]["mean"] < 0.25
-    assert random_["l"]["mean"] < oracle["l"]["mean"]
+    # ss_baselines' random agent wanders and stops only where a STOP succeeds
+    assert random_["spl"]["mean"] < 0.25 and random_["l"]["mean"] > oracle["l"]["mean"]
+    assert random_["success"]["mean"] < 1.0
 
 
 @pytest.mark.slow

@@ -18,6 +18,7 @@ pytest.importorskip("avsim", reason="the avsim native module is not built (matur
 def test_dmtf_trains_and_evaluates_on_soundspaces_data(tmp_path: Path) -> None:
     data = ss.build(tmp_path / "data", splits=("train", "val"))
     sets = [
+        "env.benchmark=",  # SoundSpaces' data brings its own scenes and episodes
         "env.preset=soundspaces-replica",
         f"env.data_root={data.root}",
         "env.sample_rate=44100",

@@ -15,6 +15,7 @@ from dmtf.agents import PolicyAgent
 from dmtf.checkpoint import load_checkpoint
 from dmtf.envs import make_vector_env
 from dmtf.evaluate import run_episodes, summarize
+from dmtf.stats import wilson_interval
 from dmtf.train import main
 from dmtf.trainer import Trainer
 
@@ -172,7 +173,8 @@ def test_evaluate_cli_baselines_and_checkpoint(
             and summary["sna"]["mean"] == 1.0
         )
         assert summary["success"]["n"] == 6
-    assert "| val/unheard | 6 | 1.000 ± 0.000" in (out / "report.md").read_text()
+    low, _ = wilson_interval(6, 6)
+    assert f"| val/unheard | 6 | 1.000 [{low:.3f}, 1.000] | 1.000 ± 0.000" in (out / "report.md").read_text()
     assert (out / "val_heard_trajectories.png").stat().st_size > 1000
     # goal follower with the point goal walks straight to the goal on the open fake grid
     gf = tmp_path / "gf"
@@ -279,7 +281,7 @@ def test_main_job_ends_with_the_policy_next_to_the_baselines_on_the_same_episode
     for agent in ("dmtf", "random", "goal-follower", "oracle"):
         for setting in ("train/heard", "val/heard"):
             assert f"| {setting} | {agent} | 4 |" in table, (agent, setting)
-    assert "| val/heard | oracle | 4 | 1.000 ± 0.000 |" in table
+    assert f"| val/heard | oracle | 4 | 1.000 [{wilson_interval(4, 4)[0]:.3f}, 1.000] |" in table
     assert (run / "learning_curves.png").is_file()
 
 

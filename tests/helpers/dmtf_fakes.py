@@ -179,6 +179,11 @@ class FakeAudioGoalVectorEnv(VectorEnv):
         if self.oracle:
             infos["oracle_action"] = np.array([self._oracle_action(i) for i in range(self.num_envs)])
             infos["_oracle_action"] = np.ones(self.num_envs, bool)
+            # the fake's success rule: STOP on the goal cell
+            infos["goal_reached"] = np.array(
+                [(self.pos[i] == self.goal[i]).all() for i in range(self.num_envs)]
+            )
+            infos["_goal_reached"] = np.ones(self.num_envs, bool)
         if self.goal_info:
             infos["goal_vector"] = np.array(
                 [(self._dist(i), self._angle(i)) for i in range(self.num_envs)], np.float32

@@ -63,6 +63,15 @@ impl ScenePreset {
         }
     }
 
+    /// The sample rate, Hz, an env of this preset hears when the config names none: the RIR rate
+    /// of SoundSpaces' data (44.1 kHz Replica, 16 kHz Matterport3D), 16 kHz for procedural scenes.
+    pub fn default_sample_rate_hz(self) -> u32 {
+        match self.soundspaces() {
+            Some(dataset) => dataset.rir_sample_rate_hz(),
+            None => 16_000,
+        }
+    }
+
     /// The name as written in configs.
     pub fn name(self) -> &'static str {
         match self {

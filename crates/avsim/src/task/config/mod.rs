@@ -37,7 +37,8 @@ pub struct EnvConfig {
     pub height: u32,
     /// Horizontal field of view in degrees.
     pub hfov: f32,
-    /// Audio sample rate in Hz.
+    /// Audio sample rate in Hz. Left out of a config, the preset's own rate
+    /// ([`ScenePreset::default_sample_rate_hz`]: 44.1 kHz for SoundSpaces' Replica RIRs, else 16 kHz).
     pub sample_rate: u32,
     /// Steps before truncation.
     pub max_steps: u32,
@@ -119,7 +120,7 @@ impl Default for EnvConfig {
             width: 128,
             height: 128,
             hfov: 90.0,
-            sample_rate: 16_000,
+            sample_rate: ScenePreset::Replica.default_sample_rate_hz(),
             max_steps: 500,
             success_distance_m: 0.0,
             seed: 0,
@@ -159,13 +160,21 @@ impl EnvConfig {
     /// it. Unknown keys, wrong types and unknown names are errors naming the key (`sensors[1]`)
     /// and what would be valid; missing keys take their defaults.
     pub fn deserialize_validated<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<EnvConfig> {
-        let config: EnvConfig = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let value = serde_json::Value::deserialize(deserializer)
+            .map_err(|e| Error::invalid("config", "(top level)", e.to_string()))?;
+        let rate_given = value.get("sample_rate").is_some_and(|v| !v.is_null());
+        let mut config: EnvConfig = serde_path_to_error::deserialize(value).map_err(|e| {
             let key = match e.path().to_string() {
                 root if root == "." => "(top level)".to_string(),
                 path => format!("'{path}'"),
             };
             Error::invalid("config key", key, e.into_inner().to_string())
         })?;
+        if !rate_given {
+            // A SoundSpaces preset is heard at its dataset's RIR rate unless a rate is asked for
+            // (an explicit one resamples the RIRs).
+            config.sample_rate = config.preset.default_sample_rate_hz();
+        }
         config.validate()?;
         Ok(config)
     }
@@ -310,6 +319,16 @@ mod tests {
         for key in &keys {
             assert!(e.contains(&format!("`{key}`")), "{key} missing from {e}");
         }
+    }
+
+    #[test]
+    fn soundspaces_presets_default_to_their_dataset_rate_and_an_explicit_rate_wins() {
+        let rate = |json: &str| EnvConfig::from_json(json).unwrap().sample_rate;
+        let replica = r#""preset": "soundspaces-replica", "data_root": "/d""#;
+        assert_eq!(rate(&format!("{{{replica}}}")), 44_100);
+        assert_eq!(rate(&format!("{{{replica}, \"sample_rate\": 16000}}")), 16_000);
+        assert_eq!(rate(r#"{"preset": "soundspaces-mp3d", "data_root": "/d"}"#), 16_000);
+        assert_eq!(rate(r#"{"preset": "replica"}"#), 16_000);
     }
 
     #[test]
