@@ -177,6 +177,10 @@ class BatchEnv:
     @property
     def num_envs(self) -> int: ...
     @property
+    def num_actions(self) -> int:
+        """4 low-level actions, or with ``waypoints`` the 81 cells of the action map (40 = STOP)."""
+        ...
+    @property
     def field_specs(self) -> list[dict[str, object]]:
         """The batch contract: one dict per buffer (name, key, role, final, dtype, shape, low,
         high, enabled_by, doc)."""

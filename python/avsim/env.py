@@ -47,7 +47,7 @@ class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
         )
         self.render_mode = render_mode
         self.observation_space = self._batch.single_observation_space
-        self.action_space = action_space()
+        self.action_space = self._batch.single_action_space
         self._needs_reset = True
 
     def reset(
@@ -60,12 +60,13 @@ class AudioGoalEnv(gymnasium.Env[dict[str, np.ndarray], int]):
         return _first(obs), _single_info(infos)
 
     def step(self, action: int) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
-        """Takes one action: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT."""
+        """Takes one action: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT; with ``waypoints``, a
+        cell of the 9 × 9 action map (40 = STOP) that the planner walks to in low-level steps."""
         if self._needs_reset:
             raise RuntimeError("call reset() before step() (the episode has ended or never started)")
         scalar_array = isinstance(action, np.ndarray) and action.shape == ()
         if not self.action_space.contains(action) and not scalar_array:
-            raise ValueError(f"invalid action {action!r}: expected an int in 0..3")
+            raise ValueError(f"invalid action {action!r}: expected an int in 0..{self.action_space.n - 1}")
         obs, reward, terminated, truncated, infos = self._batch.step(np.array([action], dtype=np.int64))
         done = bool(terminated[0] or truncated[0])
         self._needs_reset = done

@@ -35,6 +35,7 @@ def observation_space(field_specs: Iterable[Mapping[str, Any]]) -> spaces.Dict:
     return spaces.Dict(entries)
 
 
-def action_space() -> spaces.Discrete:
-    """``Discrete(len(ACTION_NAMES))``: STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT."""
-    return spaces.Discrete(len(ACTION_NAMES))
+def action_space(num_actions: int = len(ACTION_NAMES)) -> spaces.Discrete:
+    """``Discrete(num_actions)``: by default STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT; a waypoint
+    env passes ``BatchEnv.num_actions`` (81 cells of the action map, 40 = STOP)."""
+    return spaces.Discrete(num_actions)

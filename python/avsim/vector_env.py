@@ -97,8 +97,8 @@ class AudioGoalVectorEnv(VectorEnv):
         self.field_specs: list[dict[str, Any]] = self._native.field_specs
         self.single_observation_space = observation_space(self.field_specs)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
-        self.single_action_space = action_space()
-        self.action_space = spaces.MultiDiscrete(np.full(num_envs, len(ACTION_NAMES)))
+        self.single_action_space = action_space(self._native.num_actions)
+        self.action_space = spaces.MultiDiscrete(np.full(num_envs, self._native.num_actions))
         self._buffers: dict[str, np.ndarray] = self._native.buffers
         self._obs_keys = [f["key"] for f in observation_fields(self.field_specs)]
         self._final_obs = {

@@ -112,6 +112,13 @@ impl PyBatchEnv {
         self.inner.num_envs()
     }
 
+    /// Number of actions per env: 4 low-level actions, or with `waypoints` the 81 cells of the
+    /// action map (40, the centre, is STOP).
+    #[getter]
+    fn num_actions(&self) -> usize {
+        self.inner.num_actions()
+    }
+
     /// The batch contract of this configuration: one dict per buffer, in buffer order, with
     /// `name` (the buffer), `key` (its key in the observation dict, `infos` or
     /// `infos["episode"]`), `role` ("observation", "step", "info", "episode" or "state"),

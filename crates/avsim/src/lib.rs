@@ -22,6 +22,7 @@ pub mod batch;
 pub mod cache;
 pub mod error;
 pub mod geometry;
+pub mod maps;
 pub mod math;
 pub mod nav;
 pub mod render;

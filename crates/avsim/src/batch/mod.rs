@@ -20,7 +20,7 @@ pub use spec::{BufferSpec, DType, Enable, Field, FieldSpec, Role, Shape, Twin, F
 
 use crate::error::{Error, Result};
 use crate::nav::Action;
-use crate::task::{AutoresetMode, DistanceRange, Env, EnvConfig, StepOutcome, World};
+use crate::task::{waypoint, AutoresetMode, DistanceRange, Env, EnvConfig, StepOutcome, World};
 use rayon::prelude::*;
 use std::sync::Arc;
 use write::write_slots;
@@ -173,8 +173,15 @@ impl BatchEnv {
         })
     }
 
-    /// Steps every env with `actions[i]` (0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT),
-    /// autoresetting as configured. Nothing moves unless every action is valid.
+    /// Number of actions: 4 low-level ones, or with `waypoints` the cells of the action map.
+    pub fn num_actions(&self) -> usize {
+        waypoint::num_actions(&self.world.config)
+    }
+
+    /// Steps every env with `actions[i]` (0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT; with
+    /// `waypoints`, a cell of the 9 × 9 action map, 40 = STOP, walked to in low-level steps by the
+    /// planner: `task::waypoint`), autoresetting as configured. Nothing moves unless every action
+    /// is valid.
     pub fn step(&mut self, actions: &[i64], buffers: Buffers<'_>) -> Result<()> {
         self.check_open()?;
         let n = self.envs.len();
@@ -186,15 +193,15 @@ impl BatchEnv {
                 format!("expected {n}, one per env"),
             ));
         }
-        let actions: Vec<Action> = actions
-            .iter()
-            .enumerate()
-            .map(|(i, &a)| {
-                Action::try_from(a).map_err(|_| {
-                    Error::invalid("actions", format!("[{i}] = {a}"), format!("expected {}", Action::numbering()))
-                })
-            })
-            .collect::<Result<_>>()?;
+        let num_actions = self.num_actions();
+        if let Some((i, &a)) = actions.iter().enumerate().find(|(_, &a)| !(0..num_actions as i64).contains(&a)) {
+            let valid = if self.world.config.waypoints {
+                format!("a cell of the action map, 0..{num_actions} ({} = STOP)", crate::maps::STOP_CELL)
+            } else {
+                Action::numbering()
+            };
+            return Err(Error::invalid("actions", format!("[{i}] = {a}"), format!("expected {valid}")));
+        }
         let mode = self.world.config.autoreset_mode;
         if let Some(i) = self.envs.iter().position(|e| e.episode().is_none()) {
             return Err(Error::State(format!("env {i} has not been reset; call reset() first")));
@@ -213,12 +220,12 @@ impl BatchEnv {
             AutoresetMode::Disabled => {}
         }
         let world = &*self.world;
-        self.envs.par_iter_mut().zip(slots).zip(actions).try_for_each(|((env, mut slot), action)| {
+        self.envs.par_iter_mut().zip(slots).zip(actions).try_for_each(|((env, mut slot), &action)| {
             if mode == AutoresetMode::NextStep && env.is_done() {
                 env.reset(world)?;
                 return write_slots(world, env, &StepOutcome::default(), &mut slot, Twin::Current);
             }
-            let outcome = env.step(world, action)?;
+            let outcome = waypoint::act(env, world, action)?;
             if mode == AutoresetMode::SameStep && outcome.metrics.is_some() {
                 // The last state of the finished episode goes to the `final_` twins; the current
                 // slots then describe the first state of the next episode.

@@ -78,6 +78,13 @@ pub enum Shape {
     Spectrogram,
     /// `(2, sample_rate)`: one second per ear, left first.
     Waveform,
+    /// `(size, size, 2)`: the egocentric crop of the geometric map (200 cells of 0.1 m for 0.5 m
+    /// grids, 400 for 1.0 m; [`crate::maps::MapSizes`]).
+    GeometricMap,
+    /// `(20, 20, 1)`: the egocentric crop of the acoustic map, one cell per node.
+    AcousticMap,
+    /// `(9, 9, 1)`: the action map, one cell per node.
+    ActionMap,
 }
 
 impl Shape {
@@ -93,6 +100,15 @@ impl Shape {
                 vec![rows, frames, channels]
             }
             Shape::Waveform => vec![2, second],
+            Shape::GeometricMap => {
+                let crop = crate::task::waypoint::map_sizes(config).geometric_crop;
+                vec![crop, crop, 2]
+            }
+            Shape::AcousticMap => {
+                let crop = crate::task::waypoint::map_sizes(config).acoustic_crop;
+                vec![crop, crop, 1]
+            }
+            Shape::ActionMap => vec![crate::maps::ACTION_MAP_SIZE, crate::maps::ACTION_MAP_SIZE, 1],
         }
     }
 }
@@ -191,6 +207,7 @@ macro_rules! fields {
 
 const MAX: f64 = f32::MAX as f64;
 
+use crate::task::waypoint::maps_on;
 use Enable::{Always, Flag};
 use Shape::{Scalar, Vector};
 
@@ -201,6 +218,9 @@ fields! {
     Spectrogram: "spectrogram", F32, Shape::Spectrogram, Observation, true, Enable::Sensor(Sensor::Spectrogram), [0.0, MAX], "Binaural log-magnitude spectrogram of the second heard.";
     Waveform: "waveform", F32, Shape::Waveform, Observation, true, Enable::Sensor(Sensor::Waveform), [-MAX, MAX], "The binaural second heard, left ear first.";
     Pointgoal: "pointgoal", F32, Vector(2), Observation, true, Enable::Sensor(Sensor::Pointgoal), [-MAX, MAX], "The goal in the agent's frame: distance (m), angle (rad, positive to the left).";
+    GeometricMap: "geometric_map", U8, Shape::GeometricMap, Observation, true, Flag("maps", maps_on), [0.0, 1.0], "AV-WaN's geometric map around the agent, facing up: cells of 0.1 m, channels obstacle and explored (0 or 1).";
+    AcousticMap: "acoustic_map", F32, Shape::AcousticMap, Observation, true, Flag("maps", maps_on), [0.0, MAX], "AV-WaN's acoustic map around the agent, facing up: per node, the average intensity (mean square, first 150 samples after the onset) heard there, 0 where never heard.";
+    ActionMap: "action_map", U8, Shape::ActionMap, Observation, true, Flag("maps", maps_on), [0.0, 1.0], "The 9 × 9 nodes around the agent, facing up: 1 free or unexplored, 0 an obstacle or beyond the map; the waypoint actions name these cells.";
     Reward: "reward", F32, Scalar, Step, false, Always, [0.0, 0.0], "Reward of the step.";
     Terminated: "terminated", Bool, Scalar, Step, false, Always, [0.0, 0.0], "The agent called STOP.";
     Truncated: "truncated", Bool, Scalar, Step, false, Always, [0.0, 0.0], "The step limit ended the episode.";

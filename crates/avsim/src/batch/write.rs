@@ -5,6 +5,7 @@
 use super::buffers::{BufferMut, EnvSlots};
 use super::spec::{Field, Twin};
 use crate::error::{Error, Result};
+use crate::maps::AgentMaps;
 use crate::task::{Env, EpisodeMetrics, Percept, StepOutcome, World};
 
 /// Writes every slot of `twin` in `slots` from `env`'s current state and `outcome` (the step just
@@ -27,6 +28,21 @@ fn write(field: Field, p: &mut Percept<'_>, outcome: &StepOutcome, out: BufferMu
         Field::Rgb => p.rgb(u8s(out)?),
         Field::Spectrogram => p.spectrogram(f32s(out)?),
         Field::Waveform => p.waveform(f32s(out)?),
+        Field::GeometricMap => {
+            let maps = maps(p)?;
+            maps.geometric.write_egocentric(maps.pose, maps.sizes.geometric_crop, u8s(out)?);
+            Ok(())
+        }
+        Field::AcousticMap => {
+            let maps = maps(p)?;
+            maps.acoustic.write_egocentric(maps.pose, maps.sizes.acoustic_crop, f32s(out)?);
+            Ok(())
+        }
+        Field::ActionMap => {
+            let maps = maps(p)?;
+            crate::maps::write_action_map(&maps.geometric, maps.pose, maps.sizes.stride, u8s(out)?);
+            Ok(())
+        }
         Field::Pointgoal | Field::GoalVector => {
             f32s(out)?.copy_from_slice(&p.env().goal_vector()?);
             Ok(())
@@ -50,6 +66,11 @@ fn write(field: Field, p: &mut Percept<'_>, outcome: &StepOutcome, out: BufferMu
         #[cfg(feature = "test-support")]
         Field::TestProbe => put(out, p.env().steps() as i64),
     }
+}
+
+/// The env's maps, which the table turns on with their fields.
+fn maps<'p>(p: &'p Percept<'_>) -> Result<&'p AgentMaps> {
+    p.env().maps().ok_or_else(|| Error::State("a map field without maps".into()))
 }
 
 /// An element type of the buffers, with its view of a [`BufferMut`].

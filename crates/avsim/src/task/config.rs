@@ -202,6 +202,12 @@ pub struct EnvConfig {
     /// every (node, heading) frame, in parallel, before any env steps in it (the cost of first
     /// visits, paid once per scene at full parallelism instead of one env at a time).
     pub precompute: bool,
+    /// Build AV-WaN's maps from what the agent perceives and observe them: `geometric_map`,
+    /// `acoustic_map`, `action_map` (`docs/ARCHITECTURE.md`, "Maps and waypoints").
+    pub maps: bool,
+    /// Actions are cells of the 9 × 9 action map (AV-WaN's waypoints; 40, the centre, is STOP)
+    /// that a planner walks to in low-level steps; turns the maps on.
+    pub waypoints: bool,
     /// Test support: turns on the `test_probe` info field of the batch contract, which exists to
     /// show that a field added to the table reaches Python with no Python edit.
     #[cfg(feature = "test-support")]
@@ -241,6 +247,8 @@ impl Default for EnvConfig {
             rir_cache_mb: 1024,
             source_cache_mb: 512,
             precompute: true,
+            maps: false,
+            waypoints: false,
             #[cfg(feature = "test-support")]
             test_probe: false,
         }

@@ -5,6 +5,7 @@
 use super::assets::{GoalData, SceneAssets};
 use super::episode::{sample_episode, DistanceRange, Episode};
 use super::metrics::{sna, spl, EpisodeMetrics};
+use super::waypoint::EnvMaps;
 use super::world::World;
 use crate::audio::{Spectrogram, StepConvolver};
 use crate::error::{Error, Result};
@@ -59,6 +60,10 @@ pub struct Env {
     /// The binaural second last heard, left and right ear (see [`super::percept::Percept`]).
     pub(super) left: Vec<f32>,
     pub(super) right: Vec<f32>,
+    /// Whether `left` and `right` hold the current state's second.
+    pub(super) heard: bool,
+    /// AV-WaN's maps and planner, when the configuration turns them on.
+    pub(super) maps: Option<Box<EnvMaps>>,
     trajectory: Vec<(u32, u8)>,
     distance_range: Option<DistanceRange>,
 }
@@ -89,6 +94,8 @@ impl Env {
             spectrogram,
             left: vec![0.0; sr as usize],
             right: vec![0.0; sr as usize],
+            heard: false,
+            maps: EnvMaps::for_world(world)?,
             trajectory: Vec::new(),
             distance_range: None,
         })
@@ -129,6 +136,11 @@ impl Env {
     /// Current node and heading.
     pub fn pose(&self) -> (u32, Heading) {
         (self.node, self.heading)
+    }
+
+    /// The agent's maps (`maps` or `waypoints` on, after a reset).
+    pub fn maps(&self) -> Option<&crate::maps::AgentMaps> {
+        self.maps.as_deref().map(|m| &m.maps)
     }
 
     /// Actions taken in the current episode.
@@ -209,7 +221,8 @@ impl Env {
         self.episode = Some(episode);
         self.assets = Some(assets);
         self.goal = Some(goal);
-        Ok(())
+        self.heard = false;
+        super::waypoint::start_maps(self, world, self.stream_seed, k)
     }
 
     /// Applies `action`. The episode must be running.
@@ -238,6 +251,7 @@ impl Env {
             Action::TurnRight => self.heading = self.heading.turn_right(),
         }
         self.steps += 1;
+        self.heard = false;
         self.trajectory.push((self.node, self.heading.index() as u8));
         let after = goal.distances[self.node as usize];
         let terminated = action == Action::Stop;

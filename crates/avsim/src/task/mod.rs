@@ -11,6 +11,7 @@ pub mod metrics;
 pub mod percept;
 pub mod precompute;
 pub mod view;
+pub mod waypoint;
 pub mod world;
 
 pub use assets::{GoalData, SceneAssets};

@@ -14,13 +14,12 @@ pub struct Percept<'a> {
     env: &'a mut Env,
     world: &'a World,
     frame: Option<Arc<Frame>>,
-    heard: bool,
 }
 
 impl<'a> Percept<'a> {
     /// The sensors of `env` in `world`; nothing is computed yet.
     pub fn new(env: &'a mut Env, world: &'a World) -> Percept<'a> {
-        Percept { env, world, frame: None, heard: false }
+        Percept { env, world, frame: None }
     }
 
     /// The env perceiving.
@@ -35,6 +34,12 @@ impl<'a> Percept<'a> {
             self.frame = Some(self.world.frame(assets, self.env.node, self.env.heading)?);
         }
         self.frame.as_deref().ok_or_else(|| Error::State("no frame".into()))
+    }
+
+    /// The frame seen from the current pose, shared (for the maps, which outlive the percept).
+    pub(super) fn frame_arc(&mut self) -> Result<Arc<Frame>> {
+        self.frame()?;
+        self.frame.clone().ok_or_else(|| Error::State("no frame".into()))
     }
 
     /// Writes the depth observation: metres clipped to [0, 10], then scaled to [0, 1]
@@ -55,9 +60,10 @@ impl<'a> Percept<'a> {
     }
 
     /// The binaural second heard at the current pose and step: the source's segment convolved with
-    /// the RIR from the goal to the agent's ears, left and right, `sample_rate` samples each.
-    fn binaural(&mut self) -> Result<(&[f32], &[f32])> {
-        if !self.heard {
+    /// the RIR from the goal to the agent's ears, left and right, `sample_rate` samples each. It is
+    /// computed once per state of the env and kept there (the maps hear it before the writers).
+    pub(super) fn binaural(&mut self) -> Result<(&[f32], &[f32])> {
+        if !self.env.heard {
             let env = &mut *self.env;
             let (Some(assets), Some(goal), Some(episode)) = (&env.assets, &env.goal, &env.episode) else {
                 return Err(Error::State("observe before reset".into()));
@@ -65,7 +71,7 @@ impl<'a> Percept<'a> {
             let rir = self.world.rir(assets, episode.goal_node, goal, env.node, env.heading, &mut env.convolver)?;
             let source = self.world.source(env.sound, env.steps as u64, &mut env.convolver)?;
             env.convolver.render(&source, &rir, &mut env.left, &mut env.right)?;
-            self.heard = true;
+            env.heard = true;
         }
         Ok((&self.env.left, &self.env.right))
     }

@@ -147,9 +147,11 @@ impl World {
             .join(", ")
     }
 
-    /// Whether an audio sensor is on (acoustic fields are traced only then).
+    /// Whether an audio sensor is on, or the maps, which hear the intensity (acoustic fields are
+    /// traced only then).
     pub fn hears(&self) -> bool {
         self.sensors.iter().any(|s| matches!(s, Sensor::Spectrogram | Sensor::Waveform))
+            || super::waypoint::maps_on(&self.config)
     }
 
     /// Samples of every RIR at the configured rate: `max_duration_s · sample_rate`, rounded up.
@@ -240,7 +242,8 @@ impl World {
     pub fn frame(&self, assets: &SceneAssets, node: u32, heading: Heading) -> Result<Arc<Frame>> {
         self.frames.get_or_try_insert(&(assets.index, node, heading.index() as u8), || {
             let sensors = crate::render::Sensors {
-                depth: self.sensors.contains(&Sensor::Depth),
+                // The maps are projected from depth.
+                depth: self.sensors.contains(&Sensor::Depth) || super::waypoint::maps_on(&self.config),
                 rgb: self.sensors.contains(&Sensor::Rgb),
             };
             crate::render::render(&assets.scene, assets.ear(node)?, heading.yaw_deg(), &self.camera, sensors)

@@ -1,0 +1,140 @@
+//! The allocentric geometric map: every ego-map OR-ed in at the pose it was seen from, as
+//! `Mapper.update` in `ss_baselines/av_wan/models/mapper.py` does, and its egocentric crop, as
+//! `Mapper.get_egocentric_geometric_map` cuts it (the agent in the centre facing up; 200 × 200
+//! cells of 0.1 m for Replica, two channels: obstacle, explored).
+
+use super::ego::{EgoMap, EGO_SIZE};
+use super::MapPose;
+
+const OBSTACLE: u8 = 1;
+const EXPLORED: u8 = 2;
+
+/// A square map of `size × size` cells of [`super::CELL_M`], each an obstacle flag and an
+/// explored flag. Cells outside it read as unexplored and free (AV-WaN's unexplored space).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometricMap {
+    size: usize,
+    cells: Vec<u8>,
+}
+
+impl GeometricMap {
+    /// An empty (unexplored) map of `size × size` cells.
+    pub fn new(size: usize) -> GeometricMap {
+        GeometricMap { size, cells: vec![0; size * size] }
+    }
+
+    /// Side of the map, cells.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Forgets everything (a new episode).
+    pub fn clear(&mut self) {
+        self.cells.fill(0);
+    }
+
+    fn index(&self, row: i32, col: i32) -> Option<usize> {
+        let n = self.size as i32;
+        ((0..n).contains(&row) && (0..n).contains(&col)).then(|| row as usize * self.size + col as usize)
+    }
+
+    /// Whether the cell holds an obstacle (false outside the map).
+    pub fn is_obstacle(&self, row: i32, col: i32) -> bool {
+        self.index(row, col).is_some_and(|i| self.cells[i] & OBSTACLE != 0)
+    }
+
+    /// Whether the cell has been seen (false outside the map).
+    pub fn is_explored(&self, row: i32, col: i32) -> bool {
+        self.index(row, col).is_some_and(|i| self.cells[i] & EXPLORED != 0)
+    }
+
+    /// Clears the cell's obstacle flag: the agent's own cell is never an obstacle (AV-WaN resets
+    /// it when a projection marks it).
+    pub fn clear_obstacle(&mut self, row: i32, col: i32) {
+        if let Some(i) = self.index(row, col) {
+            self.cells[i] &= !OBSTACLE;
+        }
+    }
+
+    /// ORs `ego`, seen from `pose`, into the map. Ego row `r` lies `31 − r` cells ahead of the
+    /// agent and ego column `c` lies `c − 15` cells to its right: the agent's own cell is not
+    /// updated, as AV-WaN places the ego-map's bottom edge at the agent's row. Cells outside the
+    /// map are dropped.
+    pub fn accumulate(&mut self, pose: MapPose, ego: &EgoMap) {
+        let half = (EGO_SIZE / 2) as i32;
+        for er in 0..EGO_SIZE {
+            let ahead = EGO_SIZE as i32 - er as i32;
+            for ec in 0..EGO_SIZE {
+                let k = er * EGO_SIZE + ec;
+                let bits = (ego.obstacle[k] != 0) as u8 * OBSTACLE | (ego.explored[k] != 0) as u8 * EXPLORED;
+                if bits == 0 {
+                    continue;
+                }
+                let (row, col) = pose.ego_to_map(ahead, ec as i32 - half);
+                if let Some(i) = self.index(row, col) {
+                    self.cells[i] |= bits;
+                }
+            }
+        }
+    }
+
+    /// Writes the egocentric crop of `crop × crop` cells around `pose` into `out` (row-major,
+    /// `crop × crop × 2`: obstacle then explored, 0 or 1): the agent sits at (`crop / 2`,
+    /// `crop / 2`) facing row 0; cells beyond the map are 0.
+    pub fn write_egocentric(&self, pose: MapPose, crop: usize, out: &mut [u8]) {
+        let half = (crop / 2) as i32;
+        let (_, r) = pose.axes();
+        for (i, line) in out.chunks_exact_mut(crop * 2).enumerate().take(crop) {
+            let ahead = half - i as i32;
+            // The crop's column 0, then one step right per column.
+            let (mut row, mut col) = pose.ego_to_map(ahead, -half);
+            for px in line.chunks_exact_mut(2) {
+                let bits = self.index(row, col).map_or(0, |k| self.cells[k]);
+                px[0] = bits & OBSTACLE;
+                px[1] = (bits & EXPLORED) >> 1;
+                row += r[0];
+                col += r[1];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_ego_cell_lands_ahead_and_right_of_the_agent_in_every_heading() {
+        let mut ego = EgoMap::new();
+        // Ego cell (row 21, col 18): 10 cells ahead, 3 to the right.
+        ego.obstacle[21 * EGO_SIZE + 18] = 1;
+        ego.explored[21 * EGO_SIZE + 18] = 1;
+        for (turns, expect) in [(0, (40, 53)), (1, (53, 60)), (2, (60, 47)), (3, (47, 40))] {
+            let mut map = GeometricMap::new(100);
+            let pose = MapPose { row: 50, col: 50, turns };
+            map.accumulate(pose, &ego);
+            assert!(map.is_obstacle(expect.0, expect.1), "turns {turns}");
+            assert!(map.is_explored(expect.0, expect.1));
+            assert_eq!(map.cells.iter().filter(|&&c| c != 0).count(), 1);
+            // The egocentric crop shows it 10 up and 3 right of its centre whatever the heading.
+            let mut out = vec![0u8; 40 * 40 * 2];
+            map.write_egocentric(pose, 40, &mut out);
+            assert_eq!(&out[((20 - 10) * 40 + 23) * 2..][..2], &[1, 1]);
+            assert_eq!(out.iter().filter(|&&v| v != 0).count(), 2);
+        }
+    }
+
+    #[test]
+    fn accumulation_is_an_or_and_the_edges_are_dropped() {
+        let mut ego = EgoMap::new();
+        ego.explored.fill(1);
+        let mut map = GeometricMap::new(40);
+        let pose = MapPose { row: 5, col: 5, turns: 0 };
+        map.accumulate(pose, &ego);
+        map.accumulate(pose, &EgoMap::new());
+        // Rows 0..5 ahead, columns 0..=20 (5 − 15 < 0 clipped): explored, no obstacle.
+        assert!(map.is_explored(0, 0) && map.is_explored(4, 20) && !map.is_explored(4, 21));
+        assert!(!map.is_explored(5, 5) && !map.is_obstacle(4, 4));
+        assert!(!map.is_explored(-1, 0) && !map.is_obstacle(0, 40));
+    }
+}

@@ -1,0 +1,218 @@
+//! AV-WaN's maps on an env and the waypoint step (`docs/ARCHITECTURE.md`, "Maps and waypoints").
+//!
+//! With `maps` (or `waypoints`) on, every env keeps an [`AgentMaps`]: reset clears it and adds the
+//! first percept; after every low-level step the depth frame and the intensity of the binaural
+//! second at the new pose go in (a collision instead removes the edge it hit), as
+//! `MapNavEnv` in `ss_baselines/av_wan/mapnav_env.py` updates its planner after each step.
+//!
+//! With `waypoints` on, an action is a cell of the 9 × 9 action map. [`act`] then walks there as
+//! `MapNavEnv.step` does: up to [`PREDICTION_INTERVAL`] low-level FORWARD / LEFT / RIGHT chosen by
+//! the planner on the agent's own map, ending early when the agent reaches the waypoint, when the
+//! waypoint becomes unreachable (checked before every step after the first; the first step of an
+//! unreachable waypoint is AV-WaN's random move), or when the episode ends. The centre cell calls
+//! STOP. The env counts every low-level step: reward is their sum, and the step limit, SPL and SNA
+//! see low-level steps, exactly as AV-WaN's habitat env below `MapNavEnv` does.
+
+use super::assets::SENSOR_HEIGHT_M;
+use super::config::{EnvConfig, ScenePreset};
+use super::env::{Env, StepOutcome};
+use super::percept::Percept;
+use super::world::World;
+use crate::error::{Error, Result};
+use crate::maps::{self, AgentMaps, EgoProjector, MapSizes, Plan, ACTION_MAP_CELLS, STOP_CELL};
+use crate::nav::{Action, Heading};
+use crate::seed;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Low-level steps one waypoint may take at most (`PREDICTION_INTERVAL` in
+/// `ss_baselines/av_wan/config/default.py`).
+pub const PREDICTION_INTERVAL: u32 = 10;
+
+/// Whether a configuration builds the maps: `maps` asks for them, `waypoints` needs them.
+pub fn maps_on(config: &EnvConfig) -> bool {
+    config.maps || config.waypoints
+}
+
+/// Number of actions under `config`: the four low-level actions, or the cells of the action map.
+pub fn num_actions(config: &EnvConfig) -> usize {
+    if config.waypoints {
+        ACTION_MAP_CELLS
+    } else {
+        4
+    }
+}
+
+/// Grid spacing of a preset's scenes, metres.
+fn preset_spacing_m(preset: ScenePreset) -> f32 {
+    match (preset.procedural(), preset.soundspaces()) {
+        (Some(p), _) => p.grid_spacing_m(),
+        (None, Some(d)) => d.grid_spacing_m(),
+        (None, None) => crate::scene::Preset::Replica.grid_spacing_m(),
+    }
+}
+
+/// AV-WaN's map sizes for `config`'s preset (Replica's at 0.5 m grids, MP3D's at 1.0 m).
+pub fn map_sizes(config: &EnvConfig) -> MapSizes {
+    // Every preset's spacing is one AV-WaN defines (checked by a test below).
+    MapSizes::for_spacing(preset_spacing_m(config.preset)).unwrap_or(MapSizes {
+        stride: 5,
+        internal: 500,
+        geometric_crop: 200,
+        acoustic_crop: 20,
+    })
+}
+
+/// An env's maps and the random stream of AV-WaN's fallback moves.
+#[derive(Clone, Debug)]
+pub struct EnvMaps {
+    /// The maps and the planner.
+    pub maps: AgentMaps,
+    rng: ChaCha8Rng,
+}
+
+impl EnvMaps {
+    /// Empty maps for `world`'s configuration, or `None` when the maps are off.
+    pub(super) fn for_world(world: &World) -> Result<Option<Box<EnvMaps>>> {
+        if !maps_on(&world.config) {
+            return Ok(None);
+        }
+        let projector = EgoProjector::new(&world.camera, SENSOR_HEIGHT_M)?;
+        let maps = AgentMaps::new(map_sizes(&world.config), projector);
+        Ok(Some(Box::new(EnvMaps { maps, rng: ChaCha8Rng::seed_from_u64(0) })))
+    }
+}
+
+/// The agent's map pose: grid steps from the episode's start along its start heading and to its
+/// right, and right turns since then.
+fn update_pose(env: &mut Env) -> Result<()> {
+    let (Some(assets), Some(episode), Some(m)) = (&env.assets, &env.episode, &mut env.maps) else {
+        return Err(Error::State("maps before reset".into()));
+    };
+    let grid = assets.nav.grid();
+    let at =
+        |node: u32| grid.get(node as usize).copied().ok_or_else(|| Error::invalid("node", node, "not in the graph"));
+    let (here, start) = (at(env.node)?, at(episode.start_node)?);
+    let h0 = Heading::new(episode.start_heading)?;
+    let (f, r) = (h0.grid_step(), h0.turn_right().grid_step());
+    let d = [here[0] - start[0], here[1] - start[1]];
+    let ahead = d[0] * f[0] + d[1] * f[1];
+    let right = d[0] * r[0] + d[1] * r[1];
+    // A left turn adds one to the heading index; right turns since the start are the difference.
+    let turns = (h0.index() + 4 - env.heading.index()) % 4;
+    m.maps.set_pose(ahead, right, turns as u8);
+    Ok(())
+}
+
+/// Clears the maps for the episode `reset` just started and adds its first percept; `stream_seed`
+/// and `episode` seed the fallback moves.
+pub(super) fn start_maps(env: &mut Env, world: &World, stream_seed: u64, episode: u64) -> Result<()> {
+    let Some(m) = &mut env.maps else { return Ok(()) };
+    let spacing = env.assets.as_ref().map_or(0.0, |a| a.nav.spacing_m());
+    if MapSizes::for_spacing(spacing)? != m.maps.sizes {
+        return Err(Error::invalid(
+            "grid spacing",
+            spacing,
+            format!("the maps were sized for the preset '{}'", world.config.preset.name()),
+        ));
+    }
+    m.maps.clear();
+    m.rng = ChaCha8Rng::seed_from_u64(seed::mix(stream_seed, episode, seed::WAYPOINTS));
+    observe(env, world, false)
+}
+
+/// Adds the percept after a low-level step to the maps (a collision removes the edge ahead
+/// instead, and the pose is unchanged). Nothing when the maps are off.
+pub fn observe(env: &mut Env, world: &World, collided: bool) -> Result<()> {
+    if env.maps.is_none() {
+        return Ok(());
+    }
+    if collided {
+        if let Some(m) = &mut env.maps {
+            m.maps.observe_collision();
+        }
+        return Ok(());
+    }
+    update_pose(env)?;
+    let mut percept = Percept::new(env, world);
+    let heard = {
+        let (left, right) = percept.binaural()?;
+        maps::intensity(left, right)
+    };
+    // The frame is the percept's (a cache hit when depth is observed too); the maps live in the env.
+    let frame = percept.frame_arc()?;
+    let depth = frame.depth.as_deref().ok_or_else(|| Error::State("the frame has no depth".into()))?;
+    match &mut env.maps {
+        Some(m) => m.maps.observe(depth, heard),
+        None => Ok(()),
+    }
+}
+
+/// One action of a batch: a low-level action, or with `waypoints` a cell of the action map walked
+/// to as the module docs say. The value was checked against [`num_actions`].
+pub fn act(env: &mut Env, world: &World, action: i64) -> Result<StepOutcome> {
+    if !world.config.waypoints {
+        let action = Action::try_from(action)
+            .map_err(|_| Error::invalid("action", action, format!("expected {}", Action::numbering())))?;
+        let outcome = env.step(world, action)?;
+        observe(env, world, outcome.collided)?;
+        return Ok(outcome);
+    }
+    let cell = usize::try_from(action).map_err(|_| Error::invalid("waypoint", action, "must be ≥ 0"))?;
+    waypoint_step(env, world, cell)
+}
+
+/// Walks to the waypoint of action-map `cell` (see the module docs); the outcome sums the rewards
+/// of the low-level steps and reports the last one's end of episode.
+pub fn waypoint_step(env: &mut Env, world: &World, cell: usize) -> Result<StepOutcome> {
+    let m = env.maps.as_deref().ok_or_else(|| Error::State("a waypoint step needs the maps".into()))?;
+    let goal = maps::waypoint_cell(m.maps.pose, cell, m.maps.sizes.stride)?;
+    let mut total = StepOutcome::default();
+    for k in 0..PREDICTION_INTERVAL {
+        let action = match &mut env.maps {
+            None => return Err(Error::State("a waypoint step needs the maps".into())),
+            Some(_) if cell == STOP_CELL => Action::Stop,
+            Some(m) => {
+                let EnvMaps { maps, rng } = &mut **m;
+                match maps.planner.plan(&maps.geometric, maps.pose, goal) {
+                    Plan::Act { action, .. } => action,
+                    Plan::Arrived => break,
+                    Plan::Unreachable if k == 0 => maps.planner.fallback(&maps.geometric, maps.pose, rng),
+                    Plan::Unreachable => break,
+                }
+            }
+        };
+        let outcome = env.step(world, action)?;
+        observe(env, world, outcome.collided)?;
+        total.reward += outcome.reward;
+        total.collided |= outcome.collided;
+        total.terminated = outcome.terminated;
+        total.truncated = outcome.truncated;
+        total.metrics = outcome.metrics;
+        if outcome.metrics.is_some() {
+            break;
+        }
+        if env.maps.as_ref().is_some_and(|m| (m.maps.pose.row, m.maps.pose.col) == goal) {
+            break;
+        }
+    }
+    Ok(total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_has_av_wans_sizes() {
+        for preset in
+            [ScenePreset::Replica, ScenePreset::Mp3d, ScenePreset::SoundSpacesReplica, ScenePreset::SoundSpacesMp3d]
+        {
+            let sizes = MapSizes::for_spacing(preset_spacing_m(preset)).unwrap();
+            let config = EnvConfig { preset, ..EnvConfig::default() };
+            assert_eq!(map_sizes(&config), sizes);
+        }
+        let config = EnvConfig { preset: ScenePreset::Mp3d, ..EnvConfig::default() };
+        assert_eq!(map_sizes(&config).stride, 10);
+    }
+}
