@@ -12,7 +12,6 @@ import gymnasium
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-from avsim.spaces import action_space
 from avsim.vector_env import AudioGoalVectorEnv
 
 

@@ -18,7 +18,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from avsim import _native
-from avsim.spaces import ACTION_NAMES, action_space, observation_fields, observation_space
+from avsim.spaces import action_space, observation_fields, observation_space
 
 
 def info_dtype(field: dict[str, Any]) -> np.dtype[Any]:

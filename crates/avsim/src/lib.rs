@@ -12,7 +12,8 @@
 //! - nothing a user controls may panic: fallible calls return [`Result`].
 //!
 //! Data flows one way (`docs/ARCHITECTURE.md`, "Layers"): `geometry → scene → nav / render /
-//! acoustics`, and `audio` beside them (it depends on nothing else); `task` uses all of them, and
+//! acoustics`, and `audio` beside them (it depends on nothing else); `maps` (AV-WaN's maps and
+//! planner) builds on `render` and `nav`; `task` uses all of them, and
 //! `batch` runs the task. `cache`, `seed`, `split`, `math` and `error` are shared by every layer.
 #![warn(missing_docs)]
 

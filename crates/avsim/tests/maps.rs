@@ -60,8 +60,11 @@ fn the_geometric_map_of_a_shoebox_after_a_full_turn_is_the_room() {
     let mut obstacles = 0;
     for row in 0..n {
         for col in 0..n {
-            let on_wall = ((row == top || row == bottom) && (left..=right).contains(&col))
-                || ((col == left || col == right) && (top..=bottom).contains(&row));
+            // AV-WaN bins a point d ahead into cell ⌈10 d⌉ but a point x to the side into ⌊10 x⌋:
+            // a wall seen from the side lands one cell inside the line it makes seen head-on.
+            let band = |k: i32, lo: i32, hi: i32| k == lo || k == lo + 1 || k == hi - 1 || k == hi;
+            let on_wall = (band(row, top, bottom) && (left..=right).contains(&col))
+                || (band(col, left, right) && (top..=bottom).contains(&row));
             let inside = (top..=bottom).contains(&row) && (left..=right).contains(&col);
             if g.is_obstacle(row, col) {
                 obstacles += 1;
@@ -72,6 +75,7 @@ fn the_geometric_map_of_a_shoebox_after_a_full_turn_is_the_room() {
     }
     // Every wall is seen along its middle (the corners fall between views).
     for k in o - 10..=o + 10 {
+        // Head-on, every wall lies on its line.
         for (row, col) in [(top, k), (bottom, k), (k, left), (k, right)] {
             assert!(g.is_obstacle(row, col), "wall cell ({row}, {col}) missing");
         }

@@ -66,7 +66,7 @@ impl GeometricMap {
             let ahead = EGO_SIZE as i32 - er as i32;
             for ec in 0..EGO_SIZE {
                 let k = er * EGO_SIZE + ec;
-                let bits = (ego.obstacle[k] != 0) as u8 * OBSTACLE | (ego.explored[k] != 0) as u8 * EXPLORED;
+                let bits = ((ego.obstacle[k] != 0) as u8 * OBSTACLE) | ((ego.explored[k] != 0) as u8 * EXPLORED);
                 if bits == 0 {
                     continue;
                 }
@@ -84,18 +84,41 @@ impl GeometricMap {
     pub fn write_egocentric(&self, pose: MapPose, crop: usize, out: &mut [u8]) {
         let half = (crop / 2) as i32;
         let (_, r) = pose.axes();
+        // One crop row is a straight run of map cells, `r` apart: walk the part inside the map
+        // with no per-cell range test (this runs every step, for 200 × 200 cells).
+        let step = r[0] as isize * self.size as isize + r[1] as isize;
         for (i, line) in out.chunks_exact_mut(crop * 2).enumerate().take(crop) {
-            let ahead = half - i as i32;
-            // The crop's column 0, then one step right per column.
-            let (mut row, mut col) = pose.ego_to_map(ahead, -half);
-            for px in line.chunks_exact_mut(2) {
-                let bits = self.index(row, col).map_or(0, |k| self.cells[k]);
+            let (row, col) = pose.ego_to_map(half - i as i32, -half);
+            let (lo, hi) = inside(row, col, r, self.size as i32, crop as i32);
+            line[..lo * 2].fill(0);
+            line[hi * 2..].fill(0);
+            let mut k = (row + lo as i32 * r[0]) as isize * self.size as isize + (col + lo as i32 * r[1]) as isize;
+            for px in line[lo * 2..hi * 2].chunks_exact_mut(2) {
+                let bits = self.cells[k as usize];
                 px[0] = bits & OBSTACLE;
                 px[1] = (bits & EXPLORED) >> 1;
-                row += r[0];
-                col += r[1];
+                k += step;
             }
         }
+    }
+}
+
+/// The steps `j` in `0..len` for which (`row + j·r[0]`, `col + j·r[1]`) lies inside an `n × n`
+/// map, as a range (`lo..hi`, empty as `(0, 0)`); `r` is a unit axis.
+fn inside(row: i32, col: i32, r: [i32; 2], n: i32, len: i32) -> (usize, usize) {
+    let (mut lo, mut hi) = (0, len);
+    for (start, d) in [(row, r[0]), (col, r[1])] {
+        match d {
+            1 => (lo, hi) = (lo.max(-start), hi.min(n - start)),
+            -1 => (lo, hi) = (lo.max(start - n + 1), hi.min(start + 1)),
+            _ if !(0..n).contains(&start) => return (0, 0),
+            _ => {}
+        }
+    }
+    if lo >= hi {
+        (0, 0)
+    } else {
+        (lo as usize, hi as usize)
     }
 }
 
@@ -121,6 +144,28 @@ mod tests {
             map.write_egocentric(pose, 40, &mut out);
             assert_eq!(&out[((20 - 10) * 40 + 23) * 2..][..2], &[1, 1]);
             assert_eq!(out.iter().filter(|&&v| v != 0).count(), 2);
+        }
+    }
+
+    #[test]
+    fn the_crop_matches_a_cell_by_cell_reference_at_the_edges() {
+        let mut map = GeometricMap::new(30);
+        for (k, c) in map.cells.iter_mut().enumerate() {
+            *c = (k * 7 % 4) as u8;
+        }
+        for (row, col) in [(0, 0), (29, 3), (15, 15), (2, 28), (-3, 40)] {
+            for turns in 0..4 {
+                let pose = MapPose { row, col, turns };
+                let mut out = vec![9u8; 12 * 12 * 2];
+                map.write_egocentric(pose, 12, &mut out);
+                for i in 0..12 {
+                    for j in 0..12 {
+                        let (r, c) = pose.ego_to_map(6 - i as i32, j as i32 - 6);
+                        let want = [map.is_obstacle(r, c) as u8, map.is_explored(r, c) as u8];
+                        assert_eq!(out[(i * 12 + j) * 2..][..2], want, "{pose:?} ({i}, {j})");
+                    }
+                }
+            }
         }
     }
 

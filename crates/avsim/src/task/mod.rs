@@ -1,6 +1,7 @@
 //! The AudioGoal task (SoundSpaces 1.0 semantics): configuration, episodes, the environment state
-//! machine and what it perceives, metrics, and the resources the envs of a batch share (the
-//! world, the scene assets it builds, and whole-scene precomputation).
+//! machine and what it perceives, metrics, AV-WaN's maps and the waypoint step (`waypoint`), and
+//! the resources the envs of a batch share (the world, the scene assets it builds, and whole-scene
+//! precomputation).
 
 pub mod assets;
 pub mod config;
