@@ -32,7 +32,6 @@ pub struct EgoMap {
     pub obstacle: Vec<u8>,
     /// 1 where a cell has been seen (free or obstacle).
     pub explored: Vec<u8>,
-    scratch: Vec<u8>,
 }
 
 impl Default for EgoMap {
@@ -45,7 +44,7 @@ impl EgoMap {
     /// An empty ego-map.
     pub fn new() -> EgoMap {
         let n = EGO_SIZE * EGO_SIZE;
-        EgoMap { obstacle: vec![0; n], explored: vec![0; n], scratch: vec![0; n] }
+        EgoMap { obstacle: vec![0; n], explored: vec![0; n] }
     }
 
     /// Flag of `channel` (0 obstacle, 1 explored) at (row, column).
@@ -101,6 +100,9 @@ impl EgoProjector {
         let v = EGO_SIZE as f32;
         let half = (EGO_SIZE / 2) as f32;
         let max_range_m = v * CELL_M;
+        // AV-WaN divides by the resolution in float64; multiplying by its inverse in float32 is
+        // closer to that than dividing by 0.1f32, and cheaper.
+        let per_m = 1.0 / CELL_M;
         let (low, high) = HEIGHT_BAND_M;
         for (row, line) in depth.chunks_exact(self.width).enumerate() {
             let sy = self.slope_y[row];
@@ -109,8 +111,8 @@ impl EgoProjector {
                 if !(d > 0.0 && d <= max_range_m) {
                     continue;
                 }
-                let grid_x = sx * d / CELL_M + half;
-                let grid_y = v - d / CELL_M;
+                let grid_x = sx * d * per_m + half;
+                let grid_y = v - d * per_m;
                 if !(grid_x >= 0.0 && grid_x <= v - 1.0 && grid_y >= 0.0 && grid_y <= v - 1.0) {
                     continue;
                 }
@@ -124,8 +126,9 @@ impl EgoProjector {
                 }
             }
         }
-        close(&mut out.obstacle, &mut out.scratch);
-        close(&mut out.explored, &mut out.scratch);
+        let mut scratch = [0u8; EGO_SIZE * EGO_SIZE];
+        close(&mut out.obstacle, &mut scratch);
+        close(&mut out.explored, &mut scratch);
         for (e, &o) in out.explored.iter_mut().zip(&out.obstacle) {
             *e |= o;
         }

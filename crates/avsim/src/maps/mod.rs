@@ -167,10 +167,13 @@ impl AgentMaps {
     /// map. AV-WaN skips this after a collision (the pose did not change); so do callers.
     pub fn observe(&mut self, depth: &[f32], intensity: f32) -> Result<()> {
         self.projector.project(depth, &mut self.ego)?;
-        self.geometric.accumulate(self.pose, &self.ego);
-        self.geometric.clear_obstacle(self.pose.row, self.pose.col);
-        self.acoustic.update(self.pose, intensity);
+        add(&mut self.geometric, &mut self.acoustic, self.pose, &self.ego, intensity);
         Ok(())
+    }
+
+    /// [`AgentMaps::observe`] with the frame's ego-map already projected (shared between envs).
+    pub fn observe_ego(&mut self, ego: &EgoMap, intensity: f32) {
+        add(&mut self.geometric, &mut self.acoustic, self.pose, ego, intensity);
     }
 
     /// Records that a forward move from the current pose was blocked: the planner drops that
@@ -178,6 +181,13 @@ impl AgentMaps {
     pub fn observe_collision(&mut self) {
         self.planner.block_ahead(self.pose);
     }
+}
+
+/// One percept into the maps (see [`AgentMaps::observe`]).
+fn add(geometric: &mut GeometricMap, acoustic: &mut AcousticMap, pose: MapPose, ego: &EgoMap, intensity: f32) {
+    geometric.accumulate(pose, ego);
+    geometric.clear_obstacle(pose.row, pose.col);
+    acoustic.update(pose, intensity);
 }
 
 #[cfg(test)]

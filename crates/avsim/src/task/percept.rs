@@ -36,12 +36,6 @@ impl<'a> Percept<'a> {
         self.frame.as_deref().ok_or_else(|| Error::State("no frame".into()))
     }
 
-    /// The frame seen from the current pose, shared (for the maps, which outlive the percept).
-    pub(super) fn frame_arc(&mut self) -> Result<Arc<Frame>> {
-        self.frame()?;
-        self.frame.clone().ok_or_else(|| Error::State("no frame".into()))
-    }
-
     /// Writes the depth observation: metres clipped to [0, 10], then scaled to [0, 1]
     /// (SoundSpaces' normalised depth), H·W values.
     pub fn depth(&mut self, out: &mut [f32]) -> Result<()> {

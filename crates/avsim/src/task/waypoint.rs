@@ -77,6 +77,8 @@ impl EnvMaps {
         if !maps_on(&world.config) {
             return Ok(None);
         }
+        // The env projects nothing itself (the world's ego-maps are shared); the projector is for
+        // standalone use of the maps.
         let projector = EgoProjector::new(&world.camera, SENSOR_HEIGHT_M)?;
         let maps = AgentMaps::new(map_sizes(&world.config), projector);
         Ok(Some(Box::new(EnvMaps { maps, rng: ChaCha8Rng::seed_from_u64(0) })))
@@ -134,18 +136,17 @@ pub fn observe(env: &mut Env, world: &World, collided: bool) -> Result<()> {
         return Ok(());
     }
     update_pose(env)?;
-    let mut percept = Percept::new(env, world);
     let heard = {
+        let mut percept = Percept::new(env, world);
         let (left, right) = percept.binaural()?;
         maps::intensity(left, right)
     };
-    // The frame is the percept's (a cache hit when depth is observed too); the maps live in the env.
-    let frame = percept.frame_arc()?;
-    let depth = frame.depth.as_deref().ok_or_else(|| Error::State("the frame has no depth".into()))?;
-    match &mut env.maps {
-        Some(m) => m.maps.observe(depth, heard),
-        None => Ok(()),
+    let assets = env.assets.as_ref().ok_or_else(|| Error::State("maps before reset".into()))?;
+    let ego = world.ego_map(assets, env.node, env.heading)?;
+    if let Some(m) = &mut env.maps {
+        m.maps.observe_ego(&ego, heard);
     }
+    Ok(())
 }
 
 /// One action of a batch: a low-level action, or with `waypoints` a cell of the action map walked

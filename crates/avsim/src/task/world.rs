@@ -11,6 +11,7 @@ use crate::acoustics::{AcousticConfig, AcousticField, FieldStore};
 use crate::audio::{planned_rir_len, RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver, RIR_LEN_STEPS};
 use crate::cache::SharedCache;
 use crate::error::{Error, Result};
+use crate::maps::{EgoMap, EgoProjector};
 use crate::math::Vec3;
 use crate::nav::{Heading, OracleTable};
 use crate::render::{CameraSpec, Frame};
@@ -48,6 +49,9 @@ pub struct World {
     scenes: SharedCache<u32, SceneAssets>,
     goals: SharedCache<(u32, u32), GoalData>,
     frames: SharedCache<FrameKey, Frame>,
+    /// Ego-maps of the frames (with the maps on): like the frames, pure functions of the pose.
+    ego_maps: SharedCache<FrameKey, EgoMap>,
+    ego_projector: Option<EgoProjector>,
     rirs: SharedCache<RirKey, RirSpectrum>,
     /// Source segment spectra by (sound, the convolver's RIR length, segment).
     sources: SharedCache<(u32, usize, SegmentKey), SourceSpectrum>,
@@ -91,6 +95,10 @@ impl World {
             }
         };
         let mib = |n: usize| n.saturating_mul(1 << 20);
+        let ego_projector = match super::waypoint::maps_on(&config) {
+            true => Some(EgoProjector::new(&camera, super::assets::SENSOR_HEIGHT_M)?),
+            false => None,
+        };
         let world = World {
             sensors: config.active_sensors(),
             camera,
@@ -104,6 +112,8 @@ impl World {
             scene_names,
             goals: SharedCache::new(config.field_cache_entries),
             frames: SharedCache::weighted(config.frame_cache_frames.max(1), mib(config.frame_cache_mb), Frame::bytes)?,
+            ego_maps: SharedCache::new(config.frame_cache_frames.max(1)),
+            ego_projector,
             rirs: SharedCache::weighted(
                 config.rir_cache_entries.max(1),
                 mib(config.rir_cache_mb),
@@ -247,6 +257,19 @@ impl World {
                 rgb: self.sensors.contains(&Sensor::Rgb),
             };
             crate::render::render(&assets.scene, assets.ear(node)?, heading.yaw_deg(), &self.camera, sensors)
+        })
+    }
+
+    /// The ego-map of the frame seen from `node` facing `heading` (maps on), from its cache: AV-WaN
+    /// caches it beside the frame too (`EgoMap.get_observation`, `cache_egomap_observation`).
+    pub fn ego_map(&self, assets: &SceneAssets, node: u32, heading: Heading) -> Result<Arc<EgoMap>> {
+        let projector = self.ego_projector.as_ref().ok_or_else(|| Error::State("ego-map with the maps off".into()))?;
+        self.ego_maps.get_or_try_insert(&(assets.index, node, heading.index() as u8), || {
+            let frame = self.frame(assets, node, heading)?;
+            let depth = frame.depth.as_deref().ok_or_else(|| Error::State("the frame has no depth".into()))?;
+            let mut ego = EgoMap::new();
+            projector.project(depth, &mut ego)?;
+            Ok(ego)
         })
     }
 
