@@ -15,12 +15,15 @@ const EXPLORED: u8 = 2;
 pub struct GeometricMap {
     size: usize,
     cells: Vec<u8>,
+    /// The same cells, transposed: the crop of an agent facing ±col reads map columns, which are
+    /// rows here (sequential instead of `size` bytes apart).
+    transposed: Vec<u8>,
 }
 
 impl GeometricMap {
     /// An empty (unexplored) map of `size × size` cells.
     pub fn new(size: usize) -> GeometricMap {
-        GeometricMap { size, cells: vec![0; size * size] }
+        GeometricMap { size, cells: vec![0; size * size], transposed: vec![0; size * size] }
     }
 
     /// Side of the map, cells.
@@ -31,6 +34,7 @@ impl GeometricMap {
     /// Forgets everything (a new episode).
     pub fn clear(&mut self) {
         self.cells.fill(0);
+        self.transposed.fill(0);
     }
 
     fn index(&self, row: i32, col: i32) -> Option<usize> {
@@ -53,6 +57,7 @@ impl GeometricMap {
     pub fn clear_obstacle(&mut self, row: i32, col: i32) {
         if let Some(i) = self.index(row, col) {
             self.cells[i] &= !OBSTACLE;
+            self.transposed[col as usize * self.size + row as usize] &= !OBSTACLE;
         }
     }
 
@@ -73,6 +78,7 @@ impl GeometricMap {
                 let (row, col) = pose.ego_to_map(ahead, ec as i32 - half);
                 if let Some(i) = self.index(row, col) {
                     self.cells[i] |= bits;
+                    self.transposed[col as usize * self.size + row as usize] |= bits;
                 }
             }
         }
@@ -84,17 +90,21 @@ impl GeometricMap {
     pub fn write_egocentric(&self, pose: MapPose, crop: usize, out: &mut [u8]) {
         let half = (crop / 2) as i32;
         let (_, r) = pose.axes();
-        // One crop row is a straight run of map cells, `r` apart: walk the part inside the map
-        // with no per-cell range test (this runs every step, for 200 × 200 cells).
-        let step = r[0] as isize * self.size as isize + r[1] as isize;
+        // One crop row is a straight run of map cells, one apart in `cells` (facing ±row) or in
+        // `transposed` (facing ±col): walk the part inside the map with no per-cell range test
+        // (this runs every step, for 200 × 200 cells).
+        let along_rows = r[0] == 0;
+        let (cells, step) = if along_rows { (&self.cells, r[1] as isize) } else { (&self.transposed, r[0] as isize) };
+        let n = self.size as isize;
         for (i, line) in out.chunks_exact_mut(crop * 2).enumerate().take(crop) {
             let (row, col) = pose.ego_to_map(half - i as i32, -half);
             let (lo, hi) = inside(row, col, r, self.size as i32, crop as i32);
             line[..lo * 2].fill(0);
             line[hi * 2..].fill(0);
-            let mut k = (row + lo as i32 * r[0]) as isize * self.size as isize + (col + lo as i32 * r[1]) as isize;
+            let (r0, c0) = ((row + lo as i32 * r[0]) as isize, (col + lo as i32 * r[1]) as isize);
+            let mut k = if along_rows { r0 * n + c0 } else { c0 * n + r0 };
             for px in line[lo * 2..hi * 2].chunks_exact_mut(2) {
-                let bits = self.cells[k as usize];
+                let bits = cells[k as usize];
                 px[0] = bits & OBSTACLE;
                 px[1] = (bits & EXPLORED) >> 1;
                 k += step;
@@ -150,8 +160,10 @@ mod tests {
     #[test]
     fn the_crop_matches_a_cell_by_cell_reference_at_the_edges() {
         let mut map = GeometricMap::new(30);
-        for (k, c) in map.cells.iter_mut().enumerate() {
-            *c = (k * 7 % 4) as u8;
+        for k in 0..30 * 30 {
+            let bits = (k * 7 % 4) as u8;
+            map.cells[k] = bits;
+            map.transposed[k % 30 * 30 + k / 30] = bits;
         }
         for (row, col) in [(0, 0), (29, 3), (15, 15), (2, 28), (-3, 40)] {
             for turns in 0..4 {
