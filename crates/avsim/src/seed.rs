@@ -17,7 +17,7 @@ pub const EXPORT: u64 = 0xA54F_F53A_5F1D_36F1;
 
 /// Domain of the random moves of the waypoint planner (seed = the env's stream seed, index = the
 /// episode number).
-pub const WAYPOINTS: u64 = 0x510E_527F_ADE6_82D1;
+pub const WAYPOINTS: u64 = 0x1F83_D9AB_FB41_BD6B;
 
 /// SplitMix64's finaliser over `seed ^ (index · 0x9E37_79B9_7F4A_7C15 + domain)`: well-mixed
 /// RNG seeds that differ for every (seed, index) of a domain, and that never depend on the
