@@ -12,9 +12,9 @@
 //! - nothing a user controls may panic: fallible calls return [`Result`].
 //!
 //! Data flows one way (`docs/ARCHITECTURE.md`, "Layers"): `geometry → scene → nav / render /
-//! acoustics`, and `audio` beside them (it depends on nothing else); `task` uses all of them, and
-//! `batch` runs the task. `cache`, `seed`, `hash`, `split`, `math` and `error` are shared by every
-//! layer.
+//! acoustics`, and `audio` beside them (it depends on nothing else); `maps` (AV-WaN's maps and
+//! planner) builds on `render` and `nav`; `task` uses all of them, and `batch` runs the task.
+//! `cache`, `seed`, `hash`, `split`, `math` and `error` are shared by every layer.
 #![warn(missing_docs)]
 
 pub mod acoustics;
@@ -24,6 +24,7 @@ pub mod cache;
 pub mod error;
 pub mod geometry;
 pub mod hash;
+pub mod maps;
 pub mod math;
 pub mod nav;
 pub mod render;

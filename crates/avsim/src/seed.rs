@@ -23,6 +23,10 @@ pub const BENCHMARK: u64 = 0x510E_527F_ADE6_82D1;
 /// episodes of every sound setting share starts, goals and headings.
 pub const BENCHMARK_SOUNDS: u64 = 0x9B05_688C_2B3E_6C1F;
 
+/// Domain of the random moves of the waypoint planner (seed = the env's stream seed, index = the
+/// episode number).
+pub const WAYPOINTS: u64 = 0x1F83_D9AB_FB41_BD6B;
+
 /// SplitMix64's finaliser over `seed ^ (index · 0x9E37_79B9_7F4A_7C15 + domain)`: well-mixed
 /// RNG seeds that differ for every (seed, index) of a domain, and that never depend on the
 /// platform or the process.
@@ -39,6 +43,9 @@ mod tests {
 
     #[test]
     fn domains_and_indices_give_different_seeds() {
+        let domains = [EPISODES, ACOUSTICS, EXPORT, BENCHMARK, BENCHMARK_SOUNDS, WAYPOINTS];
+        let distinct: std::collections::HashSet<u64> = domains.iter().copied().collect();
+        assert_eq!(distinct.len(), domains.len(), "two users share a seed domain");
         assert_ne!(mix(1, 2, EPISODES), mix(1, 2, ACOUSTICS));
         assert_ne!(mix(1, 2, EPISODES), mix(1, 3, EPISODES));
         assert_ne!(mix(1, 2, EPISODES), mix(2, 2, EPISODES));

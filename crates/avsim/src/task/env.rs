@@ -3,6 +3,7 @@
 //! [`Percept`](super::percept::Percept).
 
 use super::assets::{GoalData, SceneAssets};
+use super::env_maps::EnvMaps;
 use super::episode::{draw_until_hosted, sample_episode, sample_episode_in_range, DistanceRange, Episode, EpisodeDraw};
 use super::metrics::{sna, spl, EpisodeMetrics};
 use super::world::World;
@@ -59,6 +60,10 @@ pub struct Env {
     /// The binaural second last heard, left and right ear (see [`super::percept::Percept`]).
     pub(super) left: Vec<f32>,
     pub(super) right: Vec<f32>,
+    /// Whether `left` and `right` hold the current state's second.
+    pub(super) heard: bool,
+    /// AV-WaN's maps and planner, when the configuration turns them on.
+    pub(super) maps: Option<Box<EnvMaps>>,
     trajectory: Vec<(u32, u8)>,
     distance_range: Option<DistanceRange>,
 }
@@ -89,9 +94,21 @@ impl Env {
             spectrogram,
             left: vec![0.0; sr as usize],
             right: vec![0.0; sr as usize],
+            heard: false,
+            maps: EnvMaps::for_config(&world.config, &world.camera)?,
             trajectory: Vec::new(),
             distance_range: None,
         })
+    }
+
+    /// The seed of this env's episode stream.
+    pub fn stream_seed(&self) -> u64 {
+        self.stream_seed
+    }
+
+    /// Episodes started since the stream was (re)seeded.
+    pub fn episodes_started(&self) -> u64 {
+        self.episodes_started
     }
 
     /// Restarts the episode stream from `seed`.
@@ -129,6 +146,11 @@ impl Env {
     /// Current node and heading.
     pub fn pose(&self) -> (u32, Heading) {
         (self.node, self.heading)
+    }
+
+    /// The agent's maps (`maps` or `waypoints` on, after a reset).
+    pub fn maps(&self) -> Option<&crate::maps::AgentMaps> {
+        self.maps.as_deref().map(|m| &m.maps)
     }
 
     /// Actions taken in the current episode.
@@ -206,6 +228,7 @@ impl Env {
         self.episode = Some(episode);
         self.assets = Some(assets);
         self.goal = Some(goal);
+        self.heard = false;
         Ok(())
     }
 
@@ -235,6 +258,7 @@ impl Env {
             Action::TurnRight => self.heading = self.heading.turn_right(),
         }
         self.steps += 1;
+        self.heard = false;
         self.trajectory.push((self.node, self.heading.index() as u8));
         let after = goal.distances[self.node as usize];
         let terminated = action == Action::Stop;

@@ -1,11 +1,13 @@
 //! The AudioGoal task (SoundSpaces 1.0 semantics): configuration, episodes, the environment state
-//! machine and what it perceives, metrics, and the resources the envs of a batch share (the
-//! world, the scene assets it builds, and whole-scene precomputation).
+//! machine and what it perceives, metrics, AV-WaN's maps and the waypoint step (`waypoint`), and
+//! the resources the envs of a batch share (the world, the scene assets it builds, and whole-scene
+//! precomputation).
 
 pub mod assets;
 pub mod benchmark;
 pub mod config;
 pub mod env;
+pub mod env_maps;
 pub mod episode;
 pub mod export;
 pub mod metrics;
@@ -13,6 +15,7 @@ pub mod percept;
 pub mod precompute;
 mod sources;
 pub mod view;
+pub mod waypoint;
 pub mod world;
 
 pub use assets::{GoalData, SceneAssets};

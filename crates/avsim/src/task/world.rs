@@ -12,6 +12,7 @@ use crate::acoustics::{AcousticConfig, AcousticField, FieldStore};
 use crate::audio::{planned_rir_len, RirSpectrum, SegmentKey, SoundBank, SourceSpectrum, StepConvolver, RIR_LEN_STEPS};
 use crate::cache::SharedCache;
 use crate::error::{Error, Result};
+use crate::maps::{EgoMap, EgoProjector};
 use crate::math::Vec3;
 use crate::nav::{Heading, OracleTable};
 use crate::render::{CameraSpec, Frame};
@@ -49,6 +50,9 @@ pub struct World {
     scenes: SharedCache<u32, SceneAssets>,
     goals: SharedCache<(u32, u32), GoalData>,
     frames: SharedCache<FrameKey, Frame>,
+    /// Ego-maps of the frames (with the maps on): like the frames, pure functions of the pose.
+    ego_maps: SharedCache<FrameKey, EgoMap>,
+    ego_projector: Option<EgoProjector>,
     rirs: SharedCache<RirKey, RirSpectrum>,
     /// Source segment spectra by (sound, the convolver's RIR length, segment).
     sources: SharedCache<(u32, usize, SegmentKey), SourceSpectrum>,
@@ -99,6 +103,10 @@ impl World {
             }
         };
         let mib = |n: usize| n.saturating_mul(1 << 20);
+        let ego_projector = match super::env_maps::maps_on(&config) {
+            true => Some(EgoProjector::new(&camera, super::assets::SENSOR_HEIGHT_M)?),
+            false => None,
+        };
         let world = World {
             sensors: config.active_sensors(),
             camera,
@@ -112,6 +120,8 @@ impl World {
             scene_names,
             goals: SharedCache::new(config.field_cache_entries),
             frames: SharedCache::weighted(config.frame_cache_frames.max(1), mib(config.frame_cache_mb), Frame::bytes)?,
+            ego_maps: SharedCache::new(config.frame_cache_frames.max(1)),
+            ego_projector,
             rirs: SharedCache::weighted(
                 config.rir_cache_entries.max(1),
                 mib(config.rir_cache_mb),
@@ -160,9 +170,11 @@ impl World {
         self.dataset.as_deref()
     }
 
-    /// Whether an audio sensor is on (acoustic fields are traced only then).
+    /// Whether an audio sensor is on, or the maps, which hear the intensity (acoustic fields are
+    /// traced only then).
     pub fn hears(&self) -> bool {
         self.sensors.iter().any(|s| matches!(s, Sensor::Spectrogram | Sensor::Waveform))
+            || super::env_maps::maps_on(&self.config)
     }
 
     /// Samples of every RIR at the configured rate: `max_duration_s · sample_rate`, rounded up.
@@ -255,10 +267,24 @@ impl World {
     pub fn frame(&self, assets: &SceneAssets, node: u32, heading: Heading) -> Result<Arc<Frame>> {
         self.frames.get_or_try_insert(&(assets.index, node, heading.index() as u8), || {
             let sensors = crate::render::Sensors {
-                depth: self.sensors.contains(&Sensor::Depth),
+                // The maps are projected from depth.
+                depth: self.sensors.contains(&Sensor::Depth) || super::env_maps::maps_on(&self.config),
                 rgb: self.sensors.contains(&Sensor::Rgb),
             };
             crate::render::render(&assets.scene, assets.ear(node)?, heading.yaw_deg(), &self.camera, sensors)
+        })
+    }
+
+    /// The ego-map of the frame seen from `node` facing `heading` (maps on), from its cache: AV-WaN
+    /// caches it beside the frame too (`EgoMap.get_observation`, `cache_egomap_observation`).
+    pub fn ego_map(&self, assets: &SceneAssets, node: u32, heading: Heading) -> Result<Arc<EgoMap>> {
+        let projector = self.ego_projector.as_ref().ok_or_else(|| Error::State("ego-map with the maps off".into()))?;
+        self.ego_maps.get_or_try_insert(&(assets.index, node, heading.index() as u8), || {
+            let frame = self.frame(assets, node, heading)?;
+            let depth = frame.depth.as_deref().ok_or_else(|| Error::State("the frame has no depth".into()))?;
+            let mut ego = EgoMap::new();
+            projector.project(depth, &mut ego)?;
+            Ok(ego)
         })
     }
 

@@ -3,6 +3,7 @@
 //! validated once, here, before anything is built: every error names the key and what is valid.
 
 use crate::error::{Error, Result};
+use crate::scene::Preset;
 pub use crate::split::Split;
 pub use crate::task::benchmark::Benchmark;
 use serde::{Deserialize, Serialize};
@@ -101,6 +102,12 @@ pub struct EnvConfig {
     /// every (node, heading) frame, in parallel, before any env steps in it (the cost of first
     /// visits, paid once per scene at full parallelism instead of one env at a time).
     pub precompute: bool,
+    /// Build AV-WaN's maps from what the agent perceives and observe them: `geometric_map`,
+    /// `acoustic_map`, `action_map` (`docs/ARCHITECTURE.md`, "Maps and waypoints").
+    pub maps: bool,
+    /// Actions are cells of the 9 × 9 action map (AV-WaN's waypoints; 40, the centre, is STOP)
+    /// that a planner walks to in low-level steps; turns the maps on.
+    pub waypoints: bool,
     /// Test support: turns on the `test_probe` info field of the batch contract, which exists to
     /// show that a field added to the table reaches Python with no Python edit.
     #[cfg(feature = "test-support")]
@@ -141,6 +148,8 @@ impl Default for EnvConfig {
             rir_cache_mb: 1024,
             source_cache_mb: 512,
             precompute: true,
+            maps: false,
+            waypoints: false,
             #[cfg(feature = "test-support")]
             test_probe: false,
         }
@@ -270,6 +279,17 @@ impl EnvConfig {
         }
         crate::render::CameraSpec::new(self.width, self.height, self.hfov)?;
         Ok(())
+    }
+
+    /// Spacing of the navigation grid of this configuration's scenes, metres: the benchmark's
+    /// preset, else the scene preset's (a SoundSpaces dataset's grid).
+    pub fn grid_spacing_m(&self) -> f32 {
+        match (self.benchmark, self.preset.procedural(), self.preset.soundspaces()) {
+            (Some(b), _, _) => b.preset().grid_spacing_m(),
+            (None, Some(p), _) => p.grid_spacing_m(),
+            (None, None, Some(d)) => d.grid_spacing_m(),
+            (None, None, None) => Preset::Replica.grid_spacing_m(),
+        }
     }
 
     /// The sensors actually produced, in a fixed order (depth, rgb, spectrogram, waveform, pointgoal),
