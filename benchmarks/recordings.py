@@ -435,7 +435,7 @@ def main() -> None:
         MANIFEST.write_text((args.root.expanduser() / "manifest.json").read_text())
     print(summary(rows))
     print(
-        f"\n{len(rows)} files in {args.root}: use e.g. sound_dir={args.root / 'held_out_short'} with split='test'"
+        f"\n{len(rows)} files in {args.root}: e.g. sound_dir={args.root / 'held_out_short'}, split='test'"
     )
 
 
