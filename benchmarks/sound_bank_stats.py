@@ -52,6 +52,11 @@ NEAR_ZERO = 0.01
 #: Octave-band centres of the tilt fit, Hz.
 OCTAVES_HZ = 125.0 * 2.0 ** np.arange(8)
 
+#: The recordings' ranges kept in the repository (`--ranges`), for the bank's tests.
+RANGES = Path(__file__).with_name("recordings_ranges.json")
+#: Fewest recordings of a group for it to get ranges of its own.
+MIN_GROUP = 8
+
 #: Figures in table order: key, column title, format.
 COLUMNS = (
     ("duration_s", "length (s)", ".2f"),
@@ -176,6 +181,20 @@ def ranges(rows: list[dict[str, object]], key: str) -> tuple[float, float, float
     return float(lo), float(mid), float(hi)
 
 
+def recording_ranges(real: list[dict[str, object]]) -> dict[str, dict[str, list[float]]]:
+    """[p10, median, p90] of every figure over all recordings (`all`) and per group with at least
+    MIN_GROUP recordings, rounded: the ranges the bank's statistics are tested against."""
+    cells = {"all": real}
+    for group in GROUPS:
+        members = [r for r in real if r["group"] == group]
+        if len(members) >= MIN_GROUP:
+            cells[group] = members
+    return {
+        cell: {key: [round(v, 4) for v in ranges(members, key)] for key, _, _ in COLUMNS}
+        for cell, members in cells.items()
+    }
+
+
 def table(real: list[dict[str, object]], bank: list[dict[str, object]]) -> str:
     """Medians per group, a `real` and a `bank` row each, then all sounds and the length groups."""
     header = "| group | set | n | " + " | ".join(title for _, title, _ in COLUMNS) + " |"
@@ -231,6 +250,10 @@ def plot(real: list[dict[str, object]], bank: list[dict[str, object]], path: Pat
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=72)
     plt.close(fig)
+    # A palette of 64 colours keeps the committed PNG small (the plot has a handful of colours).
+    from PIL import Image
+
+    Image.open(path).convert("RGB").quantize(64).save(path, optimize=True)
 
 
 def main() -> None:
@@ -243,6 +266,7 @@ def main() -> None:
     parser.add_argument("--part", choices=("dev", "held_out"), default="dev", help="which recordings (dev)")
     parser.add_argument("--plot", type=Path, help="write the figure panels to this PNG")
     parser.add_argument("--save", type=Path, help="write the per-sound figures to this JSON file")
+    parser.add_argument("--ranges", type=Path, help=f"write the recordings' ranges (as {RANGES.name})")
     args = parser.parse_args()
     if not installed(args.root):
         raise SystemExit(f"no recordings under {args.root}: run `python benchmarks/recordings.py install`")
@@ -253,6 +277,14 @@ def main() -> None:
         plot(real, bank, args.plot)
     if args.save is not None:
         args.save.write_text(json.dumps({"real": real, "bank": bank}, indent=1))
+    if args.ranges is not None:
+        cells = recording_ranges(real)
+        # One line per figure: the file is read in reviews.
+        lines = [
+            f'  "{cell}": {{\n' + ",\n".join(f'    "{k}": {json.dumps(v)}' for k, v in fig.items()) + "\n  }"
+            for cell, fig in cells.items()
+        ]
+        args.ranges.write_text("{\n" + ",\n".join(lines) + "\n}\n")
 
 
 if __name__ == "__main__":

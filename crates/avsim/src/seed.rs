@@ -11,6 +11,10 @@ pub const EPISODES: u64 = 0x6A09_E667_F3BC_C909;
 /// Domain of the acoustic tracer and of binaural synthesis (seed = the acoustic config's seed).
 pub const ACOUSTICS: u64 = 0x632B_E59B_D9B4_E019;
 
+/// Domain of the recorded character of the built-in sounds (seed = the sound's name hash;
+/// `audio::sound_bank::character`).
+pub const SOUND_CHARACTER: u64 = 0x3C6E_F372_FE94_F82B;
+
 /// Domain of the episodes `avsim.export` writes (seed = the export's seed, index = the scene's
 /// seed).
 pub const EXPORT: u64 = 0xA54F_F53A_5F1D_36F1;

@@ -11,10 +11,12 @@
 //! centroid and energy above 2 kHz (`benchmarks/sound_bank_spectra.py`).
 //!
 //! Built-in sounds are synthesised lazily at 44.1 kHz (deterministically, from a ChaCha8 seed
-//! derived from the sound's name), made loop-seamless and normalised (RMS 0.1, peak ≤ 0.95), then
-//! resampled to whatever rate is requested; every (sound, rate) is cached.
+//! derived from the sound's name), made loop-seamless, given a recording's character (level,
+//! darkening, short clips, noise floor: `character.rs`; the heard `telephone` keeps RMS 0.1),
+//! then resampled to whatever rate is requested; every (sound, rate) is cached.
 
 mod alerts;
+mod character;
 mod impacts;
 mod machines;
 mod modal;
@@ -26,7 +28,9 @@ mod voices;
 use crate::audio::check_sample_rate;
 use crate::audio::resample::resample;
 use crate::audio::wav::load_wav;
+use crate::seed::{mix, SOUND_CHARACTER};
 use crate::{Error, Result};
+use character::Character;
 use parking_lot::Mutex;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -269,8 +273,13 @@ impl SoundBank {
                     None => {
                         let mut rng = ChaCha8Rng::seed_from_u64(*seed);
                         let raw = synth(*variant, &mut rng);
-                        let looped = synth::loop_crossfade(raw, synth::samples(LOOP_FADE_S));
-                        let s: Arc<[f32]> = synth::normalise(looped).into();
+                        let fade = synth::samples(LOOP_FADE_S);
+                        let s: Arc<[f32]> = if entry.info.name == TELEPHONE {
+                            synth::normalise(synth::loop_crossfade(raw, fade)).into()
+                        } else {
+                            let mut rng = ChaCha8Rng::seed_from_u64(mix(*seed, 0, SOUND_CHARACTER));
+                            Character::draw(&mut rng, &entry.info.category).apply(raw, fade, &mut rng).into()
+                        };
                         cache.insert(rate, s.clone());
                         s
                     }
