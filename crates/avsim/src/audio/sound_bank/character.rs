@@ -38,6 +38,11 @@ pub const RELEASE_S: (f32, f32) = (0.02, 0.2);
 pub const GAP_SHARE: (f32, f32) = (0.0, 0.3);
 /// Range of the noise floor, dB relative to the sound's RMS.
 pub const FLOOR_DB: (f32, f32) = (-55.0, -35.0);
+/// Quietest loop a short clip or a recording's edges may leave, dBFS: a lone tick cut short or
+/// followed by a gap is so peaky that its peak (kept ≤ 0.95) would hold it below this, far under
+/// the quietest recordings (−30 dBFS at the 10th percentile); such a sound keeps its whole,
+/// seamless loop instead.
+pub const MIN_LEVEL_DBFS: f32 = -38.0;
 /// Shortest loop file, seconds: a short clip is repeated whole until the loop is this long, so
 /// that it loops with the clip's period (as a short recording loops) inside a loop of ≥ 1 s.
 pub const MIN_LOOP_S: f32 = 1.0;
@@ -104,6 +109,19 @@ impl Character {
     /// The finished loop of raw synthesised samples `raw`: cut to the clip (or cross-faded at
     /// the loop point over `fade_len` samples), darkened, with the noise floor, at the level.
     pub fn apply(&self, raw: Vec<f32>, fade_len: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
+        let reshaped = self.clip_s.is_some() || self.edges.is_some();
+        let whole = reshaped.then(|| raw.clone());
+        let x = self.shape(raw, fade_len, rng);
+        let rms = (synth::energy(&x) / x.len().max(1) as f32).sqrt();
+        match whole {
+            Some(raw) if 20.0 * rms.max(1e-12).log10() < MIN_LEVEL_DBFS => {
+                Character { clip_s: None, edges: None, ..*self }.shape(raw, fade_len, rng)
+            }
+            _ => x,
+        }
+    }
+
+    fn shape(&self, raw: Vec<f32>, fade_len: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         let mut x = match (self.clip_s, self.edges) {
             (Some(clip_s), edges) => short_loop(&raw, synth::samples(clip_s), fade_len, edges),
             (None, Some(edges)) => with_edges(raw, edges),
@@ -121,7 +139,8 @@ impl Character {
         let mut x = synth::normalise(x);
         let peak = x.iter().fold(0.0f32, |m, v| m.max(v.abs()));
         // normalise leaves the RMS at 0.1 (−20 dBFS), or less where the peak limits it.
-        let gain = 10f32.powf((self.level_dbfs + 20.0) / 20.0).min(0.95 / peak.max(1e-12));
+        let rms = (synth::energy(&x) / x.len().max(1) as f32).sqrt().max(1e-12);
+        let gain = (10f32.powf(self.level_dbfs / 20.0) / rms).min(0.95 / peak.max(1e-12));
         x.iter_mut().for_each(|v| *v *= gain);
         x
     }
@@ -238,11 +257,12 @@ mod tests {
     #[test]
     fn the_shelf_cuts_highs_and_keeps_lows() {
         let tone = |f: f32| -> Vec<f32> { (0..44_100).map(|i| (TAU * f * i as f32 / SR).sin()).collect() };
-        for (f, expected_db) in [(100.0, 0.0), (15_000.0, -18.0)] {
+        // A first-order shelf nears its depth only well above the corner: −14 dB at 15 kHz.
+        for (f, lo_db, hi_db) in [(100.0, -0.5, 0.1), (4_000.0, -14.0, -8.0), (15_000.0, -18.0, -13.0)] {
             let mut x = tone(f);
             high_shelf_looped(&mut x, 1000.0, -18.0);
             let ratio_db = 10.0 * (synth::energy(&x) / synth::energy(&tone(f))).log10();
-            assert!((ratio_db - expected_db).abs() < 0.6, "{f} Hz: {ratio_db} dB");
+            assert!((lo_db..=hi_db).contains(&ratio_db), "{f} Hz: {ratio_db} dB");
         }
     }
 }
