@@ -151,13 +151,16 @@ impl Character {
 /// continuous).
 fn with_edges(mut x: Vec<f32>, edges: Edges) -> Vec<f32> {
     let n = x.len();
+    if n == 0 {
+        return x;
+    }
     let attack = synth::samples(edges.attack_s).min(n / 2).max(1);
     let release = synth::samples(edges.release_s).min(n / 2).max(1);
-    for i in 0..attack {
-        x[i] *= i as f32 / attack as f32;
+    for (i, v) in x[..attack].iter_mut().enumerate() {
+        *v *= i as f32 / attack as f32;
     }
-    for i in 0..release {
-        x[n - 1 - i] *= i as f32 / release as f32;
+    for (i, v) in x[n - release..].iter_mut().rev().enumerate() {
+        *v *= i as f32 / release as f32;
     }
     let length_s = (n as f32 / SR).min(1.0);
     x.resize(n + (edges.gap_share * length_s * SR).round() as usize, 0.0);
