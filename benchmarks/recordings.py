@@ -434,9 +434,7 @@ def main() -> None:
     if args.update_manifest:
         MANIFEST.write_text((args.root.expanduser() / "manifest.json").read_text())
     print(summary(rows))
-    print(
-        f"\n{len(rows)} files in {args.root}: e.g. sound_dir={args.root / 'held_out_short'}, split='test'"
-    )
+    print(f"\n{len(rows)} files in {args.root}: e.g. sound_dir={args.root / 'held_out_short'}, split='test'")
 
 
 if __name__ == "__main__":
