@@ -11,6 +11,10 @@ pub const EPISODES: u64 = 0x6A09_E667_F3BC_C909;
 /// Domain of the acoustic tracer and of binaural synthesis (seed = the acoustic config's seed).
 pub const ACOUSTICS: u64 = 0x632B_E59B_D9B4_E019;
 
+/// Domain of the recorded character of the built-in sounds (seed = the sound's name hash;
+/// `audio::sound_bank::character`).
+pub const SOUND_CHARACTER: u64 = 0x3C6E_F372_FE94_F82B;
+
 /// Domain of the episodes `avsim.export` writes (seed = the export's seed, index = the scene's
 /// seed).
 pub const EXPORT: u64 = 0xA54F_F53A_5F1D_36F1;
@@ -43,7 +47,7 @@ mod tests {
 
     #[test]
     fn domains_and_indices_give_different_seeds() {
-        let domains = [EPISODES, ACOUSTICS, EXPORT, BENCHMARK, BENCHMARK_SOUNDS, WAYPOINTS];
+        let domains = [EPISODES, ACOUSTICS, EXPORT, BENCHMARK, BENCHMARK_SOUNDS, WAYPOINTS, SOUND_CHARACTER];
         let distinct: std::collections::HashSet<u64> = domains.iter().copied().collect();
         assert_eq!(distinct.len(), domains.len(), "two users share a seed domain");
         assert_ne!(mix(1, 2, EPISODES), mix(1, 2, ACOUSTICS));

@@ -11,12 +11,14 @@
 //! centroid and energy above 2 kHz (`benchmarks/sound_bank_spectra.py`).
 //!
 //! Built-in sounds are synthesised lazily at 44.1 kHz (deterministically, from a ChaCha8 seed
-//! derived from the sound's name), made loop-seamless and normalised (RMS 0.1, peak ≤ 0.95), then
+//! derived from the sound's name), made loop-seamless, given a recording's character (level,
+//! darkening, short clips, noise floor: `character.rs`; the heard `telephone` keeps RMS 0.1), then
 //! resampled to whatever rate is requested; the bank caches the samples of the last
 //! [`SAMPLE_CACHE_ENTRIES`] (sound, rate) pairs it was asked for (the one cache of sound samples:
 //! the task's world asks its bank, `docs/ARCHITECTURE.md`, "Caches").
 
 mod alerts;
+mod character;
 mod impacts;
 mod machines;
 mod modal;
@@ -30,7 +32,9 @@ use crate::audio::resample::resample;
 use crate::audio::wav::load_wav;
 use crate::cache::SharedCache;
 use crate::hash::fnv1a;
+use crate::seed::{mix, SOUND_CHARACTER};
 use crate::{Error, Result};
+use character::Character;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
@@ -273,8 +277,15 @@ impl SoundBank {
                     let native = self.samples.get_or_try_insert(&(index, rate), || {
                         let mut rng = ChaCha8Rng::seed_from_u64(*seed);
                         let raw = synth(*variant, &mut rng);
-                        let looped = synth::loop_crossfade(raw, synth::samples(LOOP_FADE_S));
-                        Ok::<_, Error>(synth::normalise(looped).into())
+                        let fade = synth::samples(LOOP_FADE_S);
+                        let info = &self.entries[index].info;
+                        let sound: Arc<[f32]> = if info.name == TELEPHONE {
+                            synth::normalise(synth::loop_crossfade(raw, fade)).into()
+                        } else {
+                            let mut rng = ChaCha8Rng::seed_from_u64(mix(*seed, 0, SOUND_CHARACTER));
+                            Character::draw(&mut rng, &info.category).apply(raw, fade, &mut rng).into()
+                        };
+                        Ok::<_, Error>(sound)
                     })?;
                     (rate, Arc::clone(&native))
                 }
