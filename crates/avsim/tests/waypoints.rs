@@ -15,7 +15,7 @@ const MAP_BUFFERS: [&str; 3] = ["geometric_map", "acoustic_map", "action_map"];
 fn batch(num_envs: usize, extra: &str) -> (BatchEnv, OwnedBuffers) {
     let config = EnvConfig::from_json(&format!("{{{SMALL}, {extra}}}")).expect("valid config");
     let env = BatchEnv::new(num_envs, config).expect("batch builds");
-    let buffers = OwnedBuffers::new(&env);
+    let buffers = OwnedBuffers::new(env.buffer_specs(), env.num_envs());
     (env, buffers)
 }
 
