@@ -155,10 +155,12 @@ def _banner(preset: str, trainer) -> None:
     cfg = trainer.cfg
     a, spec = cfg.aids, trainer.spec
     env = config_mod.check_env(cfg.env)
-    task = "/".join(str(env[k]) for k in ("preset", "split") if k in env)
-    task += "".join(
-        f", {name} {env[k]}" for k, name in (("num_scenes", "scenes"), ("sounds", "sounds")) if k in env
-    )
+    if env.get("benchmark"):  # a benchmark's split brings its homes (num_scenes is not used)
+        task = f"benchmark {env['benchmark']}/{env.get('split', 'train')}"
+    else:
+        task = "/".join(str(env[k]) for k in ("preset", "split") if k in env)
+        task += f", scenes {env['num_scenes']}" if "num_scenes" in env else ""
+    task += f", sounds {env['sounds']}" if "sounds" in env else ""
     images = f" {spec.width}×{spec.height}" if spec.visual else ""
     rate = f" @ {env['sample_rate']} Hz" if "sample_rate" in env and spec.has_audio else ""
     aids = [
