@@ -1,6 +1,5 @@
 """Shape rules of the Python code, read from its syntax trees (docs/ARCHITECTURE.md, "The learner"):
-no function takes more than five positional parameters, ``Trainer.run`` fits on a screen, and the
-modules under ``python/`` import each other without a circle (imports inside functions count)."""
+no function takes more than five positional parameters and ``Trainer.run`` fits on a screen."""
 
 from __future__ import annotations
 
@@ -53,69 +52,5 @@ def test_trainer_run_reads_on_one_screen() -> None:
     assert run.end_lineno is not None and run.end_lineno - run.lineno + 1 <= MAX_RUN_LINES
 
 
-def _import_graph() -> dict[str, set[str]]:
-    trees = _trees(stubs=True)
-    graph: dict[str, set[str]] = {name: set() for name in trees}
-    for name, tree in trees.items():
-        package = (
-            name if (PYTHON / name.replace(".", "/") / "__init__.py").exists() else name.rpartition(".")[0]
-        )
-        for node in ast.walk(tree):
-            targets: list[str] = []
-            if isinstance(node, ast.Import):
-                targets = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                base = node.module or ""
-                if node.level:
-                    anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
-                    base = ".".join([*anchor, *([base] if base else [])])
-                # ``from package import module`` depends on the module, ``from module import name`` on it
-                targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in trees else base for a in node.names]
-            for target in targets:
-                while target and target not in trees:  # ``import a.b.c`` uses module a.b if c is not one
-                    target = target.rpartition(".")[0]
-                if target and target != name:
-                    graph[name].add(target)
-    return graph
-
-
-def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
-    """One circle through each strongly connected component of more than one module (Tarjan)."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    found: list[list[str]] = []
-
-    def visit(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        for w in graph[v]:
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = []
-            while True:
-                w = stack.pop()
-                component.append(w)
-                if w == v:
-                    break
-            if len(component) > 1:
-                found.append(sorted(component))
-
-    for v in graph:
-        if v not in index:
-            visit(v)
-    return found
-
-
-def test_the_python_modules_import_each_other_without_a_circle() -> None:
-    graph = _import_graph()
-    assert "dmtf.config" in graph["dmtf.models"] and "dmtf.models" not in graph["dmtf.config"]
-    assert _cycles(graph) == []
-
-
-def test_the_circle_finder_finds_a_circle() -> None:
-    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+# The import graph of python/ (no circle) is checked with the crate's by scripts/import_graph.py
+# (tests/avsim/test_import_graph.py): one checker for both.
