@@ -37,6 +37,9 @@ CONFIGS = {
     "depth+spec16k": {"sensors": ["depth", "spectrogram"], "sample_rate": 16000},
     "depth+spec44k": {"sensors": ["depth", "spectrogram"], "sample_rate": 44100},
     "depth+rgb+spec16k": {"sensors": ["depth", "rgb", "spectrogram"], "sample_rate": 16000},
+    # AV-WaN's maps on (geometric, acoustic and action maps: docs/ARCHITECTURE.md, "Maps and
+    # waypoints"), to read beside depth+spec16k in the same run.
+    "depth+spec16k+maps": {"sensors": ["depth", "spectrogram"], "sample_rate": 16000, "maps": True},
     "depth": {"sensors": ["depth"], "sample_rate": 16000},
     "spec16k": {"sensors": ["spectrogram"], "sample_rate": 16000},
 }
