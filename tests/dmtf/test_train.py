@@ -176,13 +176,14 @@ def test_evaluate_cli_baselines_and_checkpoint(
     low, _ = wilson_interval(6, 6)
     assert f"| val/unheard | 6 | 1.000 [{low:.3f}, 1.000] | 1.000 ± 0.000" in (out / "report.md").read_text()
     assert (out / "val_heard_trajectories.png").stat().st_size > 1000
-    # goal follower with the point goal walks straight to the goal on the open fake grid
+    # the ILD follower with the point goal walks straight to the goal on the open fake grid
+    # (ss_baselines' goal follower, 15° with 90° turns, turns back and forth on diagonal goals)
     gf = tmp_path / "gf"
     assert (
         evaluate_main(
             [
                 "--agent",
-                "goal-follower",
+                "ild-follower",
                 *sets,
                 "--set",
                 "env.sensors=depth,pointgoal",
