@@ -150,7 +150,9 @@ def main(argv: list[str] | None = None) -> int:
     root = Path(args.recordings)
     if not recordings.installed(root):
         ap.error(f"no recordings under {root}: run `python benchmarks/recordings.py install`")
-    bank_root = Path(args.results) / args.benchmark / "recordings"
+    bank_root = (
+        Path(args.results) / args.benchmark / recordings_gap.results_folder("recordings", args.episodes)
+    )
     bank: dict[int, dict[str, list[float]]] = {}
     for seed in args.seeds:
         path = bank_root / f"{args.variant}-unheard-s{seed}.json"
@@ -161,7 +163,8 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"{path} holds {len(bank[seed]['success'])} episodes, not --episodes {args.episodes}")
 
     dirs: dict[str, Path | None] = {name: prepare(root, name) for name in TRANSFORMS}
-    per_seed = recordings_gap.test_seeds(args, "recordings_causes", dirs)
+    folder = recordings_gap.results_folder("recordings_causes", args.episodes)
+    per_seed = recordings_gap.test_seeds(args, folder, dirs)
     print(table(per_seed, bank, args.episodes))
     return 0
 

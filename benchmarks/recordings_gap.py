@@ -37,6 +37,15 @@ SETTINGS = ("bank", "short", "long")
 """Test sounds: the bank's test split, the held-out short clips, the held-out longer recordings."""
 HELD_OUT = {"short": "held_out_short", "long": "held_out_long"}
 """The recordings' ``sound_dir`` folder per setting, under the install root."""
+EPISODES = 100
+"""Fixed test episodes per setting unless ``--episodes`` says otherwise (the issue's protocol)."""
+
+
+def results_folder(name: str, episodes: int) -> str:
+    """The folder of ``name``'s per-seed results at ``episodes`` test episodes per setting: ``name``
+    at the default count, ``name-<episodes>`` otherwise, so a longer test never overwrites (or is
+    read back as) the default one."""
+    return name if episodes == EPISODES else f"{name}-{episodes}"
 
 
 def files_config(args, seed: int, sound_dir: Path | None):
@@ -75,7 +84,7 @@ def parser(description: str) -> argparse.ArgumentParser:
     ap.add_argument("--preset", default="cpu-bench")
     ap.add_argument("--variant", default="dmtf")
     ap.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=[0, 1, 2])
-    ap.add_argument("--episodes", type=int, default=100, help="fixed test episodes per setting")
+    ap.add_argument("--episodes", type=int, default=EPISODES, help="fixed test episodes per setting")
     ap.add_argument("--recordings", default=str(recordings.DEFAULT_ROOT), help="the install root")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--out", default="runs/learning", help="where learning.py trained the cells")
@@ -97,10 +106,10 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"no recordings under {args.recordings}: run `python benchmarks/recordings.py install`")
 
     sound_dirs = {s: None if s == "bank" else Path(args.recordings) / HELD_OUT[s] for s in SETTINGS}
-    per_seed = test_seeds(args, "recordings", sound_dirs)
+    per_seed = test_seeds(args, results_folder("recordings", args.episodes), sound_dirs)
     print(table(per_seed, args.episodes))
     if args.against:
-        before = Path(args.against) / args.benchmark / "recordings"
+        before = Path(args.against) / args.benchmark / results_folder("recordings", args.episodes)
         other = {
             s: json.loads((before / f"{args.variant}-unheard-s{s}.json").read_text())["settings"]
             for s in args.seeds
@@ -153,6 +162,9 @@ def test_seeds(
         path = root / f"{args.variant}-unheard-s{seed}.json"
         if args.reuse and path.is_file():
             per_seed[seed] = json.loads(path.read_text())["settings"]
+            held = {len(columns["success"]) for columns in per_seed[seed].values()}
+            if held != {args.episodes}:
+                raise SystemExit(f"{path} holds {sorted(held)} episodes, not --episodes {args.episodes}")
             continue
         per_seed[seed] = {name: test_sounds(args, seed, d) for name, d in sound_dirs.items()}
         result = {"benchmark": args.benchmark, "variant": args.variant, "seed": seed}
