@@ -3,7 +3,10 @@ the same episodes, per setting, with the paired test."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
+import pytest
 
 from benchmark_scripts import load
 
@@ -50,3 +53,17 @@ def test_the_groups_table_pools_seeds_per_length_group_and_kind_worst_first() ->
         "| short | phones | designed | 1 / 2 | 50 % |",
         "| short | animals | recorded | 2 / 3 | 67 % |",
     ]
+
+
+def test_a_longer_test_has_a_folder_of_its_own_and_a_reused_seed_must_hold_its_count(tmp_path) -> None:
+    assert gap.results_folder("recordings", gap.EPISODES) == "recordings"
+    assert gap.results_folder("recordings", 1000) == "recordings-1000"
+    folder = tmp_path / "replica" / "recordings"
+    folder.mkdir(parents=True)
+    held = {s: {"success": [1.0] * 100} for s in gap.SETTINGS}
+    (folder / "dmtf-unheard-s0.json").write_text(json.dumps({"settings": held}))
+    args = gap.parser("").parse_args(["--results", str(tmp_path), "--seeds", "0", "--reuse"])
+    assert gap.test_seeds(args, "recordings", {})[0] == held
+    args.episodes = 200
+    with pytest.raises(SystemExit, match=r"holds \[100\] episodes, not --episodes 200"):
+        gap.test_seeds(args, "recordings", {})
