@@ -3,13 +3,17 @@
 //!
 //! The colour is a linear, time-invariant filter on the source, so it commutes with the room's
 //! impulse response: it is applied to the product of the cached source and RIR spectra as one
-//! real gain per frequency bin ([`SoundColour::bin_gains`]), and the caches stay shared between
-//! envs. A real (zero-phase) gain is a symmetric filter whose wrap-around in the circular product
-//! is confined to the first and last milliseconds of the FFT buffer, far from the rendered second,
-//! because a tilt of a few dB per octave has an impulse response a few samples long.
+//! gain per frequency bin ([`SoundColour::bin_gains`]), and the caches stay shared between envs.
+//! A zero-phase gain would be a two-sided filter, whose half before time 0 needs the source's
+//! future beyond the segment a step convolves, and the circular product would wrap it into the
+//! rendered second's last milliseconds (an error as loud as the sound there at a 100 Hz corner,
+//! −25 dB at −3 dB/octave). So a tilt or a low-pass is delayed by [`COLOUR_DELAY_S`]: its impulse
+//! response then lies (almost) wholly after time 0, and what it reaches before the segment is the
+//! RIR's decayed end.
 
 use crate::error::{Error, Result};
 use rand::{Rng, RngExt};
+use realfft::num_complex::Complex;
 
 /// The frequency at which a tilt leaves the level unchanged, Hz.
 pub const TILT_PIVOT_HZ: f32 = 1000.0;
@@ -30,6 +34,14 @@ pub const LOWPASS_TOP_HZ: f32 = 16_000.0;
 
 /// The lowest corner a low-pass may be drawn from, Hz.
 pub const MIN_LOWPASS_HZ: f32 = 100.0;
+
+/// The delay of a tilt or a low-pass, s (a pure level change is a pure gain, undelayed): long
+/// enough for the filters' impulse responses to have died down before time 0 (the error against
+/// the exact coloured loop, source at the listener: −86 dB at ±3 dB/octave, against −44 dB
+/// undelayed; at a 100 Hz corner −52 dB over the second and −30 dB over its last 10 ms),
+/// short against the RIR's decayed end that takes its place in each segment. A constant shift of a
+/// looped sound, it changes no level and no spectrogram statistic.
+pub const COLOUR_DELAY_S: f32 = 0.008;
 
 /// Order of the low-pass (Butterworth magnitude, `1 / sqrt(1 + (f / fc)^(2n))`): 24 dB per octave
 /// above the corner, as dark as a desktop chime or a recording through a door.
@@ -119,11 +131,25 @@ impl SoundColour {
         10f32.powf((self.level_db + self.tilt_db_per_octave * octaves) / 20.0) * lowpass
     }
 
-    /// The gain of each bin of a real FFT of `fft_len` samples at `sample_rate_hz` (`fft_len / 2 + 1`
-    /// bins, DC first).
-    pub fn bin_gains(&self, sample_rate_hz: u32, fft_len: usize) -> Vec<f32> {
+    /// Whether the colour is a pure level change (the same gain at every frequency).
+    pub fn is_flat(&self) -> bool {
+        self.tilt_db_per_octave == 0.0 && self.lowpass_hz.is_none()
+    }
+
+    /// The complex gain of each bin of a real FFT of `fft_len` samples at `sample_rate_hz`
+    /// (`fft_len / 2 + 1` bins, DC first): [`SoundColour::gain_at`] in magnitude, delayed by
+    /// [`COLOUR_DELAY_S`] unless the colour [is flat](SoundColour::is_flat).
+    pub fn bin_gains(&self, sample_rate_hz: u32, fft_len: usize) -> Vec<Complex<f32>> {
         let bin_hz = sample_rate_hz as f32 / fft_len as f32;
-        (0..fft_len / 2 + 1).map(|k| self.gain_at(k as f32 * bin_hz)).collect()
+        let delay = if self.is_flat() { 0 } else { (COLOUR_DELAY_S * sample_rate_hz as f32).round() as usize };
+        (0..fft_len / 2 + 1)
+            .map(|k| {
+                // The phase of a delay of `delay` samples at bin k, reduced exactly in integers.
+                let turns = (k * delay % fft_len) as f64 / fft_len as f64;
+                let phase = -std::f64::consts::TAU * turns;
+                Complex::from_polar(self.gain_at(k as f32 * bin_hz), phase as f32)
+            })
+            .collect()
     }
 }
 
@@ -178,8 +204,15 @@ mod tests {
         let colour = SoundColour { level_db: 0.0, tilt_db_per_octave: -2.0, lowpass_hz: None };
         let gains = colour.bin_gains(16_000, 32_000);
         assert_eq!(gains.len(), 16_001);
-        assert!((gains[2000] - 1.0).abs() < 1e-5, "1 kHz is the pivot");
-        assert!((gains[16_000] - colour.gain_at(8000.0)).abs() < 1e-6);
+        assert!((gains[2000].norm() - 1.0).abs() < 1e-5, "1 kHz is the pivot");
+        assert!((gains[16_000].norm() - colour.gain_at(8000.0)).abs() < 1e-6);
+        // Delayed by COLOUR_DELAY_S (128 samples at 16 kHz): bin k turns by −2π·k·128/N.
+        let expected = -std::f32::consts::TAU * (1.0 * 128.0 / 32_000.0);
+        assert!((gains[1].arg() - expected).abs() < 1e-5, "{} vs {expected}", gains[1].arg());
+        assert!(gains[0].im == 0.0 && gains[16_000].im.abs() < 1e-6, "DC and Nyquist stay real");
+        // A pure level is a pure gain: no delay.
+        let level = SoundColour { level_db: 6.0, ..SoundColour::default() };
+        assert!(level.bin_gains(16_000, 64).iter().all(|g| g.im == 0.0 && (g.re - 10f32.powf(0.3)).abs() < 1e-5));
     }
 
     #[test]
@@ -194,7 +227,7 @@ mod tests {
         let none = ColourJitter::default();
         assert!(none.is_off());
         assert_eq!(none.draw(&mut rng), SoundColour::default());
-        assert!(SoundColour::default().bin_gains(16_000, 64).iter().all(|&g| g == 1.0));
+        assert!(SoundColour::default().bin_gains(16_000, 64).iter().all(|&g| g == Complex::new(1.0, 0.0)));
     }
 
     #[test]
@@ -207,6 +240,61 @@ mod tests {
         assert!(err.contains("13"), "{err}");
         let err = ColourJitter::new(0.0, 0.0, 50.0).unwrap_err().to_string();
         assert!(err.contains("augment_lowpass_min_hz") && err.contains("50"), "{err}");
+    }
+
+    /// The relative error (dB) of a coloured render against the exact coloured loop, over the
+    /// whole second and over its last 10 ms, for a source at the listener (an impulse at time 0 in
+    /// an RIR of 1/8 s, the shortest a convolver is planned for: the worst case, as no propagation
+    /// delay absorbs the colour's impulse response).
+    fn wraparound_error_db(colour: SoundColour) -> (f32, f32) {
+        let sr = 16_000;
+        let sound: Vec<f32> =
+            (0..40_000u64).map(|n| ((n.wrapping_mul(2_654_435_761) >> 7) % 2001) as f32 / 1000.0 - 1.0).collect();
+        // The coloured loop exactly: a periodic signal filtered (and delayed) on its own period's
+        // spectrum.
+        let mut planner = realfft::RealFftPlanner::<f32>::new();
+        let (forward, inverse) = (planner.plan_fft_forward(sound.len()), planner.plan_fft_inverse(sound.len()));
+        let (mut input, mut spectrum) = (sound.clone(), forward.make_output_vec());
+        forward.process(&mut input, &mut spectrum).unwrap();
+        for (bin, gain) in spectrum.iter_mut().zip(colour.bin_gains(sr, sound.len())) {
+            *bin *= gain / sound.len() as f32;
+        }
+        spectrum[0].im = 0.0;
+        let mut looped = inverse.make_output_vec();
+        inverse.process(&mut spectrum, &mut looped).unwrap();
+
+        let mut rir = vec![0.0f32; sr as usize / 8];
+        rir[0] = 1.0;
+        let mut conv = crate::audio::StepConvolver::new(sr, rir.len()).unwrap();
+        let t = 3u64;
+        let (src, h) = (conv.source_spectrum(&sound, t).unwrap(), conv.rir_spectrum(&rir, &rir).unwrap());
+        let n = sr as usize;
+        let (mut out, mut right) = (vec![0.0; n], vec![0.0; n]);
+        conv.render_coloured(&src, &h, Some(&colour.bin_gains(sr, conv.fft_len())), &mut out, &mut right).unwrap();
+        let exact: Vec<f32> = (0..n).map(|i| looped[(t as usize * n + i) % sound.len()]).collect();
+        let error_db = |range: std::ops::Range<usize>| {
+            let error: f32 = range.clone().map(|i| (out[i] - exact[i]).powi(2)).sum();
+            let energy: f32 = range.map(|i| exact[i].powi(2)).sum();
+            10.0 * (error / energy).log10()
+        };
+        (error_db(0..n), error_db(n - n / 100..n))
+    }
+
+    #[test]
+    fn the_colours_wraparound_stays_far_below_the_sound() {
+        // Delayed by COLOUR_DELAY_S, the colour's impulse response barely reaches before time 0,
+        // so the circular product has (almost) nothing to wrap into the rendered second, even at
+        // the lowest corner, whose impulse response is the longest.
+        for (colour, whole_db, last_db) in [
+            (SoundColour { tilt_db_per_octave: 3.0, ..SoundColour::default() }, -70.0, -50.0),
+            (SoundColour { tilt_db_per_octave: -3.0, ..SoundColour::default() }, -70.0, -50.0),
+            (SoundColour { lowpass_hz: Some(1000.0), ..SoundColour::default() }, -70.0, -50.0),
+            (SoundColour { lowpass_hz: Some(MIN_LOWPASS_HZ), ..SoundColour::default() }, -45.0, -25.0),
+        ] {
+            let (whole, last) = wraparound_error_db(colour);
+            eprintln!("{colour:?}: {whole:.1} dB over the second, {last:.1} dB over its last 10 ms");
+            assert!(whole < whole_db && last < last_db, "{colour:?}: {whole} dB, {last} dB at the end");
+        }
     }
 
     #[test]

@@ -259,13 +259,13 @@ impl StepConvolver {
         self.render_coloured(src, rir, None, out_left, out_right)
     }
 
-    /// [`StepConvolver::render`] through a real gain per frequency bin as well (`fft_len / 2 + 1`
+    /// [`StepConvolver::render`] through a complex gain per frequency bin as well (`fft_len / 2 + 1`
     /// values, a `SoundColour`'s `bin_gains`), or none.
     pub fn render_coloured(
         &mut self,
         src: &SourceSpectrum,
         rir: &RirSpectrum,
-        bin_gains: Option<&[f32]>,
+        bin_gains: Option<&[Complex<f32>]>,
         out_left: &mut [f32],
         out_right: &mut [f32],
     ) -> Result<()> {

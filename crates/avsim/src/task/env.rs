@@ -13,6 +13,7 @@ use crate::nav::{Action, Heading};
 use crate::seed;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use realfft::num_complex::Complex;
 use std::sync::Arc;
 
 /// Per-step reward for time (SoundSpaces' slack reward).
@@ -65,7 +66,7 @@ pub struct Env {
     /// This episode's sound colour (`augment_*` keys; the default leaves the sound as it is).
     colour: SoundColour,
     /// Its gain per bin of the convolver's FFT, empty when the colour changes nothing.
-    pub(super) colour_gains: Vec<f32>,
+    pub(super) colour_gains: Vec<Complex<f32>>,
     /// AV-WaN's maps and planner, when the configuration turns them on.
     pub(super) maps: Option<Box<EnvMaps>>,
     trajectory: Vec<(u32, u8)>,
