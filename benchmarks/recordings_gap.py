@@ -84,7 +84,7 @@ def parser(description: str) -> argparse.ArgumentParser:
     ap.add_argument("--preset", default="cpu-bench")
     ap.add_argument("--variant", default="dmtf")
     ap.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=[0, 1, 2])
-    ap.add_argument("--episodes", type=int, default=EPISODES, help="fixed test episodes per setting")
+    ap.add_argument("--episodes", type=positive, default=EPISODES, help="fixed test episodes per setting")
     ap.add_argument("--recordings", default=str(recordings.DEFAULT_ROOT), help="the install root")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--out", default="runs/learning", help="where learning.py trained the cells")
@@ -161,10 +161,7 @@ def test_seeds(
     for seed in args.seeds:
         path = root / f"{args.variant}-unheard-s{seed}.json"
         if args.reuse and path.is_file():
-            per_seed[seed] = json.loads(path.read_text())["settings"]
-            held = {len(columns["success"]) for columns in per_seed[seed].values()}
-            if held != {args.episodes}:
-                raise SystemExit(f"{path} holds {sorted(held)} episodes, not --episodes {args.episodes}")
+            per_seed[seed] = read_reused(path, "settings", args.episodes)
             continue
         per_seed[seed] = {name: test_sounds(args, seed, d) for name, d in sound_dirs.items()}
         result = {"benchmark": args.benchmark, "variant": args.variant, "seed": seed}
@@ -176,6 +173,24 @@ def test_seeds(
             flush=True,
         )
     return per_seed
+
+
+def read_reused(path: Path, key: str, episodes: int) -> dict[str, dict[str, list]]:
+    """A tested seed's per-episode columns per setting (``key`` of its JSON), read back for
+    ``--reuse``; exits naming the file unless every setting holds ``episodes`` episodes."""
+    columns = json.loads(path.read_text())[key]
+    held = {len(c["success"]) for c in columns.values()}
+    if held != {episodes}:
+        raise SystemExit(f"{path} holds {sorted(held)} episodes, not --episodes {episodes}")
+    return columns
+
+
+def positive(text: str) -> int:
+    """An ``--episodes`` count: an integer ≥ 1."""
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
 
 
 def table(per_seed: dict[int, dict[str, dict[str, list[float]]]], episodes: int) -> str:

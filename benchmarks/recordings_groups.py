@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     for seed in args.seeds:
         path = folder / f"{args.variant}-unheard-s{seed}.json"
         if args.reuse and path.is_file():
-            per_seed[seed] = json.loads(path.read_text())["lengths"]
+            per_seed[seed] = recordings_gap.read_reused(path, "lengths", args.episodes)
             continue
         per_seed[seed] = test_seed(args, seed)
         result = {

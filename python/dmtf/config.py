@@ -195,6 +195,20 @@ class TrainConfig:
     """Stop this invocation after this many updates (0: run to total_steps); resume later with --resume."""
 
 
+COLOURING_KEYS = tuple(f.name for f in dataclasses.fields(TrainConfig) if f.name.startswith("augment_"))
+"""``train.augment_*``: the env keys, of the same names, that colour the training envs' sounds
+(:func:`sound_colouring`). Only the trainer passes them, so ``[env]`` may not hold them: there
+they would colour the evaluations too."""
+
+
+def sound_colouring(cfg: Config) -> dict[str, float]:
+    """The env keys that colour the training envs' sounds, those that are set: every
+    :data:`COLOURING_KEYS` field of ``cfg.train``, passed under its own name (each episode's level,
+    spectral tilt and low-pass drawn afresh). Only the trainer adds them: evaluations build their
+    envs from ``cfg.env`` and hear every sound as it is."""
+    return {name: float(value) for name in COLOURING_KEYS if (value := getattr(cfg.train, name))}
+
+
 @dataclass
 class Config:
     """A full training configuration."""
@@ -695,6 +709,12 @@ def check_env(env: EnvConfig) -> dict[str, Any]:
             f"config key 'env.{learner_set[0]}' is set by the learner (the seed from train.seed, "
             "SAME_STEP autoreset); leave it out"
         )
+    colouring = [k for k in COLOURING_KEYS if k in env.kwargs]
+    if colouring:
+        raise ConfigError(
+            f"config key 'env.{colouring[0]}' would colour the evaluations' sounds as well; set "
+            f"'train.{colouring[0]}', which colours the training envs only"
+        )
     if not env.id.startswith("avsim/"):
         # Another env (a test's fake, a user's own) checks its keyword arguments when it is built.
         try:
@@ -717,6 +737,24 @@ def check_env(env: EnvConfig) -> dict[str, Any]:
         raise ConfigError(f"[env] ({env.id}, checked by avsim.check_config): {exc}") from None
 
 
+def _check_sound_colouring(cfg: Config) -> None:
+    """``train.augment_*`` checked as the training envs will be built (avsim's ids: by
+    ``avsim.check_config``, beside the env's own keys); raises :class:`ConfigError` naming the key."""
+    colouring = sound_colouring(cfg)
+    if not colouring or not cfg.env.id.startswith("avsim/"):
+        return
+    import gymnasium
+
+    import avsim
+
+    env = {**gymnasium.spec(cfg.env.id).kwargs, **cfg.env.kwargs}
+    for key, value in colouring.items():
+        try:
+            avsim.check_config({**env, key: value})
+        except ValueError as exc:
+            raise ConfigError(f"config key 'train.{key}' ({value!r}): {exc}") from None
+
+
 def validate(cfg: Config) -> Config:
     """Check value ranges and choices (the env's through :func:`check_env`); returns ``cfg`` or
     raises :class:`ConfigError`. The policy variant's name is checked where variants are
@@ -725,6 +763,7 @@ def validate(cfg: Config) -> Config:
     if isinstance(sounds, str) and sounds in SOUND_ALIASES:
         cfg.env.kwargs["sounds"] = SOUND_ALIASES[sounds]
     check_env(cfg.env)
+    _check_sound_colouring(cfg)
     for dotted, choices in _CHOICES.items():
         sec, key = dotted.split(".")
         value = getattr(getattr(cfg, sec), key)

@@ -8,7 +8,6 @@ learning aids or agents read.
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
@@ -45,15 +44,6 @@ def env_kwargs(
     kwargs.update({k: v for k, v in learner.items() if v is not None})
     kwargs.update(extra or {})
     return {**kwargs, "seed": cfg.train.seed + rank * RANK_SEED_STRIDE, "autoreset_mode": "same_step"}
-
-
-def sound_colouring(cfg: Config) -> dict[str, float]:
-    """The env keys that colour the training envs' sounds, those that are set: every
-    ``train.augment_*`` field, passed under its own name (each episode's level, spectral tilt and
-    low-pass drawn afresh). Only the trainer adds them: evaluations build their envs from
-    ``cfg.env`` and hear every sound as it is."""
-    names = (f.name for f in dataclasses.fields(cfg.train) if f.name.startswith("augment_"))
-    return {name: float(value) for name in names if (value := getattr(cfg.train, name))}
 
 
 def make_vector_env(

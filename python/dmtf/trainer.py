@@ -30,10 +30,10 @@ from dmtf.checkpoint import (
     save_checkpoint,
     set_rng_state,
 )
-from dmtf.config import Config, PPOConfig
+from dmtf.config import Config, PPOConfig, sound_colouring
 from dmtf.curriculum import DistanceCurriculum
 from dmtf.distributed import DistContext, all_reduce_gradients, broadcast_parameters, parameter_digests
-from dmtf.envs import RANK_SEED_STRIDE, finished_episodes, make_vector_env, sound_colouring
+from dmtf.envs import RANK_SEED_STRIDE, finished_episodes, make_vector_env
 from dmtf.models import build_policy, count_parameters
 from dmtf.models.encoders import ObsSpec
 from dmtf.models.policy import ActorCritic

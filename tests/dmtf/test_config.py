@@ -253,12 +253,10 @@ def test_unheard_names_the_multiple_sound_setting() -> None:
     assert C.sound_setting("heard") == "heard" and C.sound_setting("unheard") == "multiple"
 
 
-def test_sound_colouring_reaches_only_the_training_envs_and_is_off_in_the_paper_presets() -> None:
-    from dmtf.envs import env_kwargs, sound_colouring
-
+def test_sound_colouring_comes_from_train_only_and_is_off_in_the_paper_presets() -> None:
     for name in C.PRESETS:
         if name.startswith("paper-"):
-            assert sound_colouring(C.preset(name)) == {}, name
+            assert C.sound_colouring(C.preset(name)) == {}, name
     cfg = C.apply_overrides(
         C.preset("cpu-bench-aided"),
         [
@@ -267,13 +265,30 @@ def test_sound_colouring_reaches_only_the_training_envs_and_is_off_in_the_paper_
             "train.augment_lowpass_min_hz=1000",
         ],
     )
-    assert sound_colouring(cfg) == {
+    assert C.sound_colouring(cfg) == {
         "augment_level_db": 10.0,
         "augment_tilt_db_per_octave": 3.0,
         "augment_lowpass_min_hz": 1000.0,
     }
-    cfg = C.apply_overrides(cfg, ["train.augment_lowpass_min_hz=0"])
-    level_only = C.apply_overrides(cfg, ["train.augment_tilt_db_per_octave=0"])
-    assert sound_colouring(level_only) == {"augment_level_db": 10.0}
-    # Evaluations build their envs from env_kwargs, which never colours.
-    assert not any(k.startswith("augment_") for k in env_kwargs(cfg, split="test"))
+    level_only = C.apply_overrides(
+        cfg, ["train.augment_lowpass_min_hz=0", "train.augment_tilt_db_per_octave=0"]
+    )
+    assert C.sound_colouring(level_only) == {"augment_level_db": 10.0}
+    # In [env] a colouring key would reach the evaluations' envs too: refused, naming train's key.
+    with pytest.raises(C.ConfigError, match=r"'env.augment_level_db'.*'train.augment_level_db'"):
+        C.validate(C.apply_overrides(C.preset("cpu-bench-aided"), ["env.augment_level_db=10"]))
+
+
+def test_a_bad_colouring_value_is_refused_when_the_config_is_validated() -> None:
+    pytest.importorskip("avsim", reason="checked by avsim.check_config")
+    bad = {
+        "train.augment_level_db=-1": r"'train.augment_level_db' \(-1.0\)",
+        "train.augment_tilt_db_per_octave=50": r"'train.augment_tilt_db_per_octave' \(50.0\)",
+        # cpu-bench-aided hears 16 kHz sound: a lowest corner above 8 kHz would cut nothing.
+        "train.augment_lowpass_min_hz=9000": r"'train.augment_lowpass_min_hz'.*8000 Hz",
+    }
+    for override, message in bad.items():
+        with pytest.raises(C.ConfigError, match=message):
+            C.validate(C.apply_overrides(C.preset("cpu-bench-aided"), [override]))
+    good = C.apply_overrides(C.preset("cpu-bench-aided"), ["train.augment_level_db=10"])
+    assert C.validate(good).train.augment_level_db == 10.0

@@ -147,3 +147,16 @@ def test_the_same_seed_trains_to_the_same_losses_and_weights(tmp_path, overlap: 
     assert weights_a.keys() == weights_b.keys()
     assert all(torch.equal(weights_a[k], weights_b[k]) for k in weights_a)
     assert train("c", seed=7)[0] != losses_a  # and the seed matters
+
+
+def test_only_the_trainers_envs_hear_the_sounds_coloured(tmp_path) -> None:
+    cfg = _cfg("env.num_envs=2", f"train.out={tmp_path}", "train.augment_level_db=20")
+    trainer = Trainer(cfg)
+    coloured, _ = trainer.env.reset(seed=5)
+    trainer.env.close()
+    plain, again = (make_vector_env(cfg).reset(seed=5)[0] for _ in range(2))  # as evaluations build envs
+    np.testing.assert_array_equal(plain["spectrogram"], again["spectrogram"])
+    np.testing.assert_array_equal(coloured["depth"], plain["depth"])  # the same episodes
+    # Each env's sound at its own level: the spectrogram moves, by a different amount per env.
+    change = np.abs(coloured["spectrogram"] - plain["spectrogram"]).reshape(2, -1).max(axis=1)
+    assert (change > 1e-3).all() and abs(change[0] - change[1]) > 1e-4, change

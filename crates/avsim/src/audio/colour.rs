@@ -89,6 +89,21 @@ impl ColourJitter {
         Ok(ColourJitter { level_db, tilt_db_per_octave, lowpass_min_hz })
     }
 
+    /// The jitter, if its lowest low-pass corner lies below the Nyquist frequency of
+    /// `sample_rate_hz` (above it the low-pass would cut nothing); else an error naming
+    /// `augment_lowpass_min_hz` and the limit.
+    pub fn below_nyquist(self, sample_rate_hz: u32) -> Result<ColourJitter> {
+        let nyquist_hz = sample_rate_hz as f32 / 2.0;
+        if self.lowpass_min_hz >= nyquist_hz {
+            return Err(Error::invalid(
+                "augment_lowpass_min_hz",
+                self.lowpass_min_hz,
+                format!("must lie below {nyquist_hz} Hz, the Nyquist frequency of sample_rate {sample_rate_hz}"),
+            ));
+        }
+        Ok(self)
+    }
+
     /// Whether the jitter changes anything.
     pub fn is_off(&self) -> bool {
         self.level_db == 0.0 && self.tilt_db_per_octave == 0.0 && self.lowpass_min_hz == 0.0
@@ -238,8 +253,17 @@ mod tests {
         assert!(err.contains("augment_tilt_db_per_octave"), "{err}");
         let err = ColourJitter::new(0.0, 13.0, 0.0).unwrap_err().to_string();
         assert!(err.contains("13"), "{err}");
-        let err = ColourJitter::new(0.0, 0.0, 50.0).unwrap_err().to_string();
-        assert!(err.contains("augment_lowpass_min_hz") && err.contains("50"), "{err}");
+        for bad in [50.0, -1000.0, 16_001.0, f32::INFINITY] {
+            let err = ColourJitter::new(0.0, 0.0, bad).unwrap_err().to_string();
+            assert!(err.contains("augment_lowpass_min_hz") && err.contains(&bad.to_string()), "{err}");
+        }
+        let err = ColourJitter::new(f32::INFINITY, 0.0, 0.0).unwrap_err().to_string();
+        assert!(err.contains("augment_level_db") && err.contains("inf"), "{err}");
+        let jitter = ColourJitter::new(0.0, 0.0, 9000.0).unwrap();
+        let err = jitter.below_nyquist(16_000).unwrap_err().to_string();
+        assert!(err.contains("augment_lowpass_min_hz") && err.contains("8000 Hz"), "{err}");
+        assert_eq!(jitter.below_nyquist(44_100).unwrap(), jitter);
+        assert!(ColourJitter::default().below_nyquist(8000).is_ok(), "no low-pass, nothing to check");
     }
 
     /// The relative error (dB) of a coloured render against the exact coloured loop, over the

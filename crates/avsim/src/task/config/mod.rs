@@ -119,8 +119,8 @@ pub struct EnvConfig {
     pub augment_level_db: f32,
     /// The same for the spectral tilt, uniform in ± this many dB per octave about 1 kHz.
     pub augment_tilt_db_per_octave: f32,
-    /// And a low-pass (24 dB per octave) whose corner is log-uniform between this and 16 kHz, Hz
-    /// (0: none).
+    /// And a low-pass (24 dB per octave) whose corner is log-uniform between this (≥ 100 Hz, below
+    /// the sample rate's Nyquist frequency) and 16 kHz, Hz (0: none).
     pub augment_lowpass_min_hz: f32,
     /// Test support: turns on the `test_probe` info field of the batch contract, which exists to
     /// show that a field added to the table reaches Python with no Python edit.
@@ -314,7 +314,8 @@ impl EnvConfig {
             self.augment_level_db,
             self.augment_tilt_db_per_octave,
             self.augment_lowpass_min_hz,
-        )
+        )?
+        .below_nyquist(self.sample_rate)
     }
 
     /// Spacing of the navigation grid of this configuration's scenes, metres: the benchmark's
