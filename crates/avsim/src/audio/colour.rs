@@ -266,14 +266,18 @@ mod tests {
         assert!(ColourJitter::default().below_nyquist(8000).is_ok(), "no low-pass, nothing to check");
     }
 
+    /// 2.5 s of deterministic white-ish noise in [−1, 1] (a multiplicative hash of the index).
+    fn noise() -> Vec<f32> {
+        (0..40_000u64).map(|n| ((n.wrapping_mul(2_654_435_761) >> 7) % 2001) as f32 / 1000.0 - 1.0).collect()
+    }
+
     /// The relative error (dB) of a coloured render against the exact coloured loop, over the
     /// whole second and over its last 10 ms, for a source at the listener (an impulse at time 0 in
     /// an RIR of 1/8 s, the shortest a convolver is planned for: the worst case, as no propagation
     /// delay absorbs the colour's impulse response).
     fn wraparound_error_db(colour: SoundColour) -> (f32, f32) {
         let sr = 16_000;
-        let sound: Vec<f32> =
-            (0..40_000u64).map(|n| ((n.wrapping_mul(2_654_435_761) >> 7) % 2001) as f32 / 1000.0 - 1.0).collect();
+        let sound = noise();
         // The coloured loop exactly: a periodic signal filtered (and delayed) on its own period's
         // spectrum.
         let mut planner = realfft::RealFftPlanner::<f32>::new();
@@ -327,8 +331,7 @@ mod tests {
         // each octave band moves by the tilt at its centre (±1 dB), and a bad gain length is an
         // error naming it.
         let sr = 16_000;
-        let sound: Vec<f32> =
-            (0..40_000u64).map(|n| ((n.wrapping_mul(2_654_435_761) >> 7) % 2001) as f32 / 1000.0 - 1.0).collect();
+        let sound = noise();
         let rir = [1.0f32; 1];
         let mut conv = crate::audio::StepConvolver::new(sr, rir.len()).unwrap();
         let (src, h) = (conv.source_spectrum(&sound, 1).unwrap(), conv.rir_spectrum(&rir, &rir).unwrap());
