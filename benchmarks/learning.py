@@ -149,6 +149,10 @@ DISTANCE_BINS_M = (1.0, 5.0, 10.0, 15.0, 30.0)
 """Edges of the geodesic-distance bins of the SR-by-distance table, metres."""
 EPISODE_COLUMNS = ("success", "spl", "sna")
 """Per-episode values a cell keeps (in fixed-episode order)."""
+ENDING_COLUMNS = ("distance_to_goal", "num_actions")
+"""Per-episode values kept beside :data:`EPISODE_COLUMNS` to tell how an episode ended (where the
+agent stopped, metres from the goal by geodesic; how many actions it took): no table reads them as
+metrics (files written before them lack them)."""
 TEST_MAX_STEPS = 500
 """SoundSpaces' episode limit, whatever the training limit."""
 
@@ -245,7 +249,7 @@ def write_curve(cfg: C.Config, path: Path, tb_dir: Path | None = None) -> dict |
 def test_checkpoint(cfg: C.Config, checkpoint: Path, *, episodes: int, seed: int) -> dict:
     """``checkpoint`` (trained with ``cfg``) on the first ``episodes`` fixed test episodes of the
     cell's sound setting (all 1,000 when 0), SoundSpaces' 500 steps: the summary and the per-episode
-    :data:`EPISODE_COLUMNS` in fixed-episode order."""
+    :data:`EPISODE_COLUMNS` and :data:`ENDING_COLUMNS` in fixed-episode order."""
     import torch
 
     from dmtf.checkpoint import load_checkpoint
@@ -262,7 +266,7 @@ def test_checkpoint(cfg: C.Config, checkpoint: Path, *, episodes: int, seed: int
         env.close()
     return {
         "summary": {k: v for k, v in summarize(rows).items() if k in (*EPISODE_COLUMNS, "num_actions")},
-        "episodes": {k: [round(float(r[k]), 4) for r in rows] for k in EPISODE_COLUMNS},
+        "episodes": {k: [round(float(r[k]), 4) for r in rows] for k in (*EPISODE_COLUMNS, *ENDING_COLUMNS)},
     }
 
 

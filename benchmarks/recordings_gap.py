@@ -39,6 +39,9 @@ HELD_OUT = {"short": "held_out_short", "long": "held_out_long"}
 """The recordings' ``sound_dir`` folder per setting, under the install root."""
 EPISODES = 100
 """Fixed test episodes per setting unless ``--episodes`` says otherwise (the issue's protocol)."""
+STOP_DISTANCES_M = (1.0, 3.0)
+"""Where a failed episode's STOP fell, metres from the goal (geodesic): within SoundSpaces'
+``SUCCESS_DISTANCE`` of 1.0 m (near, on the wrong node), within 3 m, or farther."""
 
 
 def results_folder(name: str, episodes: int) -> str:
@@ -108,6 +111,10 @@ def main(argv: list[str] | None = None) -> int:
     sound_dirs = {s: None if s == "bank" else Path(args.recordings) / HELD_OUT[s] for s in SETTINGS}
     per_seed = test_seeds(args, results_folder("recordings", args.episodes), sound_dirs)
     print(table(per_seed, args.episodes))
+    endings = endings_table(per_seed)
+    if endings:
+        print()
+        print(endings)
     if args.against:
         before = Path(args.against) / args.benchmark / results_folder("recordings", args.episodes)
         other = {
@@ -216,6 +223,45 @@ def table(per_seed: dict[int, dict[str, dict[str, list[float]]]], episodes: int)
             test = paired_bootstrap(other, bank, resamples=2000, seed=0)
             gap, p = f"{gaps.mean():+.1f} ± {t_half_width(list(gaps)):.1f}", f"{test['p']:.3f}"
         lines.append(f"| {setting} | " + " | ".join(cells) + f" | {gap} | {p} |")
+    return "\n".join(lines)
+
+
+def endings_table(per_seed: dict[int, dict[str, dict[str, list[float]]]]) -> str:
+    """How the failed episodes ended, per setting, pooled over the seeds that kept
+    ``learning.ENDING_COLUMNS`` ('' when none did): out of steps, or a STOP within each of
+    :data:`STOP_DISTANCES_M` of the goal or beyond, as shares of the failures."""
+    seeds = [
+        s
+        for s in sorted(per_seed)
+        if all(set(learning.ENDING_COLUMNS) <= set(per_seed[s][n]) for n in SETTINGS)
+    ]
+    if not seeds:
+        return ""
+    near, far = STOP_DISTANCES_M
+    heads = ("out of steps", f"STOP < {near:g} m", f"STOP {near:g}–{far:g} m", f"STOP > {far:g} m")
+    lines = [
+        f"How the failed episodes ended ({len(seeds)} seeds pooled; distances geodesic, to the goal)",
+        "",
+        "| test sounds | failures | " + " | ".join(heads) + " | median STOP distance (m) |",
+        "|---|---:|" + "---:|" * (len(heads) + 1),
+    ]
+    for setting in SETTINGS:
+        columns = {
+            k: np.concatenate([per_seed[s][setting][k] for s in seeds])
+            for k in ("success", *learning.ENDING_COLUMNS)
+        }
+        failed = columns["success"] == 0
+        distance, actions = columns["distance_to_goal"][failed], columns["num_actions"][failed]
+        stopped = actions < learning.TEST_MAX_STEPS
+        counts = (
+            int((~stopped).sum()),
+            int((stopped & (distance < near)).sum()),
+            int((stopped & (distance >= near) & (distance <= far)).sum()),
+            int((stopped & (distance > far)).sum()),
+        )
+        shares = [f"{100 * c / max(1, failed.sum()):.0f} %" for c in counts]
+        median = f"{np.median(distance[stopped]):.1f}" if stopped.any() else "–"
+        lines.append(f"| {setting} | {int(failed.sum())} | " + " | ".join(shares) + f" | {median} |")
     return "\n".join(lines)
 
 

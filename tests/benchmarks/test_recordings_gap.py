@@ -67,3 +67,20 @@ def test_a_longer_test_has_a_folder_of_its_own_and_a_reused_seed_must_hold_its_c
     args.episodes = 200
     with pytest.raises(SystemExit, match=r"holds \[100\] episodes, not --episodes 200"):
         gap.test_seeds(args, "recordings", {})
+
+
+def test_the_endings_table_sorts_each_settings_failures_by_where_they_stopped() -> None:
+    limit = gap.learning.TEST_MAX_STEPS
+    # Per setting: one success, then failures out of steps, stopped 0.5 m, 2 m and 9 m away.
+    episodes = {
+        "success": [1.0, 0.0, 0.0, 0.0, 0.0],
+        "distance_to_goal": [0.0, 4.0, 0.5, 2.0, 9.0],
+        "num_actions": [40.0, float(limit), 30.0, 60.0, 12.0],
+    }
+    per_seed = {0: {s: episodes for s in gap.SETTINGS}, 1: {s: episodes for s in gap.SETTINGS}}
+    rows = [line for line in gap.endings_table(per_seed).splitlines() if line.startswith("| bank")]
+    assert rows == ["| bank | 8 | 25 % | 25 % | 25 % | 25 % | 2.0 |"]
+    # A seed written before the ending columns were kept is left out, not read as zeros.
+    per_seed[2] = {s: {"success": [0.0] * 5} for s in gap.SETTINGS}
+    assert "| bank | 8 |" in gap.endings_table(per_seed)
+    assert gap.endings_table({2: per_seed[2]}) == ""
