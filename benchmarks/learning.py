@@ -120,12 +120,12 @@ TABLES = [
     ("Tables 3-4: ablations", ["dmtf", "dmtf-wo-mti", "dmtf-wo-pe", "dmtf-wo-ensa"]),
 ]
 GRID_FILE = "grid.json"
+"""In a results folder of one benchmark: how its cells were trained (:func:`grid_record`), so that
+``--tables`` states it and a run trained otherwise cannot mix two grids in one folder."""
 CURVE_FILE = "curve.json"
 """A cell's training success curve: frames, SR over the trainer's window, and its first crossing."""
 CURVE_POINTS = 100
 """Points kept of a cell's curve (evenly spaced logs; the first crossing is found before thinning)."""
-"""In a results folder of one benchmark: ``{"preset": ...}``, the preset its cells were trained from,
-so that ``--tables`` states it and a run with another preset cannot mix two grids in one folder."""
 TRAINING_SOUNDS = {"heard": "heard", "unheard": "multiple"}
 """Each table column's training sound setting (``env.sounds``); it is also the test setting."""
 COMPARISONS = [
@@ -155,6 +155,31 @@ agent stopped, metres from the goal by geodesic; how many actions it took): no t
 metrics (files written before them lack them)."""
 TEST_MAX_STEPS = 500
 """SoundSpaces' episode limit, whatever the training limit."""
+
+
+def grid_record(preset: str, frames: int = 0, overrides: list[str] | tuple[str, ...] = ()) -> dict:
+    """What every cell of a results folder shares, as :data:`GRID_FILE` holds it: the preset, the
+    training frames per cell (0: the preset's) and the ``--set`` overrides in their order. A file
+    written before frames and overrides were recorded reads as the preset's, without overrides."""
+    return {"preset": preset, "frames": int(frames), "set": list(overrides)}
+
+
+def read_grid_record(path: Path) -> dict | None:
+    """The :func:`grid_record` of a results folder's :data:`GRID_FILE` (``None``: no file yet)."""
+    if not path.is_file():
+        return None
+    held = json.loads(path.read_text())
+    return grid_record(held["preset"], held.get("frames", 0), held.get("set", ()))
+
+
+def describe_grid(record: dict) -> str:
+    """How a grid's cells were trained, for the tables' header."""
+    text = f"preset `{record['preset']}`"
+    if record["frames"]:
+        text += f", {record['frames']:,} frames per cell"
+    if record["set"]:
+        text += ", with " + ", ".join(f"`{o}`" for o in record["set"])
+    return text
 
 
 def cell_name(variant: str, sounds: str, seed: int) -> str:
@@ -472,13 +497,15 @@ def markdown(
     cells: dict,
     benchmark: str,
     geodesic_m: np.ndarray | None,
-    preset: str = "cpu-bench",
+    grid: dict | None = None,
     root: Path | None = None,
 ) -> str:
-    """The tables in the paper's layout (SR / SPL / SNA in %, per sound column); with ``root`` (the
-    results folder) also the cells' learning speed."""
+    """The tables in the paper's layout (SR / SPL / SNA in %, per sound column); ``grid``: how the
+    cells were trained (:func:`grid_record`, default ``cpu-bench``'s); with ``root`` (the results
+    folder) also the cells' learning speed."""
+    trained = describe_grid(grid or grid_record("cpu-bench"))
     lines = [
-        f"Benchmark `{benchmark}`, cells trained from preset `{preset}`: 1,000 fixed test episodes per "
+        f"Benchmark `{benchmark}`, cells trained from {trained}: 1,000 fixed test episodes per "
         "setting, success = STOP on the goal node, 500 steps; *seeds*: heard / unheard cells; "
         "mean ± 95 % Student-t interval over seeds, in %. "
         "*heard*: unseen test homes, heard models on the heard sound; *unheard*: unseen test homes, "
@@ -553,23 +580,27 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"unknown sounds or variants {bad}; sounds: heard, unheard; variants: {', '.join(VARIANTS)}")
     root = Path(args.results) / args.benchmark
     grid_file = root / GRID_FILE
-    recorded = json.loads(grid_file.read_text())["preset"] if grid_file.is_file() else None
+    recorded = read_grid_record(grid_file)
+    asked = grid_record(args.preset, args.frames, args.set)
     if not args.tables:
-        if recorded is not None and recorded != args.preset:
+        differ = [k for k in asked if recorded is not None and recorded[k] != asked[k]]
+        if differ:
             ap.error(
-                f"{root} holds the cells of preset {recorded!r} ({grid_file}); --preset {args.preset!r} "
-                "would mix two grids in one folder: give it another --results"
+                f"{root} holds cells trained with "
+                + ", ".join(f"{k} {recorded[k]!r}" for k in differ)
+                + f" ({grid_file}); this run asks for "
+                + ", ".join(f"{k} {asked[k]!r}" for k in differ)
+                + ", which would mix two grids in one folder: give it another --results"
             )
         for variant, sounds in itertools.product(args.variants, args.sounds):
             cell_config(args, variant, sounds, args.seeds[0])  # every cell's config, before any training
         root.mkdir(parents=True, exist_ok=True)
-        grid_file.write_text(json.dumps({"preset": args.preset}) + "\n")
+        grid_file.write_text(json.dumps(asked) + "\n")
         run(args)
     root.mkdir(parents=True, exist_ok=True)
     baselines = Path(args.baselines) / args.benchmark
-    preset = recorded or args.preset
     cells = collect(root, baselines)
-    table = markdown(cells, args.benchmark, fixed_geodesics(args.benchmark), preset, root)
+    table = markdown(cells, args.benchmark, fixed_geodesics(args.benchmark), recorded or asked, root)
     (root / "tables.md").write_text(table + "\n")
     print(table)
     return 0

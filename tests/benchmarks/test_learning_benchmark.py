@@ -47,10 +47,17 @@ def test_cells_follow_the_protocol_and_reuse_keeps_finished_ones(tmp_path: Path)
     assert {p: p.stat().st_mtime_ns for p in results.glob("*/test.json")} == stamps, "nor tested again"
     other = _run(tmp_path, "--reuse", "--preset", "cpu-bench-aided")
     assert other.returncode != 0 and "'cpu-bench'" in other.stderr and "'cpu-bench-aided'" in other.stderr
+    longer = run_script(
+        "learning", ["--frames", "64", "--reuse", "--results", str(tmp_path / "results")], SETS
+    )
+    assert longer.returncode != 0 and "frames 32" in longer.stderr and "frames 64" in longer.stderr
+    other_sets = run_script("learning", ["--frames", "32", "--results", str(tmp_path / "results")], SETS[:-1])
+    assert other_sets.returncode != 0 and "aids.curriculum=" in other_sets.stderr, "nor two sets of overrides"
     assert {p: p.stat().st_mtime_ns for p in results.glob("*/test.json")} == stamps, "two grids never mix"
     rebuilt = _run(tmp_path, "--tables", "--preset", "cpu-bench-aided")
     assert rebuilt.returncode == 0, rebuilt.stderr[-2000:]
-    assert "cells trained from preset `cpu-bench`:" in (results / "tables.md").read_text(), "the cells' own"
+    header = "cells trained from preset `cpu-bench`, 32 frames per cell, with `"
+    assert header in (results / "tables.md").read_text(), "the cells' own preset, frames and overrides"
 
 
 def test_orderings_are_tested_paired_over_episodes_and_holm_adjusted(tmp_path: Path) -> None:
