@@ -192,6 +192,11 @@ def read_reused(path: Path, key: str, episodes: int) -> dict[str, dict[str, list
     return columns
 
 
+def count(n: int, noun: str) -> str:
+    """``n`` and ``noun``, plural unless one: ``1 seed``, ``3 seeds``."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def positive(text: str) -> int:
     """An ``--episodes`` count: an integer ≥ 1."""
     value = int(text)
@@ -204,7 +209,7 @@ def table(per_seed: dict[int, dict[str, dict[str, list[float]]]], episodes: int)
     """SR / SPL / SNA per setting (mean ± t interval over seeds, %) and the SR gap to the bank."""
     seeds = sorted(per_seed)
     lines = [
-        f"{len(seeds)} seeds × {episodes} fixed test episodes per setting (same episodes and seeds)",
+        f"{count(len(seeds), 'seed')} × {episodes} fixed test episodes per setting (same episodes and seeds)",
         "",
         "| test sounds | SR | SPL | SNA | SR gap to the bank (points) | paired bootstrap p |",
         "|---|---|---|---|---|---|",
@@ -240,7 +245,7 @@ def endings_table(per_seed: dict[int, dict[str, dict[str, list[float]]]]) -> str
     near, far = STOP_DISTANCES_M
     heads = ("out of steps", f"STOP < {near:g} m", f"STOP {near:g}–{far:g} m", f"STOP > {far:g} m")
     lines = [
-        f"How the failed episodes ended ({len(seeds)} seeds pooled; distances geodesic, to the goal)",
+        f"How the failed episodes ended ({count(len(seeds), 'seed')} pooled; geodesic distances to the goal)",
         "",
         "| test sounds | failures | " + " | ".join(heads) + " | median STOP distance (m) |",
         "|---|---:|" + "---:|" * (len(heads) + 1),
