@@ -320,8 +320,10 @@ def _preset_cpu_bench_aided() -> Config:
     # The aided grid, a table of its own (docs/results/aided/): plain PPO does not learn on the
     # benchmark in 500,000 frames (DMTF unheard, seed 0: test SR 0.2 %, its training
     # episodes end in a STOP after ~20 steps), so the grid that fits a CPU session keeps the main
-    # job's learning aids, which apply to every variant alike. With them a cell's SR is level by
-    # 500,000 frames (the main job reaches 0.90 in 1M), so the aided grid keeps that budget.
+    # job's learning aids, which apply to every variant alike. The grid was run at 500,000 frames
+    # to fit a CPU session, where a cell is still learning: DMTF unheard (sound colouring on) tests
+    # 61.7 / 61.4 / 60.9 % there and 76.8 / 78.2 / 79.2 % at 1,000,000 frames
+    # (docs/results/aided-coloured-1m/), so aided cells compare only at one budget.
     cfg.aids = _preset_cpu_default().aids
     cfg.train.total_steps, cfg.train.out = CPU_BENCH_AIDED_FRAMES, "runs/cpu-bench-aided"
     return cfg
